@@ -1,0 +1,610 @@
+//! River geometry: bank polylines, the centreline and its arc-length frame, and the current.
+//!
+//! A [`River`] is immutable once built and is shared between worlds (`Arc<River>`). It is built
+//! either from a centreline with half-widths on each side ([`River::from_centreline`], used by the
+//! procedural generator and the Kerian reach) or from two bank lines ([`River::from_banks`], used
+//! by the GeoJSON and CSV loaders). Either way it is validated: banks that cross each other or
+//! themselves are rejected.
+//!
+//! The frame: every point `p` near the river has a station `s` (arc length along the centreline
+//! from its first vertex, in metres) and a signed lateral `offset` (metres, positive to the left of
+//! the downstream direction). Projections onto the polylines use parry's bounding-volume trees,
+//! so queries cost O(log n).
+
+mod generate;
+mod kerian;
+mod load;
+
+pub use generate::GeneratorParams;
+pub use kerian::kerian_reach;
+
+use crate::error::{Error, Result};
+use crate::geom::{Vec2, cross, heading_of};
+use parry2d_f64::query::{PointQuery, PointQueryWithLocation, Ray, RayCast};
+use parry2d_f64::shape::{Polyline, SegmentPointLocation};
+use serde::{Deserialize, Serialize};
+
+/// Along-channel current: zero at the banks, strongest mid-channel.
+///
+/// The speed at normalised lateral position `η = offset / half_width` (on the side the point
+/// lies) is `max_speed · (1 − |η|^exponent)`, directed along the centreline tangent; a negative
+/// `max_speed` flows upstream. `exponent = 2` is the parabolic profile of laminar channel flow;
+/// larger exponents give a flatter, plug-like profile.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Current {
+    /// Mid-channel speed, m/s, positive downstream.
+    pub max_speed: f64,
+    /// Shape exponent of the cross-channel profile (≥ 1).
+    pub exponent: f64,
+}
+
+impl Default for Current {
+    fn default() -> Self {
+        Current {
+            max_speed: 0.0,
+            exponent: 2.0,
+        }
+    }
+}
+
+impl Current {
+    /// Checks the fields, naming the first bad one.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        crate::error::finite(&format!("{prefix}max_speed"), self.max_speed)?;
+        if !(self.exponent.is_finite() && self.exponent >= 1.0) {
+            return Err(Error::invalid(
+                format!("{prefix}exponent"),
+                self.exponent,
+                "must be a finite number of at least 1",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Where a point lies in the river's arc-length frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    /// Station along the centreline, m (may fall outside `[0, length]` past the ends).
+    pub s: f64,
+    /// Signed lateral offset from the centreline, m, positive to the left (looking downstream).
+    pub offset: f64,
+    /// Heading of the centreline tangent at `s`, rad.
+    pub tangent_heading: f64,
+    /// Distance from the centreline to the left bank at `s`, m.
+    pub half_left: f64,
+    /// Distance from the centreline to the right bank at `s`, m.
+    pub half_right: f64,
+}
+
+impl Frame {
+    /// Local river width at this station, m.
+    pub fn width(&self) -> f64 {
+        self.half_left + self.half_right
+    }
+
+    /// Whether the point lies between the banks (laterally).
+    pub fn between_banks(&self) -> bool {
+        self.offset < self.half_left && self.offset > -self.half_right
+    }
+}
+
+/// A river reach: two banks, a centreline, its frame and a current field.
+#[derive(Clone)]
+pub struct River {
+    centre: Vec<Vec2>,
+    station: Vec<f64>,
+    /// Unit left normal at each centreline vertex (bisector of the adjacent segments).
+    normal: Vec<Vec2>,
+    half_left: Vec<f64>,
+    half_right: Vec<f64>,
+    left: Vec<Vec2>,
+    right: Vec<Vec2>,
+    centre_shape: Polyline,
+    left_shape: Polyline,
+    right_shape: Polyline,
+    current: Current,
+}
+
+impl std::fmt::Debug for River {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("River")
+            .field("length", &self.length())
+            .field("vertices", &self.centre.len())
+            .field("current", &self.current)
+            .finish()
+    }
+}
+
+/// Unit left normals at the vertices of a polyline (bisectors at interior vertices).
+fn vertex_normals(points: &[Vec2]) -> Vec<Vec2> {
+    let n = points.len();
+    (0..n)
+        .map(|i| {
+            let a = points[i.saturating_sub(1)];
+            let b = points[(i + 1).min(n - 1)];
+            let t = (b - a).normalize_or_zero();
+            Vec2::new(-t.y, t.x)
+        })
+        .collect()
+}
+
+fn check_points(field: &str, points: &[Vec2], min_len: usize) -> Result<()> {
+    if points.len() < min_len {
+        return Err(Error::invalid(
+            field,
+            format!("{} points", points.len()),
+            format!("needs at least {min_len} points"),
+        ));
+    }
+    for (i, p) in points.iter().enumerate() {
+        if !(p.x.is_finite() && p.y.is_finite()) {
+            return Err(Error::invalid(
+                format!("{field}[{i}]"),
+                format!("[{}, {}]", p.x, p.y),
+                "coordinates must be finite",
+            ));
+        }
+    }
+    for (i, w) in points.windows(2).enumerate() {
+        if (w[1] - w[0]).length() < 1e-9 {
+            return Err(Error::invalid(
+                format!("{field}[{}]", i + 1),
+                format!("[{}, {}]", w[1].x, w[1].y),
+                "repeats the previous point",
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn polyline(points: &[Vec2]) -> Polyline {
+    Polyline::new(points.to_vec(), None)
+}
+
+fn cumulative_length(points: &[Vec2]) -> Vec<f64> {
+    let mut s = Vec::with_capacity(points.len());
+    let mut acc = 0.0;
+    s.push(0.0);
+    for w in points.windows(2) {
+        acc += (w[1] - w[0]).length();
+        s.push(acc);
+    }
+    s
+}
+
+/// Resamples a polyline at `n` points evenly spaced in arc length.
+fn resample(points: &[Vec2], n: usize) -> Vec<Vec2> {
+    let s = cumulative_length(points);
+    let total = *s.last().unwrap_or(&0.0);
+    let mut out = Vec::with_capacity(n);
+    let mut j = 0;
+    for k in 0..n {
+        let target = total * k as f64 / (n - 1) as f64;
+        while j + 2 < points.len() && s[j + 1] < target {
+            j += 1;
+        }
+        let seg = (s[j + 1] - s[j]).max(1e-12);
+        let t = ((target - s[j]) / seg).clamp(0.0, 1.0);
+        out.push(points[j].lerp(points[j + 1], t));
+    }
+    out
+}
+
+fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
+    let d1 = cross(b - a, c - a);
+    let d2 = cross(b - a, d - a);
+    let d3 = cross(d - c, a - c);
+    let d4 = cross(d - c, b - c);
+    (d1 > 0.0) != (d2 > 0.0) && (d3 > 0.0) != (d4 > 0.0) && d1 != 0.0 && d2 != 0.0
+}
+
+/// Finds a crossing between two polylines' segments (or within one, when `same`), by a sweep
+/// over segments sorted by their smallest x. Returns the segment indices of the first crossing.
+fn find_crossing(p: &[Vec2], q: &[Vec2], same: bool) -> Option<(usize, usize)> {
+    #[derive(Clone, Copy)]
+    struct Seg {
+        lo: f64,
+        hi: f64,
+        idx: usize,
+        first: bool,
+    }
+    let mut segs: Vec<Seg> = Vec::with_capacity(p.len() + q.len());
+    let mut push = |pts: &[Vec2], first: bool| {
+        for (i, w) in pts.windows(2).enumerate() {
+            segs.push(Seg {
+                lo: w[0].x.min(w[1].x),
+                hi: w[0].x.max(w[1].x),
+                idx: i,
+                first,
+            });
+        }
+    };
+    push(p, true);
+    if !same {
+        push(q, false);
+    }
+    segs.sort_by(|a, b| a.lo.total_cmp(&b.lo));
+    let ends = |s: &Seg| {
+        let pts = if s.first { p } else { q };
+        (pts[s.idx], pts[s.idx + 1])
+    };
+    for (k, a) in segs.iter().enumerate() {
+        let (a0, a1) = ends(a);
+        for b in &segs[k + 1..] {
+            if b.lo > a.hi {
+                break;
+            }
+            if same && a.idx.abs_diff(b.idx) <= 1 {
+                continue;
+            }
+            if !same && a.first == b.first {
+                continue;
+            }
+            let (b0, b1) = ends(b);
+            if segments_intersect(a0, a1, b0, b1) {
+                let (i, j) = if a.first { (a.idx, b.idx) } else { (b.idx, a.idx) };
+                return Some((i, j));
+            }
+        }
+    }
+    None
+}
+
+impl River {
+    /// Builds a river from its centreline and the distances from it to each bank at every
+    /// vertex. The banks are the centreline offset along its vertex normals.
+    pub fn from_centreline(
+        centre: Vec<Vec2>,
+        half_left: Vec<f64>,
+        half_right: Vec<f64>,
+        current: Current,
+    ) -> Result<River> {
+        check_points("centreline", &centre, 2)?;
+        current.validate("current.")?;
+        for (name, hw) in [("half_left", &half_left), ("half_right", &half_right)] {
+            if hw.len() != centre.len() {
+                return Err(Error::invalid(
+                    name,
+                    format!("{} values", hw.len()),
+                    format!("needs one value per centreline point ({})", centre.len()),
+                ));
+            }
+            if let Some((i, w)) = hw.iter().enumerate().find(|(_, w)| !(w.is_finite() && **w > 0.0)) {
+                return Err(Error::invalid(
+                    format!("{name}[{i}]"),
+                    w,
+                    "half-widths must be finite and greater than 0",
+                ));
+            }
+        }
+        let normal = vertex_normals(&centre);
+        let left: Vec<Vec2> = centre
+            .iter()
+            .zip(&normal)
+            .zip(&half_left)
+            .map(|((c, n), w)| *c + *n * *w)
+            .collect();
+        let right: Vec<Vec2> = centre
+            .iter()
+            .zip(&normal)
+            .zip(&half_right)
+            .map(|((c, n), w)| *c - *n * *w)
+            .collect();
+        Self::assemble(centre, normal, half_left, half_right, left, right, current)
+    }
+
+    /// Builds a river from its left and right bank lines, both listed from upstream to downstream
+    /// (the left bank is on the left when looking downstream). The centreline is the midline of
+    /// the two banks resampled at equal fractions of their lengths, about one point per metre.
+    pub fn from_banks(left: Vec<Vec2>, right: Vec<Vec2>, current: Current) -> Result<River> {
+        check_points("left_bank", &left, 2)?;
+        check_points("right_bank", &right, 2)?;
+        current.validate("current.")?;
+        let lens = [cumulative_length(&left), cumulative_length(&right)];
+        let longest = lens.iter().map(|s| *s.last().unwrap()).fold(0.0, f64::max);
+        let n = (longest.ceil() as usize + 1).clamp(2, 200_000);
+        let (l, r) = (resample(&left, n), resample(&right, n));
+        let centre: Vec<Vec2> = l.iter().zip(&r).map(|(a, b)| (*a + *b) * 0.5).collect();
+        check_points("centreline (midline of the banks)", &centre, 2)?;
+        // Each bank must lie on its own side of the midline.
+        let normal = vertex_normals(&centre);
+        let mid = n / 2;
+        if (l[mid] - centre[mid]).dot(normal[mid]) <= 0.0 {
+            return Err(Error::invalid(
+                "left_bank",
+                format!("[{}, {}]", left[0].x, left[0].y),
+                "lies to the right of the right bank: list both banks upstream to downstream, left bank first",
+            ));
+        }
+        let (ls, rs) = (polyline(&left), polyline(&right));
+        let half_left = centre.iter().map(|c| ls.distance_to_local_point(*c, false)).collect();
+        let half_right = centre.iter().map(|c| rs.distance_to_local_point(*c, false)).collect();
+        Self::assemble(centre, normal, half_left, half_right, left, right, current)
+    }
+
+    fn assemble(
+        centre: Vec<Vec2>,
+        normal: Vec<Vec2>,
+        half_left: Vec<f64>,
+        half_right: Vec<f64>,
+        left: Vec<Vec2>,
+        right: Vec<Vec2>,
+        current: Current,
+    ) -> Result<River> {
+        if let Some((i, j)) = find_crossing(&left, &right, false) {
+            return Err(Error::invalid(
+                format!("left_bank[{i}]"),
+                format!("[{:.3}, {:.3}]", left[i].x, left[i].y),
+                format!("the banks cross (left segment {i} meets right segment {j})"),
+            ));
+        }
+        for (name, bank) in [("left_bank", &left), ("right_bank", &right)] {
+            if let Some((i, j)) = find_crossing(bank, bank, true) {
+                return Err(Error::invalid(
+                    format!("{name}[{i}]"),
+                    format!("[{:.3}, {:.3}]", bank[i].x, bank[i].y),
+                    format!("the bank crosses itself (segments {i} and {j})"),
+                ));
+            }
+        }
+        let station = cumulative_length(&centre);
+        Ok(River {
+            centre_shape: polyline(&centre),
+            left_shape: polyline(&left),
+            right_shape: polyline(&right),
+            centre,
+            station,
+            normal,
+            half_left,
+            half_right,
+            left,
+            right,
+            current,
+        })
+    }
+
+    /// A copy of this river with another current field.
+    pub fn with_current(&self, current: Current) -> Result<River> {
+        current.validate("current.")?;
+        Ok(River {
+            current,
+            ..self.clone()
+        })
+    }
+
+    /// Centreline length, m.
+    pub fn length(&self) -> f64 {
+        *self.station.last().unwrap()
+    }
+
+    /// Centreline vertices, upstream to downstream.
+    pub fn centreline(&self) -> &[Vec2] {
+        &self.centre
+    }
+
+    /// Left bank vertices, upstream to downstream.
+    pub fn left_bank(&self) -> &[Vec2] {
+        &self.left
+    }
+
+    /// Right bank vertices, upstream to downstream.
+    pub fn right_bank(&self) -> &[Vec2] {
+        &self.right
+    }
+
+    /// Station of each centreline vertex, m.
+    pub fn stations(&self) -> &[f64] {
+        &self.station
+    }
+
+    /// The current field.
+    pub fn current(&self) -> Current {
+        self.current
+    }
+
+    /// Index of the centreline segment holding station `s` (clamped), and the fraction along it.
+    fn locate(&self, s: f64) -> (usize, f64) {
+        let n = self.station.len();
+        let s = s.clamp(0.0, self.length());
+        let i = self.station.partition_point(|&x| x <= s).clamp(1, n - 1) - 1;
+        let seg = self.station[i + 1] - self.station[i];
+        (i, ((s - self.station[i]) / seg).clamp(0.0, 1.0))
+    }
+
+    /// Half-widths (left, right) at station `s`, m, interpolated between vertices.
+    pub fn half_widths_at(&self, s: f64) -> (f64, f64) {
+        let (i, t) = self.locate(s);
+        let lerp = |v: &[f64]| v[i] + (v[i + 1] - v[i]) * t;
+        (lerp(&self.half_left), lerp(&self.half_right))
+    }
+
+    /// River width at station `s`, m.
+    pub fn width_at(&self, s: f64) -> f64 {
+        let (l, r) = self.half_widths_at(s);
+        l + r
+    }
+
+    /// Heading of the centreline tangent at station `s`, rad.
+    pub fn tangent_heading_at(&self, s: f64) -> f64 {
+        let (i, _) = self.locate(s);
+        heading_of(self.centre[i + 1] - self.centre[i])
+    }
+
+    /// The point at station `s` and lateral `offset` (left positive).
+    pub fn point_at(&self, s: f64, offset: f64) -> Vec2 {
+        let (i, t) = self.locate(s);
+        let c = self.centre[i].lerp(self.centre[i + 1], t);
+        let n = self.normal[i].lerp(self.normal[i + 1], t).normalize_or_zero();
+        c + n * offset
+    }
+
+    /// Projects `p` into the arc-length frame.
+    pub fn frame(&self, p: Vec2) -> Frame {
+        let (proj, (seg, loc)) = self.centre_shape.project_local_point_and_get_location(p, false);
+        let seg = seg as usize;
+        let d = p - proj.point;
+        let (s, offset, tangent) = match loc {
+            SegmentPointLocation::OnEdge(bary) => {
+                let a = self.centre[seg];
+                let b = self.centre[seg + 1];
+                let t = (b - a).normalize_or_zero();
+                (
+                    self.station[seg] + (self.station[seg + 1] - self.station[seg]) * bary[1],
+                    cross(t, d),
+                    t,
+                )
+            }
+            SegmentPointLocation::OnVertex(v) => {
+                let i = seg + v as usize;
+                let nrm = self.normal[i];
+                let t = Vec2::new(nrm.y, -nrm.x);
+                // Past either end the along-track component extends the station beyond [0, L].
+                let along = if i == 0 || i + 1 == self.centre.len() {
+                    d.dot(t)
+                } else {
+                    0.0
+                };
+                (self.station[i] + along, d.dot(nrm), t)
+            }
+        };
+        let (half_left, half_right) = self.half_widths_at(s);
+        Frame {
+            s,
+            offset,
+            tangent_heading: heading_of(tangent),
+            half_left,
+            half_right,
+        }
+    }
+
+    /// Whether `p` is water: between the banks and within the reach's two ends.
+    pub fn is_water(&self, p: Vec2) -> bool {
+        let f = self.frame(p);
+        f.s >= 0.0 && f.s <= self.length() && self.inside_polygon(p)
+    }
+
+    /// Even–odd test against the polygon formed by the left bank and the reversed right bank.
+    fn inside_polygon(&self, p: Vec2) -> bool {
+        let ring = self.left.iter().chain(self.right.iter().rev());
+        let pts: Vec<Vec2> = ring.copied().collect();
+        let n = pts.len();
+        let mut inside = false;
+        let mut j = n - 1;
+        for i in 0..n {
+            let (a, b) = (pts[i], pts[j]);
+            if (a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x {
+                inside = !inside;
+            }
+            j = i;
+        }
+        inside
+    }
+
+    /// Closest-point distances (left, right) from `p` to each bank line, m: `D_L`, `D_R`
+    /// measured along the bank normals.
+    pub fn bank_distances(&self, p: Vec2) -> (f64, f64) {
+        (
+            self.left_shape.distance_to_local_point(p, false),
+            self.right_shape.distance_to_local_point(p, false),
+        )
+    }
+
+    /// Closest points on the (left, right) banks to `p`.
+    pub fn nearest_bank_points(&self, p: Vec2) -> (Vec2, Vec2) {
+        (
+            self.left_shape.project_local_point(p, false).point,
+            self.right_shape.project_local_point(p, false).point,
+        )
+    }
+
+    /// Distances (left, right) from `p` to the banks along the beam of a vessel heading `psi`,
+    /// as an on-board rangefinder pointed abeam would read them; `max_range` when nothing is hit.
+    pub fn beam_distances(&self, p: Vec2, psi: f64, max_range: f64) -> (f64, f64) {
+        let port = crate::geom::unit(psi + std::f64::consts::FRAC_PI_2);
+        (
+            self.ray_to_bank(p, port, max_range, true),
+            self.ray_to_bank(p, -port, max_range, false),
+        )
+    }
+
+    /// Distance along the unit direction `dir` from `p` to the left (`left = true`) or right
+    /// bank, or `max_range` when the ray misses within that range.
+    pub fn ray_to_bank(&self, p: Vec2, dir: Vec2, max_range: f64, left: bool) -> f64 {
+        let shape = if left { &self.left_shape } else { &self.right_shape };
+        shape
+            .cast_local_ray(&Ray::new(p, dir), max_range, true)
+            .unwrap_or(max_range)
+    }
+
+    /// Distance along `dir` from `p` to the nearer bank, or `max_range`.
+    pub fn ray_to_banks(&self, p: Vec2, dir: Vec2, max_range: f64) -> f64 {
+        self.ray_to_bank(p, dir, max_range, true)
+            .min(self.ray_to_bank(p, dir, max_range, false))
+    }
+
+    /// Water velocity at a point with frame `f`, m/s.
+    pub fn current_in_frame(&self, f: &Frame) -> Vec2 {
+        if self.current.max_speed == 0.0 || !f.between_banks() {
+            return Vec2::ZERO;
+        }
+        let half = if f.offset >= 0.0 { f.half_left } else { f.half_right };
+        let eta = (f.offset.abs() / half).min(1.0);
+        let speed = self.current.max_speed * (1.0 - eta.powf(self.current.exponent));
+        crate::geom::unit(f.tangent_heading) * speed
+    }
+
+    /// Water velocity at `p`, m/s.
+    pub fn current_at(&self, p: Vec2) -> Vec2 {
+        self.current_in_frame(&self.frame(p))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn straight(len: f64, half: f64) -> River {
+        let c: Vec<Vec2> = (0..=(len as usize)).map(|i| Vec2::new(i as f64, 0.0)).collect();
+        let n = c.len();
+        River::from_centreline(c, vec![half; n], vec![half; n], Current::default()).unwrap()
+    }
+
+    #[test]
+    fn straight_channel_frame() {
+        let r = straight(100.0, 10.0);
+        let f = r.frame(Vec2::new(30.5, 4.0));
+        assert!((f.s - 30.5).abs() < 1e-12);
+        assert!((f.offset - 4.0).abs() < 1e-12);
+        assert!((f.width() - 20.0).abs() < 1e-12);
+        let (dl, dr) = r.bank_distances(Vec2::new(30.5, 4.0));
+        assert!((dl - 6.0).abs() < 1e-12 && (dr - 14.0).abs() < 1e-12);
+        assert!(r.is_water(Vec2::new(50.0, 9.9)));
+        assert!(!r.is_water(Vec2::new(50.0, 10.1)));
+        assert!(!r.is_water(Vec2::new(-0.5, 0.0)));
+        let beyond = r.frame(Vec2::new(105.0, 1.0));
+        assert!((beyond.s - 105.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn crossing_banks_are_rejected() {
+        let left = vec![Vec2::new(0.0, 10.0), Vec2::new(50.0, 10.0), Vec2::new(100.0, -10.0)];
+        let right = vec![Vec2::new(0.0, -10.0), Vec2::new(50.0, -10.0), Vec2::new(100.0, 10.0)];
+        let e = River::from_banks(left, right, Current::default()).unwrap_err();
+        assert!(e.to_string().contains("banks cross"), "{e}");
+    }
+
+    #[test]
+    fn parabolic_current_profile() {
+        let r = straight(100.0, 10.0)
+            .with_current(Current {
+                max_speed: 1.0,
+                exponent: 2.0,
+            })
+            .unwrap();
+        assert!((r.current_at(Vec2::new(50.0, 0.0)).x - 1.0).abs() < 1e-12);
+        assert!((r.current_at(Vec2::new(50.0, 5.0)).x - 0.75).abs() < 1e-12);
+        assert_eq!(r.current_at(Vec2::new(50.0, 12.0)), Vec2::ZERO);
+    }
+}

@@ -1,0 +1,480 @@
+//! Scenario specifications: plain data (serde), read from TOML, from JSON or from a Python dict,
+//! with every unknown key rejected and every value checked before a world is built.
+//!
+//! ```toml
+//! name = "example"
+//! [river]
+//! kind = "generated"      # or "kerian", "geojson", "csv", "banks"
+//! seed = 7
+//! length = 1200.0
+//! [current]
+//! max_speed = 0.5
+//! [asv]
+//! station = 10.0          # or position = [x, y]
+//! speed = 2.5
+//! [[obstacles]]
+//! station = 400.0
+//! offset = -3.0
+//! radius = 5.0
+//! [[targets]]
+//! station = 900.0
+//! direction = "upstream"
+//! speed = 1.5
+//! ```
+//!
+//! The built-in scenarios of the source paper are [`Scenario::paper_overtaking`] and
+//! [`Scenario::paper_head_on`].
+
+use crate::error::{Error, Result, finite, non_negative, positive};
+use crate::geom::{Vec2, deg};
+use crate::planner::{ApfParams, Method};
+use crate::river::{Current, GeneratorParams, River, kerian_reach};
+use crate::sensors::BankSensor;
+use crate::traffic::{Obstacle, TargetShip};
+use crate::vessel::{Autopilot, Model, ModelKind, Vessel};
+use crate::world::{SimParams, World};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// Where the river comes from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum RiverSpec {
+    /// The built-in Kerian reach of the paper.
+    Kerian,
+    /// A procedural river.
+    Generated(GeneratorParams),
+    /// Bank lines from a GeoJSON file.
+    Geojson { path: String },
+    /// Bank lines from a CSV file (`bank,x,y`).
+    Csv { path: String },
+    /// Bank lines given inline, upstream to downstream.
+    Banks { left: Vec<[f64; 2]>, right: Vec<[f64; 2]> },
+}
+
+impl Default for RiverSpec {
+    fn default() -> Self {
+        RiverSpec::Kerian
+    }
+}
+
+impl RiverSpec {
+    /// Builds the river with the given current.
+    pub fn build(&self, current: Current) -> Result<River> {
+        let pts = |v: &[[f64; 2]]| v.iter().map(|p| Vec2::new(p[0], p[1])).collect::<Vec<_>>();
+        match self {
+            RiverSpec::Kerian => kerian_reach(current),
+            RiverSpec::Generated(p) => {
+                p.validate("river.")?;
+                p.generate(current)
+            }
+            RiverSpec::Geojson { path } => River::from_geojson_file(path, current),
+            RiverSpec::Csv { path } => River::from_csv_file(path, current),
+            RiverSpec::Banks { left, right } => River::from_banks(pts(left), pts(right), current),
+        }
+    }
+}
+
+/// Direction of travel along the river.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Direction {
+    #[default]
+    Downstream,
+    Upstream,
+}
+
+/// A place in the river: an absolute `position`, or a `station` and lateral `offset` (the three
+/// fields every ASV, obstacle and target spec carries).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Placement {
+    position: Option<[f64; 2]>,
+    station: Option<f64>,
+    offset: f64,
+}
+
+fn place(position: Option<[f64; 2]>, station: Option<f64>, offset: f64) -> Placement {
+    Placement {
+        position,
+        station,
+        offset,
+    }
+}
+
+impl Placement {
+    fn resolve(&self, field: &str, river: &River, default_station: f64) -> Result<Vec2> {
+        if let Some([x, y]) = self.position {
+            finite(&format!("{field}.position[0]"), x)?;
+            finite(&format!("{field}.position[1]"), y)?;
+            return Ok(Vec2::new(x, y));
+        }
+        let s = self.station.unwrap_or(default_station);
+        finite(&format!("{field}.station"), s)?;
+        finite(&format!("{field}.offset"), self.offset)?;
+        if !(0.0..=river.length()).contains(&s) {
+            return Err(Error::invalid(
+                format!("{field}.station"),
+                s,
+                format!("must lie on the reach, 0 to {:.1} m", river.length()),
+            ));
+        }
+        Ok(river.point_at(s, self.offset))
+    }
+}
+
+/// The ASV.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AsvSpec {
+    /// Absolute position `[x, y]`, m; wins over `station`/`offset`.
+    pub position: Option<[f64; 2]>,
+    /// Station along the centreline, m.
+    pub station: Option<f64>,
+    /// Lateral offset from the centreline, m, positive to the left looking downstream.
+    pub offset: f64,
+    /// Initial heading, degrees (counter-clockwise from east); default: along the river.
+    pub heading_deg: Option<f64>,
+    /// Constant surge-speed setpoint, m/s.
+    pub speed: f64,
+    /// Hull radius for collisions, m.
+    pub radius: f64,
+    /// Dynamics model.
+    pub model: ModelKind,
+    /// Lane the expert planners keep, m from the centreline, positive to port.
+    pub lane_offset: f64,
+    /// Heading autopilot gains.
+    pub autopilot: Autopilot,
+}
+
+impl Default for AsvSpec {
+    fn default() -> Self {
+        AsvSpec {
+            position: None,
+            station: None,
+            offset: 0.0,
+            heading_deg: None,
+            speed: 2.5,
+            radius: 2.0,
+            model: ModelKind::Nomoto,
+            lane_offset: 0.0,
+            autopilot: Autopilot::default(),
+        }
+    }
+}
+
+/// A static circular obstacle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Absolute position `[x, y]`, m; wins over `station`/`offset`.
+    #[serde(default)]
+    pub position: Option<[f64; 2]>,
+    /// Station along the centreline, m.
+    #[serde(default)]
+    pub station: Option<f64>,
+    /// Lateral offset from the centreline, m, positive to the left looking downstream.
+    #[serde(default)]
+    pub offset: f64,
+    /// Radius, m.
+    pub radius: f64,
+}
+
+/// A target ship.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSpec {
+    /// Absolute position `[x, y]`, m; wins over `station`/`offset`.
+    #[serde(default)]
+    pub position: Option<[f64; 2]>,
+    /// Station along the centreline, m.
+    #[serde(default)]
+    pub station: Option<f64>,
+    /// Lateral offset from the centreline, m, positive to the left looking downstream.
+    #[serde(default)]
+    pub offset: f64,
+    /// Direction of travel.
+    #[serde(default)]
+    pub direction: Direction,
+    /// Constant speed through the water, m/s.
+    pub speed: f64,
+    /// Lane offset, m from the centreline, positive to the target's own port side.
+    #[serde(default)]
+    pub lane_offset: f64,
+    /// Hull radius, m (ASV-sized by default).
+    #[serde(default = "default_radius")]
+    pub radius: f64,
+    /// Initial heading, degrees; default: along the river in its direction of travel.
+    #[serde(default)]
+    pub heading_deg: Option<f64>,
+    /// How it avoids others: "balance" (no avoidance, default) or an APF method.
+    #[serde(default = "default_avoidance")]
+    pub avoidance: Method,
+    /// Dynamics model.
+    #[serde(default = "default_model")]
+    pub model: ModelKind,
+}
+
+fn default_radius() -> f64 {
+    2.0
+}
+fn default_avoidance() -> Method {
+    Method::Balance
+}
+fn default_model() -> ModelKind {
+    ModelKind::Nomoto
+}
+
+/// A whole scenario.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    pub name: String,
+    pub river: RiverSpec,
+    pub current: Current,
+    pub asv: AsvSpec,
+    pub obstacles: Vec<ObstacleSpec>,
+    pub targets: Vec<TargetSpec>,
+    pub sim: SimParams,
+    /// Planner parameters, for the expert policies and for targets that avoid.
+    pub planner: ApfParams,
+}
+
+fn heading_along(river: &River, p: Vec2, direction: Direction) -> f64 {
+    let h = river.frame(p).tangent_heading;
+    match direction {
+        Direction::Downstream => h,
+        Direction::Upstream => h + std::f64::consts::PI,
+    }
+}
+
+fn check_in_water(field: &str, river: &River, p: Vec2, clearance: f64) -> Result<()> {
+    let value = format!("[{:.3}, {:.3}]", p.x, p.y);
+    if !river.is_water(p) {
+        return Err(Error::invalid(field, value, "is not in the river"));
+    }
+    let (dl, dr) = river.bank_distances(p);
+    if dl.min(dr) <= clearance {
+        return Err(Error::invalid(
+            field,
+            value,
+            format!("lies within {clearance} m of a bank"),
+        ));
+    }
+    Ok(())
+}
+
+impl Scenario {
+    /// Parses a scenario from TOML text.
+    pub fn from_toml_str(text: &str) -> Result<Scenario> {
+        toml::from_str(text)
+            .map_err(|e| Error::parse("scenario TOML", e.message().to_string() + &span_hint(text, e.span())))
+    }
+
+    /// Parses a scenario from JSON text.
+    pub fn from_json_str(text: &str) -> Result<Scenario> {
+        serde_json::from_str(text).map_err(|e| Error::parse("scenario JSON", e))
+    }
+
+    /// A built-in scenario by name: `paper-overtaking`, `paper-head-on` or `paper-free`.
+    pub fn builtin(name: &str) -> Result<Scenario> {
+        match name {
+            "paper-overtaking" => Ok(Self::paper_overtaking()),
+            "paper-head-on" => Ok(Self::paper_head_on()),
+            "paper-free" => Ok(Self::paper_free()),
+            other => Err(Error::invalid(
+                "scenario",
+                format!("{other:?}"),
+                "unknown built-in scenario; known: paper-overtaking, paper-head-on, paper-free",
+            )),
+        }
+    }
+
+    /// Names of the built-in scenarios.
+    pub const BUILTIN: [&'static str; 3] = ["paper-overtaking", "paper-head-on", "paper-free"];
+
+    fn paper_base(name: &str) -> Scenario {
+        Scenario {
+            name: name.to_string(),
+            river: RiverSpec::Kerian,
+            asv: AsvSpec {
+                position: Some([0.0, 10.0]),
+                heading_deg: Some(0.0),
+                ..AsvSpec::default()
+            },
+            sim: SimParams {
+                end_on_target_collision: true,
+                max_time: 700.0,
+                ..SimParams::default()
+            },
+            ..Scenario::default()
+        }
+    }
+
+    /// The static obstacle of both paper scenarios: diameter 10 m at (440, −215), nudged 1.5 m
+    /// south so that it lies 3 m to starboard of the ASV's natural track (DESIGN §1).
+    fn paper_obstacle() -> ObstacleSpec {
+        ObstacleSpec {
+            position: Some([440.0, -216.5]),
+            station: None,
+            offset: 0.0,
+            radius: 5.0,
+        }
+    }
+
+    /// Paper Figures 3–4: the ASV overtakes a target ship sailing west to east at 0.7 m/s from
+    /// (200, −240) on a lane 3 m to its own starboard, with one static obstacle.
+    pub fn paper_overtaking() -> Scenario {
+        let mut s = Self::paper_base("paper-overtaking");
+        s.obstacles = vec![Self::paper_obstacle()];
+        s.targets = vec![TargetSpec {
+            position: Some([200.0, -240.0]),
+            station: None,
+            offset: 0.0,
+            direction: Direction::Downstream,
+            speed: 0.7,
+            lane_offset: -3.0,
+            radius: 2.0,
+            heading_deg: None,
+            avoidance: Method::Balance,
+            model: ModelKind::Nomoto,
+        }];
+        s
+    }
+
+    /// Paper Figures 5–6: head-on. The ASV keeps a lane 3 m to port; the target ship sails east
+    /// to west at 1.5 m/s from (1000, −130) on the centreline, so the tracks overlap at the meeting.
+    pub fn paper_head_on() -> Scenario {
+        let mut s = Self::paper_base("paper-head-on");
+        s.asv.lane_offset = 3.0;
+        s.obstacles = vec![Self::paper_obstacle()];
+        s.targets = vec![TargetSpec {
+            position: Some([1000.0, -130.0]),
+            station: None,
+            offset: 0.0,
+            direction: Direction::Upstream,
+            speed: 1.5,
+            lane_offset: 0.0,
+            radius: 2.0,
+            heading_deg: None,
+            avoidance: Method::Balance,
+            model: ModelKind::Nomoto,
+        }];
+        s
+    }
+
+    /// The Kerian reach with no obstacles: balance control alone, sailing to the end.
+    pub fn paper_free() -> Scenario {
+        let mut s = Self::paper_base("paper-free");
+        s.sim.end_on_target_collision = false;
+        s
+    }
+
+    /// Checks the values that do not need the river.
+    pub fn validate(&self) -> Result<()> {
+        self.current.validate("current.")?;
+        self.sim.validate("sim.")?;
+        self.planner.validate("planner.")?;
+        self.asv.autopilot.validate("asv.autopilot.")?;
+        non_negative("asv.speed", self.asv.speed)?;
+        positive("asv.radius", self.asv.radius)?;
+        finite("asv.lane_offset", self.asv.lane_offset)?;
+        if let Some(h) = self.asv.heading_deg {
+            finite("asv.heading_deg", h)?;
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            positive(&format!("obstacles[{i}].radius"), o.radius)?;
+        }
+        for (i, t) in self.targets.iter().enumerate() {
+            non_negative(&format!("targets[{i}].speed"), t.speed)?;
+            positive(&format!("targets[{i}].radius"), t.radius)?;
+            finite(&format!("targets[{i}].lane_offset"), t.lane_offset)?;
+            if let Some(h) = t.heading_deg {
+                finite(&format!("targets[{i}].heading_deg"), h)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Builds the river and the world.
+    pub fn build(&self) -> Result<World> {
+        self.validate()?;
+        let river = Arc::new(self.river.build(self.current)?);
+        self.build_on(river)
+    }
+
+    /// Builds the world on an already built river (its current is the river's own).
+    pub fn build_on(&self, river: Arc<River>) -> Result<World> {
+        self.validate()?;
+        let a = &self.asv;
+        let p = place(a.position, a.station, a.offset).resolve("asv", &river, 10.0)?;
+        check_in_water("asv.position", &river, p, a.radius)?;
+        let psi = a
+            .heading_deg
+            .map(deg)
+            .unwrap_or_else(|| heading_along(&river, p, Direction::Downstream));
+        let mut asv = Vessel::new(Model::of_kind(a.model), p, psi, a.speed, a.radius)?;
+        asv.autopilot = a.autopilot;
+
+        let mut obstacles = Vec::with_capacity(self.obstacles.len());
+        for (i, o) in self.obstacles.iter().enumerate() {
+            let field = format!("obstacles[{i}]");
+            let q = place(o.position, o.station, o.offset).resolve(&field, &river, river.length() / 2.0)?;
+            check_in_water(&format!("{field}.position"), &river, q, 0.0)?;
+            if (q - p).length() <= o.radius + a.radius {
+                return Err(Error::invalid(
+                    format!("{field}.position"),
+                    format!("[{:.3}, {:.3}]", q.x, q.y),
+                    "overlaps the ASV at the start",
+                ));
+            }
+            obstacles.push(Obstacle {
+                position: q,
+                radius: o.radius,
+            });
+        }
+
+        let mut targets = Vec::with_capacity(self.targets.len());
+        for (i, t) in self.targets.iter().enumerate() {
+            let field = format!("targets[{i}]");
+            let q = place(t.position, t.station, t.offset).resolve(&field, &river, river.length() / 2.0)?;
+            check_in_water(&format!("{field}.position"), &river, q, t.radius)?;
+            if (q - p).length() <= t.radius + a.radius {
+                return Err(Error::invalid(
+                    format!("{field}.position"),
+                    format!("[{:.3}, {:.3}]", q.x, q.y),
+                    "overlaps the ASV at the start",
+                ));
+            }
+            let psi = t
+                .heading_deg
+                .map(deg)
+                .unwrap_or_else(|| heading_along(&river, q, t.direction));
+            targets.push(TargetShip {
+                vessel: Vessel::new(Model::of_kind(t.model), q, psi, t.speed, t.radius)?,
+                lane_offset: t.lane_offset,
+                downstream: t.direction == Direction::Downstream,
+                avoidance: t.avoidance,
+                active: true,
+            });
+        }
+        World::new(river, self.sim, self.planner, asv, a.lane_offset, obstacles, targets)
+    }
+
+    /// The sensor the planners use for bank distances.
+    pub fn bank_sensor(&self) -> BankSensor {
+        self.sim.bank_sensor
+    }
+}
+
+/// A "(line L, column C)" hint for a TOML error span.
+fn span_hint(text: &str, span: Option<std::ops::Range<usize>>) -> String {
+    match span {
+        Some(r) => {
+            let before = &text[..r.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            format!(" (line {line}, column {col})")
+        }
+        None => String::new(),
+    }
+}

@@ -1,0 +1,248 @@
+//! Vessel dynamics behind one trait, the heading autopilot, and RK4 integration.
+//!
+//! Every model shares the state `[x, y, ψ, u, v, r]`: position (m), heading (rad), surge and sway
+//! speed through the water (m/s) and yaw rate (rad/s). The water itself moves with the river
+//! current `c`, so the kinematics are `ẋ = u cos ψ − v sin ψ + c_x`, `ẏ = u sin ψ + v cos ψ + c_y`
+//! (the relative-velocity formulation for an irrotational current, Fossen 2021 §10.3). The
+//! current is sampled once per physics step at the vessel's position and held over that step.
+//!
+//! Both models take the same input: a yaw-rate demand `δ` (rad/s) from the autopilot and a
+//! surge-speed setpoint (m/s). Each model's yaw responds to `δ` with unit steady-state gain and a
+//! time constant of about 1 s, so one autopilot tuning serves both.
+
+mod nomoto;
+mod otter;
+
+pub use nomoto::Nomoto;
+pub use otter::Otter;
+
+use crate::error::{Error, Result};
+use crate::geom::{Vec2, deg, wrap_angle};
+use serde::{Deserialize, Serialize};
+
+/// State of one vessel.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct VesselState {
+    /// East position, m.
+    pub x: f64,
+    /// North position, m.
+    pub y: f64,
+    /// Heading, rad (not wrapped: it accumulates turns, so the autopilot error is wrapped instead).
+    pub psi: f64,
+    /// Surge speed through the water, m/s.
+    pub u: f64,
+    /// Sway speed through the water, m/s.
+    pub v: f64,
+    /// Yaw rate, rad/s.
+    pub r: f64,
+}
+
+impl VesselState {
+    /// Position.
+    pub fn position(&self) -> Vec2 {
+        Vec2::new(self.x, self.y)
+    }
+
+    /// Velocity over ground when the water moves with `current`.
+    pub fn ground_velocity(&self, current: Vec2) -> Vec2 {
+        let (s, c) = self.psi.sin_cos();
+        Vec2::new(self.u * c - self.v * s, self.u * s + self.v * c) + current
+    }
+
+    fn to_array(self) -> [f64; 6] {
+        [self.x, self.y, self.psi, self.u, self.v, self.r]
+    }
+
+    fn from_array(a: [f64; 6]) -> Self {
+        VesselState {
+            x: a[0],
+            y: a[1],
+            psi: a[2],
+            u: a[3],
+            v: a[4],
+            r: a[5],
+        }
+    }
+}
+
+/// Control input shared by all models.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlInput {
+    /// Yaw-rate demand, rad/s.
+    pub delta: f64,
+    /// Surge-speed setpoint, m/s.
+    pub surge: f64,
+}
+
+/// A vessel's equations of motion.
+pub trait VesselModel {
+    /// Time derivative of the body velocities `(u̇, v̇, ṙ)` for `state` under `input`.
+    fn accelerations(&self, state: &VesselState, input: &ControlInput) -> [f64; 3];
+
+    /// Largest steady yaw rate the model reaches, rad/s; the autopilot saturates `δ` to it.
+    fn max_yaw_rate(&self) -> f64;
+
+    /// Full state derivative, with the current `current` drifting the vessel.
+    fn derivative(&self, state: &VesselState, input: &ControlInput, current: Vec2) -> [f64; 6] {
+        let vel = state.ground_velocity(current);
+        let [du, dv, dr] = self.accelerations(state, input);
+        [vel.x, vel.y, state.r, du, dv, dr]
+    }
+}
+
+/// The available vessel models (static dispatch).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelKind {
+    /// First-order Nomoto yaw with constant surge speed.
+    Nomoto,
+    /// 3-DOF surge–sway–yaw model of an Otter-class ASV.
+    Otter,
+}
+
+/// A concrete model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Model {
+    Nomoto(Nomoto),
+    Otter(Otter),
+}
+
+impl Model {
+    /// The default-parameter model of `kind`.
+    pub fn of_kind(kind: ModelKind) -> Model {
+        match kind {
+            ModelKind::Nomoto => Model::Nomoto(Nomoto::default()),
+            ModelKind::Otter => Model::Otter(Otter::default()),
+        }
+    }
+}
+
+impl VesselModel for Model {
+    fn accelerations(&self, state: &VesselState, input: &ControlInput) -> [f64; 3] {
+        match self {
+            Model::Nomoto(m) => m.accelerations(state, input),
+            Model::Otter(m) => m.accelerations(state, input),
+        }
+    }
+    fn max_yaw_rate(&self) -> f64 {
+        match self {
+            Model::Nomoto(m) => m.max_yaw_rate(),
+            Model::Otter(m) => m.max_yaw_rate(),
+        }
+    }
+}
+
+/// One classical RK4 step of length `dt` with the input and current held constant.
+pub fn rk4<M: VesselModel + ?Sized>(
+    model: &M,
+    state: &VesselState,
+    input: &ControlInput,
+    current: Vec2,
+    dt: f64,
+) -> VesselState {
+    let x0 = state.to_array();
+    let add = |a: [f64; 6], k: [f64; 6], h: f64| std::array::from_fn(|i| a[i] + h * k[i]);
+    let k1 = model.derivative(state, input, current);
+    let k2 = model.derivative(&VesselState::from_array(add(x0, k1, dt / 2.0)), input, current);
+    let k3 = model.derivative(&VesselState::from_array(add(x0, k2, dt / 2.0)), input, current);
+    let k4 = model.derivative(&VesselState::from_array(add(x0, k3, dt)), input, current);
+    VesselState::from_array(std::array::from_fn(|i| {
+        x0[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    }))
+}
+
+/// PD heading autopilot: `δ = sat(kp · wrap(ψ_d − ψ) − kd · r, r_max)`.
+///
+/// With a unit-gain, 1 s yaw response, `kp = 3 s⁻¹` and `kd = 1.5` give a well-damped heading
+/// loop that follows a 10° step in about 2 s (the tuning that reproduced the paper, DESIGN §2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Autopilot {
+    /// Proportional gain, 1/s.
+    pub kp: f64,
+    /// Derivative gain on the yaw rate (dimensionless).
+    pub kd: f64,
+}
+
+impl Default for Autopilot {
+    fn default() -> Self {
+        Autopilot { kp: 3.0, kd: 1.5 }
+    }
+}
+
+impl Autopilot {
+    /// Yaw-rate demand to steer `state` towards heading `psi_d`, saturated to `max_rate`.
+    pub fn demand(&self, state: &VesselState, psi_d: f64, max_rate: f64) -> f64 {
+        let e = wrap_angle(psi_d - state.psi);
+        (self.kp * e - self.kd * state.r).clamp(-max_rate, max_rate)
+    }
+
+    /// Checks the gains.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        crate::error::non_negative(&format!("{prefix}kp"), self.kp)?;
+        crate::error::non_negative(&format!("{prefix}kd"), self.kd)?;
+        Ok(())
+    }
+}
+
+/// A vessel: model, state, autopilot, speed setpoint and hull radius.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Vessel {
+    pub model: Model,
+    pub state: VesselState,
+    pub autopilot: Autopilot,
+    /// Surge-speed setpoint, m/s.
+    pub speed: f64,
+    /// Radius of the circle standing for the hull in collision checks, m.
+    pub radius: f64,
+    /// Heading the autopilot steers for, rad.
+    pub heading_command: f64,
+}
+
+/// Default yaw-rate limit of both models: 10°/s (Fossen's Otter reference model, `r_max`).
+pub fn default_max_yaw_rate() -> f64 {
+    deg(10.0)
+}
+
+impl Vessel {
+    /// A vessel at `position` heading `psi`, already moving at `speed`.
+    pub fn new(model: Model, position: Vec2, psi: f64, speed: f64, radius: f64) -> Result<Vessel> {
+        crate::error::finite("heading", psi)?;
+        crate::error::non_negative("speed", speed)?;
+        crate::error::positive("radius", radius)?;
+        if !(position.x.is_finite() && position.y.is_finite()) {
+            return Err(Error::invalid(
+                "position",
+                format!("[{}, {}]", position.x, position.y),
+                "must be finite",
+            ));
+        }
+        Ok(Vessel {
+            model,
+            state: VesselState {
+                x: position.x,
+                y: position.y,
+                psi,
+                u: speed,
+                v: 0.0,
+                r: 0.0,
+            },
+            autopilot: Autopilot::default(),
+            speed,
+            radius,
+            heading_command: psi,
+        })
+    }
+
+    /// Advances one physics step of `dt` seconds in water moving at `current`.
+    pub fn step(&mut self, dt: f64, current: Vec2) {
+        let delta = self
+            .autopilot
+            .demand(&self.state, self.heading_command, self.model.max_yaw_rate());
+        let input = ControlInput {
+            delta,
+            surge: self.speed,
+        };
+        self.state = rk4(&self.model, &self.state, &input, current, dt);
+    }
+}

@@ -1,0 +1,576 @@
+//! One episode: the river, the ASV, obstacles and target ships, stepped one control period at a
+//! time.
+//!
+//! [`World::step`] takes the ASV's commanded heading, holds it for `control_dt` seconds and
+//! integrates every vessel in physics steps of `dt` (RK4). At the start of each control period the
+//! target ships choose their own headings (balance control along their lanes, or an APF method).
+//! After every physics step the world checks, in this order: ASV grounding, ASV collision with an
+//! obstacle or a target ship, target ships hitting obstacles or the banks, the ASV reaching the
+//! end of the reach; then, after the control period, the time limit. The first ending found ends
+//! the episode; every collision is also logged as an [`Event`].
+
+use crate::colreg::{EncounterRecord, Side};
+use crate::error::{Error, Result, positive};
+use crate::geom::Vec2;
+use crate::planner::{ApfParams, Decision, Method, ObstacleView, OwnShip, in_dynamic_influence, plan};
+use crate::river::River;
+use crate::sensors::{BankSensor, measure_banks};
+use crate::traffic::{Obstacle, TargetShip};
+use crate::vessel::{Vessel, VesselState};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// Simulation settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimParams {
+    /// Physics step, s.
+    pub dt: f64,
+    /// Control period (one `step`), s; a whole number of physics steps.
+    pub control_dt: f64,
+    /// Time limit, s.
+    pub max_time: f64,
+    /// End the episode when a target ship hits a static obstacle (the paper's runs do).
+    pub end_on_target_collision: bool,
+    /// The ASV has reached the end of the reach within this distance of its last station, m.
+    pub end_margin: f64,
+    /// How the planners measure the bank distances.
+    pub bank_sensor: BankSensor,
+    /// Keep the trajectory of every physics step.
+    pub record: bool,
+}
+
+impl Default for SimParams {
+    fn default() -> Self {
+        SimParams {
+            dt: 0.1,
+            control_dt: 1.0,
+            max_time: 1000.0,
+            end_on_target_collision: false,
+            end_margin: 5.0,
+            bank_sensor: BankSensor::Nearest,
+            record: false,
+        }
+    }
+}
+
+impl SimParams {
+    /// Number of physics steps per control period.
+    pub fn substeps(&self) -> usize {
+        (self.control_dt / self.dt).round() as usize
+    }
+
+    /// Checks every field, naming the first bad one.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        positive(&format!("{prefix}dt"), self.dt)?;
+        positive(&format!("{prefix}control_dt"), self.control_dt)?;
+        positive(&format!("{prefix}max_time"), self.max_time)?;
+        crate::error::non_negative(&format!("{prefix}end_margin"), self.end_margin)?;
+        let n = self.control_dt / self.dt;
+        if n.round() < 1.0 || (n - n.round()).abs() > 1e-6 {
+            return Err(Error::invalid(
+                format!("{prefix}control_dt"),
+                self.control_dt,
+                format!("must be a whole multiple of dt ({})", self.dt),
+            ));
+        }
+        if n > 10_000.0 {
+            return Err(Error::invalid(
+                format!("{prefix}control_dt"),
+                self.control_dt,
+                "needs more than 10000 physics steps",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One of the things the ASV can meet: static obstacle `i` or target ship `i`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Thing {
+    Obstacle(usize),
+    Target(usize),
+}
+
+impl Thing {
+    /// A short label, `obstacle 0` or `target 1`.
+    pub fn label(self) -> String {
+        match self {
+            Thing::Obstacle(i) => format!("obstacle {i}"),
+            Thing::Target(i) => format!("target {i}"),
+        }
+    }
+}
+
+/// Why an episode ended.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EndReason {
+    /// The ASV touched a bank.
+    Grounding,
+    /// The ASV hit an obstacle or a target ship.
+    Collision(Thing),
+    /// A target ship hit a static obstacle (with `end_on_target_collision`).
+    TargetCollision { target: usize, obstacle: usize },
+    /// The ASV reached the downstream end of the reach (or left it upstream).
+    EndOfReach,
+    /// The time limit ran out.
+    TimeLimit,
+}
+
+impl EndReason {
+    /// Name used in tables and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            EndReason::Grounding => "grounding",
+            EndReason::Collision(_) => "collision",
+            EndReason::TargetCollision { .. } => "target-collision",
+            EndReason::EndOfReach => "end-of-reach",
+            EndReason::TimeLimit => "time-limit",
+        }
+    }
+
+    /// Whether the ASV itself came to harm.
+    pub fn asv_failed(self) -> bool {
+        matches!(self, EndReason::Grounding | EndReason::Collision(_))
+    }
+}
+
+/// Something that happened during the episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Event {
+    /// Time, s.
+    pub time: f64,
+    pub kind: EventKind,
+}
+
+/// The kinds of [`Event`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EventKind {
+    AsvGrounding,
+    AsvCollision(Thing),
+    TargetCollision { target: usize, obstacle: usize },
+    TargetGrounding(usize),
+    TargetLeftReach(usize),
+}
+
+/// Recorded trajectory, one sample per physics step (and the initial state).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trajectory {
+    pub time: Vec<f64>,
+    pub asv: Vec<VesselState>,
+    /// Station and lateral offset of the ASV, m.
+    pub asv_frame: Vec<(f64, f64)>,
+    /// Positions of each target ship.
+    pub targets: Vec<Vec<Vec2>>,
+}
+
+impl Trajectory {
+    /// Root-mean-square lateral offset of the ASV over samples whose x lies in `[lo, hi)`,
+    /// or `None` when the ASV was never there.
+    pub fn rms_offset_over_x(&self, lo: f64, hi: f64) -> Option<f64> {
+        let (mut sum, mut n) = (0.0, 0usize);
+        for (st, (_, off)) in self.asv.iter().zip(&self.asv_frame) {
+            if st.x >= lo && st.x < hi {
+                sum += off * off;
+                n += 1;
+            }
+        }
+        (n > 0).then(|| (sum / n as f64).sqrt())
+    }
+}
+
+/// One episode's state.
+#[derive(Debug, Clone)]
+pub struct World {
+    river: Arc<River>,
+    sim: SimParams,
+    planner: ApfParams,
+    asv: Vessel,
+    asv_lane: f64,
+    obstacles: Vec<Obstacle>,
+    targets: Vec<TargetShip>,
+    /// Current at each vessel (ASV first), sampled at the last physics step.
+    currents: Vec<Vec2>,
+    time: f64,
+    control_steps: u64,
+    end: Option<EndReason>,
+    events: Vec<Event>,
+    records: Vec<EncounterRecord>,
+    trajectory: Option<Trajectory>,
+}
+
+impl World {
+    /// Assembles a world; [`crate::scenario::Scenario::build`] is the usual way in.
+    pub fn new(
+        river: Arc<River>,
+        sim: SimParams,
+        planner: ApfParams,
+        asv: Vessel,
+        asv_lane: f64,
+        obstacles: Vec<Obstacle>,
+        targets: Vec<TargetShip>,
+    ) -> Result<World> {
+        sim.validate("sim.")?;
+        planner.validate("planner.")?;
+        let n_things = obstacles.len() + targets.len();
+        let mut w = World {
+            currents: vec![Vec2::ZERO; 1 + targets.len()],
+            river,
+            sim,
+            planner,
+            asv,
+            asv_lane,
+            obstacles,
+            targets,
+            time: 0.0,
+            control_steps: 0,
+            end: None,
+            events: Vec::new(),
+            records: vec![EncounterRecord::default(); n_things],
+            trajectory: None,
+        };
+        w.sample_currents();
+        if sim.record {
+            w.trajectory = Some(Trajectory {
+                targets: vec![Vec::new(); w.targets.len()],
+                ..Trajectory::default()
+            });
+        }
+        w.update_records();
+        w.record();
+        Ok(w)
+    }
+
+    pub fn river(&self) -> &Arc<River> {
+        &self.river
+    }
+    pub fn sim(&self) -> &SimParams {
+        &self.sim
+    }
+    pub fn planner_params(&self) -> &ApfParams {
+        &self.planner
+    }
+    pub fn asv(&self) -> &Vessel {
+        &self.asv
+    }
+    pub fn asv_lane(&self) -> f64 {
+        self.asv_lane
+    }
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.obstacles
+    }
+    pub fn targets(&self) -> &[TargetShip] {
+        &self.targets
+    }
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    pub fn control_steps(&self) -> u64 {
+        self.control_steps
+    }
+    pub fn end(&self) -> Option<EndReason> {
+        self.end
+    }
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
+    pub fn trajectory(&self) -> Option<&Trajectory> {
+        self.trajectory.as_ref()
+    }
+
+    /// Encounter records, static obstacles first, then target ships.
+    pub fn encounters(&self) -> Vec<(Thing, EncounterRecord)> {
+        let things = (0..self.obstacles.len())
+            .map(Thing::Obstacle)
+            .chain((0..self.targets.len()).map(Thing::Target));
+        things.zip(self.records.iter().copied()).collect()
+    }
+
+    /// Ground velocity of the ASV, m/s.
+    pub fn asv_velocity(&self) -> Vec2 {
+        self.asv.state.ground_velocity(self.currents[0])
+    }
+
+    /// Ground velocity of target ship `i`, m/s (zero once it has stopped).
+    pub fn target_velocity(&self, i: usize) -> Vec2 {
+        let t = &self.targets[i];
+        if t.active {
+            t.vessel.state.ground_velocity(self.currents[i + 1])
+        } else {
+            Vec2::ZERO
+        }
+    }
+
+    /// Everything the ASV may collide with, as the planners see it: obstacles, then targets.
+    pub fn obstacle_views(&self) -> Vec<ObstacleView> {
+        let mut v = Vec::with_capacity(self.obstacles.len() + self.targets.len());
+        self.obstacle_views_into(&mut v);
+        v
+    }
+
+    fn obstacle_views_into(&self, v: &mut Vec<ObstacleView>) {
+        v.clear();
+        v.extend(self.obstacles.iter().map(|o| ObstacleView {
+            position: o.position,
+            velocity: Vec2::ZERO,
+            radius: o.radius,
+        }));
+        v.extend(self.targets.iter().enumerate().map(|(i, t)| ObstacleView {
+            position: t.vessel.state.position(),
+            velocity: self.target_velocity(i),
+            radius: t.vessel.radius,
+        }));
+    }
+
+    fn own_ship(&self, vessel: &Vessel, velocity: Vec2, downstream: bool, lane: f64) -> OwnShip {
+        let m = measure_banks(
+            &self.river,
+            vessel.state.position(),
+            vessel.state.psi,
+            velocity,
+            downstream,
+            self.sim.bank_sensor,
+        );
+        OwnShip {
+            position: vessel.state.position(),
+            velocity,
+            heading: vessel.state.psi,
+            radius: vessel.radius,
+            d_left: m.left,
+            d_right: m.right,
+            d_rate: m.rate,
+            lane_offset: lane,
+        }
+    }
+
+    /// The ASV as the planners see it.
+    pub fn asv_own_ship(&self) -> OwnShip {
+        self.own_ship(&self.asv, self.asv_velocity(), true, self.asv_lane)
+    }
+
+    /// What `method` would command for the ASV now.
+    pub fn expert(&self, method: Method) -> Decision {
+        plan(&self.planner, method, &self.asv_own_ship(), &self.obstacle_views())
+    }
+
+    /// Advances one control period with the ASV steering for `heading_command` (rad).
+    /// Returns the ending, if the episode ended during this period.
+    pub fn step(&mut self, heading_command: f64) -> Result<Option<EndReason>> {
+        if !heading_command.is_finite() {
+            return Err(Error::invalid(
+                "heading_command",
+                heading_command,
+                "must be a finite number of radians",
+            ));
+        }
+        if let Some(end) = self.end {
+            return Err(Error::invalid(
+                "step",
+                end.name(),
+                "the episode has already ended; build a new world",
+            ));
+        }
+        self.asv.heading_command = heading_command;
+        self.steer_targets();
+        for _ in 0..self.sim.substeps() {
+            self.physics_step();
+            if self.end.is_some() {
+                break;
+            }
+        }
+        self.control_steps += 1;
+        if self.end.is_none() && self.time >= self.sim.max_time - 1e-9 {
+            self.end = Some(EndReason::TimeLimit);
+        }
+        Ok(self.end)
+    }
+
+    /// Steps with `method`'s command until the episode ends.
+    pub fn run(&mut self, method: Method) -> Result<EndReason> {
+        loop {
+            let cmd = self.expert(method).heading_command;
+            if let Some(end) = self.step(cmd)? {
+                return Ok(end);
+            }
+        }
+    }
+
+    fn steer_targets(&mut self) {
+        let mut views = Vec::new();
+        for i in 0..self.targets.len() {
+            let t = self.targets[i];
+            if !t.active {
+                continue;
+            }
+            let own = self.own_ship(&t.vessel, self.target_velocity(i), t.downstream, t.lane_offset);
+            if t.avoidance != Method::Balance {
+                // Others as seen by this target: the ASV, the obstacles and the other targets.
+                self.obstacle_views_into(&mut views);
+                views.remove(self.obstacles.len() + i);
+                views.push(ObstacleView {
+                    position: self.asv.state.position(),
+                    velocity: self.asv_velocity(),
+                    radius: self.asv.radius,
+                });
+            } else {
+                views.clear();
+            }
+            let d = plan(&self.planner, t.avoidance, &own, &views);
+            self.targets[i].vessel.heading_command = d.heading_command;
+        }
+    }
+
+    fn sample_currents(&mut self) {
+        if self.river.current().max_speed == 0.0 {
+            return;
+        }
+        self.currents[0] = self.river.current_at(self.asv.state.position());
+        for (i, t) in self.targets.iter().enumerate() {
+            self.currents[i + 1] = if t.active {
+                self.river.current_at(t.vessel.state.position())
+            } else {
+                Vec2::ZERO
+            };
+        }
+    }
+
+    fn physics_step(&mut self) {
+        let dt = self.sim.dt;
+        self.asv.step(dt, self.currents[0]);
+        for (i, t) in self.targets.iter_mut().enumerate() {
+            if t.active {
+                t.vessel.step(dt, self.currents[i + 1]);
+            }
+        }
+        self.time += dt;
+        self.sample_currents();
+        self.check_events();
+        self.update_records();
+        self.record();
+    }
+
+    fn log(&mut self, kind: EventKind) {
+        self.events.push(Event { time: self.time, kind });
+    }
+
+    fn finish(&mut self, reason: EndReason) {
+        if self.end.is_none() {
+            self.end = Some(reason);
+        }
+    }
+
+    fn grounded(&self, v: &Vessel) -> bool {
+        let p = v.state.position();
+        let (dl, dr) = self.river.bank_distances(p);
+        dl <= v.radius || dr <= v.radius || !self.river.frame(p).between_banks()
+    }
+
+    fn check_events(&mut self) {
+        let p = self.asv.state.position();
+        if self.grounded(&self.asv) {
+            self.log(EventKind::AsvGrounding);
+            self.finish(EndReason::Grounding);
+        }
+        for i in 0..self.obstacles.len() {
+            let o = self.obstacles[i];
+            if (o.position - p).length() <= o.radius + self.asv.radius {
+                self.log(EventKind::AsvCollision(Thing::Obstacle(i)));
+                self.finish(EndReason::Collision(Thing::Obstacle(i)));
+            }
+        }
+        for i in 0..self.targets.len() {
+            let t = self.targets[i].vessel;
+            if (t.state.position() - p).length() <= t.radius + self.asv.radius {
+                self.log(EventKind::AsvCollision(Thing::Target(i)));
+                self.finish(EndReason::Collision(Thing::Target(i)));
+            }
+        }
+        for i in 0..self.targets.len() {
+            if !self.targets[i].active {
+                continue;
+            }
+            let t = self.targets[i].vessel;
+            let q = t.state.position();
+            if let Some(j) = self
+                .obstacles
+                .iter()
+                .position(|o| (o.position - q).length() <= o.radius + t.radius)
+            {
+                self.targets[i].active = false;
+                self.log(EventKind::TargetCollision { target: i, obstacle: j });
+                if self.sim.end_on_target_collision {
+                    self.finish(EndReason::TargetCollision { target: i, obstacle: j });
+                }
+                continue;
+            }
+            let s = self.river.frame(q).s;
+            if s <= 0.0 || s >= self.river.length() {
+                self.targets[i].active = false;
+                self.log(EventKind::TargetLeftReach(i));
+            } else if self.grounded(&t) {
+                self.targets[i].active = false;
+                self.log(EventKind::TargetGrounding(i));
+            }
+        }
+        let s = self.river.frame(p).s;
+        if s >= self.river.length() - self.sim.end_margin || s < 0.0 {
+            self.finish(EndReason::EndOfReach);
+        }
+    }
+
+    fn update_records(&mut self) {
+        let own_p = self.asv.state.position();
+        let own_v = self.asv_velocity();
+        let n_obs = self.obstacles.len();
+        for k in 0..self.records.len() {
+            let (pos, vel, radius) = if k < n_obs {
+                (self.obstacles[k].position, Vec2::ZERO, self.obstacles[k].radius)
+            } else {
+                let i = k - n_obs;
+                (
+                    self.targets[i].vessel.state.position(),
+                    self.target_velocity(i),
+                    self.targets[i].vessel.radius,
+                )
+            };
+            let view = ObstacleView {
+                position: pos,
+                velocity: vel,
+                radius,
+            };
+            let inside = in_dynamic_influence(&self.planner, own_p, own_v, self.asv.radius, &view);
+            self.records[k].update(
+                self.time,
+                own_p,
+                self.asv.state.psi,
+                own_v,
+                self.asv.radius,
+                pos,
+                vel,
+                radius,
+                inside,
+            );
+        }
+    }
+
+    fn record(&mut self) {
+        let Some(tr) = self.trajectory.as_mut() else { return };
+        let f = self.river.frame(self.asv.state.position());
+        tr.time.push(self.time);
+        tr.asv.push(self.asv.state);
+        tr.asv_frame.push((f.s, f.offset));
+        for (k, t) in self.targets.iter().enumerate() {
+            tr.targets[k].push(t.vessel.state.position());
+        }
+    }
+
+    /// Share of encounters (obstacles the ASV came within influence range of) evaded to
+    /// starboard, or `None` without encounters.
+    pub fn starboard_share(&self) -> Option<f64> {
+        let entered: Vec<_> = self.records.iter().filter(|r| r.entered_at.is_some()).collect();
+        (!entered.is_empty())
+            .then(|| entered.iter().filter(|r| r.evaded_to == Side::Starboard).count() as f64 / entered.len() as f64)
+    }
+}
