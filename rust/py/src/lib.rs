@@ -1,1 +1,525 @@
+//! `asv_gym._core`: pyo3 bindings of the `asv-sim` core. Type conversion and error mapping only;
+//! all simulation lives in `asv-sim`.
+//!
+//! Errors: every [`asv_sim::Error`] becomes a `ValueError` carrying its message (which names the
+//! field and the value), except unreadable files, which raise `OSError`. Nothing here unwraps
+//! user input, so no Rust panic reaches Python.
 
+use asv_sim::colreg::EncounterRecord;
+use asv_sim::geom::Vec2;
+use asv_sim::planner::{Decision, Method};
+use asv_sim::river::{Current, GeneratorParams, River};
+use asv_sim::scenario::Scenario;
+use asv_sim::world::{EndReason, EventKind, Thing, World};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::sync::Arc;
+
+fn to_py(e: asv_sim::Error) -> PyErr {
+    match e {
+        asv_sim::Error::Io { .. } => PyOSError::new_err(e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
+fn depythonize<T: serde::de::DeserializeOwned>(what: &str, obj: &Bound<'_, PyAny>) -> PyResult<T> {
+    pythonize::depythonize(obj).map_err(|e| PyValueError::new_err(format!("invalid {what}: {e}")))
+}
+
+fn points_to_array<'py>(py: Python<'py>, pts: &[Vec2]) -> Bound<'py, PyArray2<f64>> {
+    let flat: Vec<f64> = pts.iter().flat_map(|p| [p.x, p.y]).collect();
+    numpy::ndarray::Array2::from_shape_vec((pts.len(), 2), flat)
+        .expect("shape matches the data")
+        .into_pyarray(py)
+}
+
+fn array_to_points(field: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vec2>> {
+    let view = a.as_array();
+    if view.ncols() != 2 {
+        return Err(PyValueError::new_err(format!(
+            "invalid `{field}`: expected an array of shape (n, 2), got {:?}",
+            view.shape()
+        )));
+    }
+    Ok(view.rows().into_iter().map(|r| Vec2::new(r[0], r[1])).collect())
+}
+
+fn method(name: &str) -> PyResult<Method> {
+    Method::from_name(name).ok_or_else(|| {
+        let known: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+        PyValueError::new_err(format!(
+            "invalid `method` = {name:?}: known methods are {}",
+            known.join(", ")
+        ))
+    })
+}
+
+/// A river reach: banks, centreline, arc-length frame and current.
+#[pyclass(name = "River", module = "asv_gym._core", frozen)]
+struct PyRiver {
+    inner: Arc<River>,
+}
+
+#[pymethods]
+impl PyRiver {
+    /// The built-in Kerian reach of the source paper.
+    #[staticmethod]
+    #[pyo3(signature = (current_speed = 0.0, current_exponent = 2.0))]
+    fn kerian(current_speed: f64, current_exponent: f64) -> PyResult<Self> {
+        let c = Current {
+            max_speed: current_speed,
+            exponent: current_exponent,
+        };
+        Ok(PyRiver {
+            inner: Arc::new(asv_sim::river::kerian_reach(c).map_err(to_py)?),
+        })
+    }
+
+    /// A procedural river; keyword arguments are the generator's parameters.
+    #[staticmethod]
+    #[pyo3(signature = (current_speed = 0.0, current_exponent = 2.0, **params))]
+    fn generate(current_speed: f64, current_exponent: f64, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let p: GeneratorParams = match params {
+            Some(d) => depythonize("river parameters", d.as_any())?,
+            None => GeneratorParams::default(),
+        };
+        let c = Current {
+            max_speed: current_speed,
+            exponent: current_exponent,
+        };
+        Ok(PyRiver {
+            inner: Arc::new(p.generate(c).map_err(to_py)?),
+        })
+    }
+
+    /// Bank lines from a GeoJSON file.
+    #[staticmethod]
+    #[pyo3(signature = (path, current_speed = 0.0, current_exponent = 2.0))]
+    fn from_geojson(path: &str, current_speed: f64, current_exponent: f64) -> PyResult<Self> {
+        let c = Current {
+            max_speed: current_speed,
+            exponent: current_exponent,
+        };
+        Ok(PyRiver {
+            inner: Arc::new(River::from_geojson_file(path, c).map_err(to_py)?),
+        })
+    }
+
+    /// Bank lines from a CSV file with header `bank,x,y`.
+    #[staticmethod]
+    #[pyo3(signature = (path, current_speed = 0.0, current_exponent = 2.0))]
+    fn from_csv(path: &str, current_speed: f64, current_exponent: f64) -> PyResult<Self> {
+        let c = Current {
+            max_speed: current_speed,
+            exponent: current_exponent,
+        };
+        Ok(PyRiver {
+            inner: Arc::new(River::from_csv_file(path, c).map_err(to_py)?),
+        })
+    }
+
+    /// Bank lines given as (n, 2) arrays, upstream to downstream.
+    #[staticmethod]
+    #[pyo3(signature = (left, right, current_speed = 0.0, current_exponent = 2.0))]
+    fn from_banks(
+        left: PyReadonlyArray2<'_, f64>,
+        right: PyReadonlyArray2<'_, f64>,
+        current_speed: f64,
+        current_exponent: f64,
+    ) -> PyResult<Self> {
+        let c = Current {
+            max_speed: current_speed,
+            exponent: current_exponent,
+        };
+        let (l, r) = (array_to_points("left", &left)?, array_to_points("right", &right)?);
+        Ok(PyRiver {
+            inner: Arc::new(River::from_banks(l, r, c).map_err(to_py)?),
+        })
+    }
+
+    /// Centreline length, m.
+    #[getter]
+    fn length(&self) -> f64 {
+        self.inner.length()
+    }
+
+    /// Centreline vertices, shape (n, 2).
+    #[getter]
+    fn centreline<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        points_to_array(py, self.inner.centreline())
+    }
+
+    /// Left bank vertices, shape (n, 2).
+    #[getter]
+    fn left_bank<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        points_to_array(py, self.inner.left_bank())
+    }
+
+    /// Right bank vertices, shape (n, 2).
+    #[getter]
+    fn right_bank<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        points_to_array(py, self.inner.right_bank())
+    }
+
+    /// Station of each centreline vertex, m.
+    #[getter]
+    fn stations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.stations().to_vec().into_pyarray(py)
+    }
+
+    /// `(s, offset, tangent_heading, half_left, half_right)` of the point (x, y).
+    fn frame(&self, x: f64, y: f64) -> (f64, f64, f64, f64, f64) {
+        let f = self.inner.frame(Vec2::new(x, y));
+        (f.s, f.offset, f.tangent_heading, f.half_left, f.half_right)
+    }
+
+    /// Whether (x, y) is water.
+    fn is_water(&self, x: f64, y: f64) -> bool {
+        self.inner.is_water(Vec2::new(x, y))
+    }
+
+    /// Closest-point distances (left, right) to the banks, m.
+    fn bank_distances(&self, x: f64, y: f64) -> (f64, f64) {
+        self.inner.bank_distances(Vec2::new(x, y))
+    }
+
+    /// Distances (left, right) to the banks along the beam of a vessel heading `psi` (rad).
+    #[pyo3(signature = (x, y, psi, max_range = 1000.0))]
+    fn beam_distances(&self, x: f64, y: f64, psi: f64, max_range: f64) -> (f64, f64) {
+        self.inner.beam_distances(Vec2::new(x, y), psi, max_range)
+    }
+
+    /// Width at station `s`, m.
+    fn width_at(&self, s: f64) -> f64 {
+        self.inner.width_at(s)
+    }
+
+    /// Point at station `s` and lateral offset `offset`.
+    #[pyo3(signature = (s, offset = 0.0))]
+    fn point_at(&self, s: f64, offset: f64) -> (f64, f64) {
+        let p = self.inner.point_at(s, offset);
+        (p.x, p.y)
+    }
+
+    /// Water velocity (vx, vy) at (x, y), m/s.
+    fn current_at(&self, x: f64, y: f64) -> (f64, f64) {
+        let c = self.inner.current_at(Vec2::new(x, y));
+        (c.x, c.y)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "River(length={:.1} m, vertices={})",
+            self.inner.length(),
+            self.inner.centreline().len()
+        )
+    }
+}
+
+fn decision_dict<'py>(py: Python<'py>, d: &Decision) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    out.set_item("heading_command", d.heading_command)?;
+    out.set_item("turn", d.turn)?;
+    out.set_item("balance_turn", d.balance_turn)?;
+    out.set_item("offset", d.offset)?;
+    out.set_item("unavoidable", d.unavoidable)?;
+    Ok(out)
+}
+
+fn thing_dict<'py>(py: Python<'py>, thing: Thing) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let (kind, index) = match thing {
+        Thing::Obstacle(i) => ("static", i),
+        Thing::Target(i) => ("target", i),
+    };
+    d.set_item("kind", kind)?;
+    d.set_item("index", index)?;
+    Ok(d)
+}
+
+fn encounter_dict<'py>(py: Python<'py>, thing: Thing, r: &EncounterRecord) -> PyResult<Bound<'py, PyDict>> {
+    let d = thing_dict(py, thing)?;
+    d.set_item("obstacle", thing.label())?;
+    d.set_item("encounter", r.encounter_type().name())?;
+    d.set_item("entered_influence", r.entered_at.is_some())?;
+    d.set_item("entered_at_s", r.entered_at)?;
+    d.set_item("evaded_to", r.evaded_to.name())?;
+    d.set_item("min_distance_m", r.min_distance)?;
+    d.set_item("cpa_time_s", r.cpa_time)?;
+    Ok(d)
+}
+
+/// One episode of a scenario.
+#[pyclass(name = "World", module = "asv_gym._core")]
+struct PyWorld {
+    inner: World,
+    scenario: Scenario,
+}
+
+impl PyWorld {
+    fn build(scenario: Scenario) -> PyResult<Self> {
+        let inner = scenario.build().map_err(to_py)?;
+        Ok(PyWorld { inner, scenario })
+    }
+}
+
+#[pymethods]
+impl PyWorld {
+    /// Builds a world from a scenario: a built-in name (`"paper-overtaking"`, ...) or a dict with
+    /// the scenario's fields (unknown keys raise `ValueError`).
+    #[new]
+    fn new(scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let spec = if let Ok(name) = scenario.extract::<String>() {
+            Scenario::builtin(&name).map_err(to_py)?
+        } else {
+            depythonize("scenario", scenario)?
+        };
+        Self::build(spec)
+    }
+
+    /// Builds a world from TOML text.
+    #[staticmethod]
+    fn from_toml(text: &str) -> PyResult<Self> {
+        Self::build(Scenario::from_toml_str(text).map_err(to_py)?)
+    }
+
+    /// The scenario as a dict (every default filled in).
+    #[getter]
+    fn scenario<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        pythonize::pythonize(py, &self.scenario).map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    /// Advances one control period steering for `heading_command` (rad). Returns the end reason
+    /// when the episode ended, else `None`.
+    fn step(&mut self, py: Python<'_>, heading_command: f64) -> PyResult<Option<&'static str>> {
+        let world = &mut self.inner;
+        let end = py.detach(|| world.step(heading_command)).map_err(to_py)?;
+        Ok(end.map(EndReason::name))
+    }
+
+    /// What `method` (`"balance"`, `"khatib-apf"`, `"gecui-apf"`, `"colreg-apf"`) commands now.
+    fn expert<'py>(&self, py: Python<'py>, method: &str) -> PyResult<Bound<'py, PyDict>> {
+        let d = self.inner.expert(self::method(method)?);
+        decision_dict(py, &d)
+    }
+
+    /// Runs the episode to its end with `method` steering the ASV; returns the end reason.
+    fn run(&mut self, py: Python<'_>, method: &str) -> PyResult<&'static str> {
+        let m = self::method(method)?;
+        let world = &mut self.inner;
+        let end = py.detach(|| world.run(m)).map_err(to_py)?;
+        Ok(end.name())
+    }
+
+    /// The river.
+    #[getter]
+    fn river(&self) -> PyRiver {
+        PyRiver {
+            inner: self.inner.river().clone(),
+        }
+    }
+
+    /// Simulated time, s.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+
+    /// Whether the episode has ended.
+    #[getter]
+    fn done(&self) -> bool {
+        self.inner.end().is_some()
+    }
+
+    /// Why the episode ended, or `None`.
+    #[getter]
+    fn end_reason(&self) -> Option<&'static str> {
+        self.inner.end().map(EndReason::name)
+    }
+
+    /// What the ASV hit (for `collision`), as a dict, or `None`.
+    #[getter]
+    fn collided_with<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        match self.inner.end() {
+            Some(EndReason::Collision(t)) => Ok(Some(thing_dict(py, t)?)),
+            _ => Ok(None),
+        }
+    }
+
+    /// ASV state `[x, y, psi, u, v, r]`.
+    #[getter]
+    fn asv_state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let s = self.inner.asv().state;
+        vec![s.x, s.y, s.psi, s.u, s.v, s.r].into_pyarray(py)
+    }
+
+    /// ASV velocity over ground (vx, vy), m/s.
+    #[getter]
+    fn asv_velocity(&self) -> (f64, f64) {
+        let v = self.inner.asv_velocity();
+        (v.x, v.y)
+    }
+
+    /// Target ship states, shape (n, 6).
+    #[getter]
+    fn targets_state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let rows: Vec<f64> = self
+            .inner
+            .targets()
+            .iter()
+            .flat_map(|t| {
+                let s = t.vessel.state;
+                [s.x, s.y, s.psi, s.u, s.v, s.r]
+            })
+            .collect();
+        numpy::ndarray::Array2::from_shape_vec((self.inner.targets().len(), 6), rows)
+            .expect("shape matches the data")
+            .into_pyarray(py)
+    }
+
+    /// Static obstacles `[x, y, radius]`, shape (n, 3).
+    #[getter]
+    fn obstacles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let rows: Vec<f64> = self
+            .inner
+            .obstacles()
+            .iter()
+            .flat_map(|o| [o.position.x, o.position.y, o.radius])
+            .collect();
+        numpy::ndarray::Array2::from_shape_vec((self.inner.obstacles().len(), 3), rows)
+            .expect("shape matches the data")
+            .into_pyarray(py)
+    }
+
+    /// Per-obstacle encounter records (static obstacles first, then targets).
+    fn encounters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let items: Vec<_> = self
+            .inner
+            .encounters()
+            .iter()
+            .map(|(t, r)| encounter_dict(py, *t, r))
+            .collect::<PyResult<_>>()?;
+        PyList::new(py, items)
+    }
+
+    /// Logged events: dicts with `time_s`, `kind` and the things involved.
+    fn events<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for e in self.inner.events() {
+            let d = PyDict::new(py);
+            d.set_item("time_s", e.time)?;
+            match e.kind {
+                EventKind::AsvGrounding => d.set_item("kind", "asv-grounding")?,
+                EventKind::AsvCollision(t) => {
+                    d.set_item("kind", "asv-collision")?;
+                    d.set_item("with", t.label())?;
+                }
+                EventKind::TargetCollision { target, obstacle } => {
+                    d.set_item("kind", "target-collision")?;
+                    d.set_item("target", target)?;
+                    d.set_item("obstacle", obstacle)?;
+                }
+                EventKind::TargetGrounding(i) => {
+                    d.set_item("kind", "target-grounding")?;
+                    d.set_item("target", i)?;
+                }
+                EventKind::TargetLeftReach(i) => {
+                    d.set_item("kind", "target-left-reach")?;
+                    d.set_item("target", i)?;
+                }
+            }
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+
+    /// The recorded trajectory (scenario `sim.record = true`), or `None`: a dict with `time` (n,),
+    /// `asv` (n, 6), `asv_frame` (n, 2: station, offset) and `targets` (k, n, 2).
+    fn trajectory<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(tr) = self.inner.trajectory() else {
+            return Ok(None);
+        };
+        let n = tr.time.len();
+        let d = PyDict::new(py);
+        d.set_item("time", tr.time.clone().into_pyarray(py))?;
+        let asv: Vec<f64> = tr.asv.iter().flat_map(|s| [s.x, s.y, s.psi, s.u, s.v, s.r]).collect();
+        d.set_item(
+            "asv",
+            numpy::ndarray::Array2::from_shape_vec((n, 6), asv)
+                .expect("shape")
+                .into_pyarray(py),
+        )?;
+        let fr: Vec<f64> = tr.asv_frame.iter().flat_map(|(s, o)| [*s, *o]).collect();
+        d.set_item(
+            "asv_frame",
+            numpy::ndarray::Array2::from_shape_vec((n, 2), fr)
+                .expect("shape")
+                .into_pyarray(py),
+        )?;
+        let k = tr.targets.len();
+        let tg: Vec<f64> = tr
+            .targets
+            .iter()
+            .flat_map(|v| v.iter().flat_map(|p| [p.x, p.y]))
+            .collect();
+        let tg: Bound<'py, PyArray3<f64>> = numpy::ndarray::Array3::from_shape_vec((k, n, 2), tg)
+            .expect("shape")
+            .into_pyarray(py);
+        d.set_item("targets", tg)?;
+        Ok(Some(d))
+    }
+
+    /// RMS lateral offset of the ASV over recorded samples with x in [lo, hi), or `None`.
+    fn rms_offset_over_x(&self, lo: f64, hi: f64) -> Option<f64> {
+        self.inner.trajectory().and_then(|t| t.rms_offset_over_x(lo, hi))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "World(scenario={:?}, time={:.1} s, end={:?})",
+            self.scenario.name,
+            self.inner.time(),
+            self.inner.end().map(EndReason::name)
+        )
+    }
+}
+
+/// Names of the built-in scenarios.
+#[pyfunction]
+fn builtin_scenarios() -> Vec<&'static str> {
+    Scenario::BUILTIN.to_vec()
+}
+
+/// A built-in scenario as a dict, to inspect or modify before building a `World`.
+#[pyfunction]
+fn builtin_scenario<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+    let s = Scenario::builtin(name).map_err(to_py)?;
+    pythonize::pythonize(py, &s).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// Parses a scenario TOML text into a dict (validating keys and types).
+#[pyfunction]
+fn parse_scenario_toml<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+    let s = Scenario::from_toml_str(text).map_err(to_py)?;
+    pythonize::pythonize(py, &s).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// Names of the planner methods.
+#[pyfunction]
+fn planner_methods() -> Vec<&'static str> {
+    Method::ALL.iter().map(|m| m.name()).collect()
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyRiver>()?;
+    m.add_class::<PyWorld>()?;
+    m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(builtin_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(parse_scenario_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(planner_methods, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
