@@ -37,10 +37,11 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 /// Where the river comes from.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum RiverSpec {
     /// The built-in Kerian reach of the paper.
+    #[default]
     Kerian,
     /// A procedural river.
     Generated(GeneratorParams),
@@ -50,12 +51,6 @@ pub enum RiverSpec {
     Csv { path: String },
     /// Bank lines given inline, upstream to downstream.
     Banks { left: Vec<[f64; 2]>, right: Vec<[f64; 2]> },
-}
-
-impl Default for RiverSpec {
-    fn default() -> Self {
-        RiverSpec::Kerian
-    }
 }
 
 impl RiverSpec {

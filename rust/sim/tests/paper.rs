@@ -93,20 +93,3 @@ fn same_scenario_same_trajectory_bit_for_bit() {
     let b = run("paper-head-on", Method::ColregApf);
     assert_eq!(a.trajectory(), b.trajectory());
 }
-
-#[test]
-fn print_runs() {
-    for name in ["paper-overtaking", "paper-head-on", "paper-free"] {
-        for m in [Method::GecuiApf, Method::ColregApf, Method::Balance] {
-            let w = run(name, m);
-            let tr = w.trajectory().unwrap();
-            println!(
-                "{name} {m:?}: {} rms {:?} {:?} {:?}",
-                describe(&w),
-                tr.rms_offset_over_x(0.0, 400.0),
-                tr.rms_offset_over_x(400.0, 800.0),
-                tr.rms_offset_over_x(800.0, 1000.0)
-            );
-        }
-    }
-}

@@ -432,12 +432,13 @@ impl River {
         heading_of(self.centre[i + 1] - self.centre[i])
     }
 
-    /// The point at station `s` and lateral `offset` (left positive).
+    /// The point at station `s` and lateral `offset` (left positive): offset along the normal
+    /// of the centreline segment holding `s`, the inverse of [`River::frame`].
     pub fn point_at(&self, s: f64, offset: f64) -> Vec2 {
         let (i, t) = self.locate(s);
-        let c = self.centre[i].lerp(self.centre[i + 1], t);
-        let n = self.normal[i].lerp(self.normal[i + 1], t).normalize_or_zero();
-        c + n * offset
+        let (a, b) = (self.centre[i], self.centre[i + 1]);
+        let d = (b - a).normalize_or_zero();
+        a.lerp(b, t) + Vec2::new(-d.y, d.x) * offset
     }
 
     /// Projects `p` into the arc-length frame.

@@ -1,0 +1,127 @@
+//! Vessel dynamics against closed forms.
+
+use asv_sim::geom::Vec2;
+use asv_sim::vessel::{ControlInput, Model, Nomoto, Otter, VesselModel, VesselState, rk4};
+
+fn integrate<M: VesselModel>(
+    m: &M,
+    mut s: VesselState,
+    input: ControlInput,
+    current: Vec2,
+    dt: f64,
+    steps: usize,
+) -> Vec<VesselState> {
+    let mut out = vec![s];
+    for _ in 0..steps {
+        s = rk4(m, &s, &input, current, dt);
+        out.push(s);
+    }
+    out
+}
+
+#[test]
+fn nomoto_yaw_rate_step_response() {
+    let m = Nomoto::default();
+    let delta = 0.1;
+    let states = integrate(
+        &m,
+        VesselState {
+            u: 2.5,
+            ..Default::default()
+        },
+        ControlInput { delta, surge: 2.5 },
+        Vec2::ZERO,
+        0.1,
+        200,
+    );
+    for (k, s) in states.iter().enumerate() {
+        let t = k as f64 * 0.1;
+        let exact = m.gain * delta * (1.0 - (-t / m.time_constant).exp());
+        assert!((s.r - exact).abs() < 1e-6, "t = {t}: {} vs {exact}", s.r);
+        // Heading is the integral of the yaw rate.
+        let psi = m.gain * delta * (t - m.time_constant * (1.0 - (-t / m.time_constant).exp()));
+        assert!((s.psi - psi).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn straight_line_at_constant_speed_in_still_water() {
+    for model in [Model::Nomoto(Nomoto::default()), Model::Otter(Otter::default())] {
+        let psi = 0.7f64;
+        let s0 = VesselState {
+            x: 3.0,
+            y: -4.0,
+            psi,
+            u: 2.5,
+            ..Default::default()
+        };
+        let states = integrate(
+            &model,
+            s0,
+            ControlInput { delta: 0.0, surge: 2.5 },
+            Vec2::ZERO,
+            0.1,
+            1000,
+        );
+        let last = states.last().unwrap();
+        let t = 100.0;
+        assert!((last.x - (3.0 + 2.5 * t * psi.cos())).abs() < 1e-9, "{model:?}");
+        assert!((last.y - (-4.0 + 2.5 * t * psi.sin())).abs() < 1e-9);
+        assert_eq!(last.psi, psi);
+    }
+}
+
+#[test]
+fn drift_equals_current_with_zero_surge() {
+    let current = Vec2::new(0.4, -0.3);
+    for model in [Model::Nomoto(Nomoto::default()), Model::Otter(Otter::default())] {
+        let s0 = VesselState {
+            x: 10.0,
+            y: 20.0,
+            psi: 1.2,
+            ..Default::default()
+        };
+        let states = integrate(&model, s0, ControlInput { delta: 0.0, surge: 0.0 }, current, 0.1, 500);
+        let last = states.last().unwrap();
+        assert!((last.x - (10.0 + 0.4 * 50.0)).abs() < 1e-9, "{model:?} {last:?}");
+        assert!((last.y - (20.0 - 0.3 * 50.0)).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn otter_steady_turn_matches_analytic_steady_state() {
+    let m = Otter::default();
+    let (speed, delta) = (2.0, 0.12);
+    let s0 = VesselState {
+        u: speed,
+        ..Default::default()
+    };
+    let states = integrate(&m, s0, ControlInput { delta, surge: speed }, Vec2::ZERO, 0.05, 1200);
+    let last = states.last().unwrap();
+    let (u, v, r) = m.steady_turn(speed, delta);
+    assert!((last.r - r).abs() < 1e-9, "r {} vs {r}", last.r);
+    assert!((last.v - v).abs() < 1e-6, "v {} vs {v}", last.v);
+    assert!((last.u - u).abs() < 1e-6, "u {} vs {u}", last.u);
+    // The turn makes the hull slip outwards: sway opposes the turn direction.
+    assert!(v < 0.0 && r > 0.0);
+}
+
+#[test]
+fn yaw_rate_stays_within_the_limit_under_the_autopilot() {
+    use asv_sim::vessel::Vessel;
+    for model in [Model::Nomoto(Nomoto::default()), Model::Otter(Otter::default())] {
+        let mut v = Vessel::new(model, Vec2::ZERO, 0.0, 2.5, 2.0).unwrap();
+        v.heading_command = 3.0;
+        let mut peak = 0.0f64;
+        for _ in 0..300 {
+            v.step(0.1, Vec2::ZERO);
+            peak = peak.max(v.state.r.abs());
+        }
+        assert!(peak <= 10f64.to_radians() + 1e-12, "{model:?}: {}", peak.to_degrees());
+        assert!(
+            (v.state.psi - 3.0).abs() < 1e-3,
+            "{model:?} settles on the command: {}",
+            v.state.psi
+        );
+    }
+}
