@@ -44,7 +44,8 @@ class Run:
     @property
     def end_reason(self) -> str:
         reason = self.world.end_reason
-        assert reason is not None
+        if reason is None:
+            raise RuntimeError(f"{self.scenario} with {self.planner} has not ended")
         return reason
 
     @property
@@ -117,7 +118,11 @@ def format_table(report: Report) -> str:
         f"{'scenario':<17} {'planner':<11} {'obstacle':<11} {'encounter':<11} {'evaded':<10} "
         f"{'paper':<10} {'min gap m':>9} {'CPA s':>7}"
     )
-    lines = ["Encounters (gap = distance between hulls at the closest point of approach)", head, "-" * len(head)]
+    lines = [
+        "Encounters (gap = distance between hulls at the closest point of approach)",
+        head,
+        "-" * len(head),
+    ]
     for r in report.runs:
         for e in r.encounters:
             lines.append(
@@ -126,9 +131,8 @@ def format_table(report: Report) -> str:
                 f"{e['min_distance_m']:>9.2f} {e['cpa_time_s']:>7.1f}"
             )
     keys = [stretch_key(lo, hi) for lo, hi in STRETCHES]
-    head2 = (
-        f"{'scenario':<17} {'planner':<11} {'collision':<9} {'end':<17} {'end s':>7} "
-        + " ".join(f"{'RMS ' + k:>12}" for k in keys)
+    head2 = f"{'scenario':<17} {'planner':<11} {'collision':<9} {'end':<17} {'end s':>7} " + " ".join(
+        f"{'RMS ' + k:>12}" for k in keys
     )
     lines += ["", "Runs (RMS centreline offset in m over stretches of x; '-' = not reached)", head2]
     lines.append("-" * len(head2))

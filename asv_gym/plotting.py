@@ -35,7 +35,9 @@ def draw_run(ax: Axes, run: Run, *, annotate: bool = True) -> None:
     asv = traj["asv"]
     ax.plot(asv[:, 0], asv[:, 1], color=ASV_COLOUR, lw=1.4, label="ASV")
     for k, track in enumerate(traj["targets"]):
-        ax.plot(track[:, 0], track[:, 1], color=TARGET_COLOUR, lw=1.4, label="target ship" if k == 0 else None)
+        ax.plot(
+            track[:, 0], track[:, 1], color=TARGET_COLOUR, lw=1.4, label="target ship" if k == 0 else None
+        )
     if annotate:
         times = traj["time"]
         for e in run.encounters:

@@ -24,8 +24,18 @@ fn to_py(e: asv_sim::Error) -> PyErr {
     }
 }
 
+/// Deserialises `obj` into `T`, with errors naming the path of the offending field.
 fn depythonize<T: serde::de::DeserializeOwned>(what: &str, obj: &Bound<'_, PyAny>) -> PyResult<T> {
-    pythonize::depythonize(obj).map_err(|e| PyValueError::new_err(format!("invalid {what}: {e}")))
+    let mut de = pythonize::Depythonizer::from_object(obj);
+    serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        if path == "." {
+            PyValueError::new_err(format!("invalid {what}: {inner}"))
+        } else {
+            PyValueError::new_err(format!("invalid {what} field `{path}`: {inner}"))
+        }
+    })
 }
 
 fn points_to_array<'py>(py: Python<'py>, pts: &[Vec2]) -> Bound<'py, PyArray2<f64>> {

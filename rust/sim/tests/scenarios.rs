@@ -115,9 +115,11 @@ fn loaders_agree_with_each_other() {
     );
     let from_gj = River::from_geojson_str(&gj, Current::default()).unwrap();
     assert_eq!(from_csv.centreline(), from_gj.centreline());
-    // Both banks have the same shape, so the midline runs through their midpoints.
+    // The centreline is equidistant from both banks; with both banks of the same shape it runs
+    // (within the kinks of their 10 m polylines) through their midpoints.
     let f = from_csv.frame(asv_sim::Vec2::new(100.0, 5.0 * 3.0f64.sin()));
-    assert!(f.offset.abs() < 1e-4 && (f.width() - 60.0).abs() < 1.0, "{f:?}");
+    assert!((f.half_left - f.half_right).abs() < 1e-6, "{f:?}");
+    assert!(f.offset.abs() < 0.05 && (f.width() - 60.0).abs() < 1.0, "{f:?}");
     // A Polygon listing the left bank then the right bank backwards gives the same river.
     let mut ring: Vec<String> = left.clone();
     ring.extend(right.iter().rev().cloned());

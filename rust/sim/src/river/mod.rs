@@ -296,8 +296,8 @@ impl River {
     }
 
     /// Builds a river from its left and right bank lines, both listed from upstream to downstream
-    /// (the left bank is on the left when looking downstream). The centreline is the midline of
-    /// the two banks resampled at equal fractions of their lengths, about one point per metre.
+    /// (the left bank is on the left when looking downstream). The centreline is the line
+    /// equidistant from both banks, about one point per metre.
     pub fn from_banks(left: Vec<Vec2>, right: Vec<Vec2>, current: Current) -> Result<River> {
         check_points("left_bank", &left, 2)?;
         check_points("right_bank", &right, 2)?;
@@ -306,7 +306,19 @@ impl River {
         let longest = lens.iter().map(|s| *s.last().unwrap()).fold(0.0, f64::max);
         let n = (longest.ceil() as usize + 1).clamp(2, 200_000);
         let (l, r) = (resample(&left, n), resample(&right, n));
-        let centre: Vec<Vec2> = l.iter().zip(&r).map(|(a, b)| (*a + *b) * 0.5).collect();
+        let mut centre: Vec<Vec2> = l.iter().zip(&r).map(|(a, b)| (*a + *b) * 0.5).collect();
+        // Pairing equal fractions of two banks of different length (the outer bank of a bend is
+        // longer) skews the midline; a few sweeps of "midpoint of the nearest bank points" pull
+        // each interior point onto the line equidistant from both banks.
+        let (ls, rs) = (polyline(&left), polyline(&right));
+        for _ in 0..4 {
+            for c in centre.iter_mut().skip(1).take(n - 2) {
+                let a = ls.project_local_point(*c, false).point;
+                let b = rs.project_local_point(*c, false).point;
+                *c = (a + b) * 0.5;
+            }
+        }
+        let centre = resample(&centre, n);
         check_points("centreline (midline of the banks)", &centre, 2)?;
         // Each bank must lie on its own side of the midline.
         let normal = vertex_normals(&centre);
@@ -318,7 +330,6 @@ impl River {
                 "lies to the right of the right bank: list both banks upstream to downstream, left bank first",
             ));
         }
-        let (ls, rs) = (polyline(&left), polyline(&right));
         let half_left = centre.iter().map(|c| ls.distance_to_local_point(*c, false)).collect();
         let half_right = centre.iter().map(|c| rs.distance_to_local_point(*c, false)).collect();
         Self::assemble(centre, normal, half_left, half_right, left, right, current)
