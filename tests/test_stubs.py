@@ -9,7 +9,6 @@ from pathlib import Path
 from asv_gym import _core
 
 
-
 def stub_names() -> dict[str, set[str]]:
     path = Path(__file__).resolve().parents[1] / "asv_gym" / "_core.pyi"
     tree = ast.parse(path.read_text(encoding="utf-8"))

@@ -13,7 +13,7 @@ use crate::colreg::{EncounterRecord, Side};
 use crate::error::{Error, Result, positive};
 use crate::geom::Vec2;
 use crate::planner::{ApfParams, Decision, Method, ObstacleView, OwnShip, in_dynamic_influence, plan};
-use crate::river::River;
+use crate::river::{Frame, River};
 use crate::sensors::{BankSensor, measure_banks};
 use crate::traffic::{Obstacle, TargetShip};
 use crate::vessel::{Vessel, VesselState};
@@ -461,15 +461,16 @@ impl World {
         }
     }
 
-    fn grounded(&self, v: &Vessel) -> bool {
-        let p = v.state.position();
-        let (dl, dr) = self.river.bank_distances(p);
-        dl <= v.radius || dr <= v.radius || !self.river.frame(p).between_banks()
+    /// Whether the hull circle of `v`, whose frame is `f`, touches or crosses a bank.
+    fn grounded(&self, v: &Vessel, f: &Frame) -> bool {
+        let (dl, dr) = self.river.bank_distances(v.state.position());
+        dl <= v.radius || dr <= v.radius || !f.between_banks()
     }
 
     fn check_events(&mut self) {
         let p = self.asv.state.position();
-        if self.grounded(&self.asv) {
+        let asv_frame = self.river.frame(p);
+        if self.grounded(&self.asv, &asv_frame) {
             self.log(EventKind::AsvGrounding);
             self.finish(EndReason::Grounding);
         }
@@ -505,17 +506,16 @@ impl World {
                 }
                 continue;
             }
-            let s = self.river.frame(q).s;
-            if s <= 0.0 || s >= self.river.length() {
+            let f = self.river.frame(q);
+            if f.s <= 0.0 || f.s >= self.river.length() {
                 self.targets[i].active = false;
                 self.log(EventKind::TargetLeftReach(i));
-            } else if self.grounded(&t) {
+            } else if self.grounded(&t, &f) {
                 self.targets[i].active = false;
                 self.log(EventKind::TargetGrounding(i));
             }
         }
-        let s = self.river.frame(p).s;
-        if s >= self.river.length() - self.sim.end_margin || s < 0.0 {
+        if asv_frame.s >= self.river.length() - self.sim.end_margin || asv_frame.s < 0.0 {
             self.finish(EndReason::EndOfReach);
         }
     }

@@ -499,17 +499,13 @@ impl River {
 
     /// Even–odd test against the polygon formed by the left bank and the reversed right bank.
     fn inside_polygon(&self, p: Vec2) -> bool {
-        let ring = self.left.iter().chain(self.right.iter().rev());
-        let pts: Vec<Vec2> = ring.copied().collect();
-        let n = pts.len();
+        let ring = || self.left.iter().chain(self.right.iter().rev());
+        let last = *self.right.first().expect("banks have points");
         let mut inside = false;
-        let mut j = n - 1;
-        for i in 0..n {
-            let (a, b) = (pts[i], pts[j]);
+        for (a, b) in ring().zip(std::iter::once(&last).chain(ring())) {
             if (a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x {
                 inside = !inside;
             }
-            j = i;
         }
         inside
     }

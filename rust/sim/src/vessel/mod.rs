@@ -79,7 +79,8 @@ pub trait VesselModel {
     /// Time derivative of the body velocities `(u̇, v̇, ṙ)` for `state` under `input`.
     fn accelerations(&self, state: &VesselState, input: &ControlInput) -> [f64; 3];
 
-    /// Largest steady yaw rate the model reaches, rad/s; the autopilot saturates `δ` to it.
+    /// Largest yaw-rate demand `|δ|`, rad/s, the autopilot may issue: the one whose steady yaw
+    /// rate is the model's yaw-rate limit.
     fn max_yaw_rate(&self) -> f64;
 
     /// Full state derivative, with the current `current` drifting the vessel.
