@@ -8,9 +8,9 @@ import os
 import matplotlib.image as mpimg
 import numpy as np
 import pytest
-from asv_gym._core import builtin_scenario
 
 from asv_gym import cli, paper
+from asv_gym._core import builtin_scenario
 
 D_0 = builtin_scenario("paper-overtaking")["planner"]["d_0"]
 

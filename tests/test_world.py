@@ -58,7 +58,7 @@ def test_generated_river_scenario_with_current() -> None:
     river = world.river
     s, offset, heading, _, _ = river.frame(*river.point_at(600.0, 0.0))
     assert s == pytest.approx(600.0) and abs(offset) < 1e-6
-    cx, cy = river.current_at(*river.point_at(600.0, 0.0))
+    cx, cy = river.current_at(*river.point_at(600.0, 0.0), max_speed=0.5)
     assert math.hypot(cx, cy) == pytest.approx(0.5)
     assert math.atan2(cy, cx) == pytest.approx(heading)
     assert world.run("colreg-apf") == "time-limit"

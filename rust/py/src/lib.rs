@@ -213,10 +213,14 @@ impl PyRiver {
         (p.x, p.y)
     }
 
-    /// Water velocity (vx, vy) at (x, y), m/s.
-    fn current_at(&self, x: f64, y: f64) -> (f64, f64) {
-        let c = self.inner.current_at(Vec2::new(x, y));
-        (c.x, c.y)
+    /// Water velocity (vx, vy) at (x, y), m/s, for a current of mid-channel speed `max_speed`
+    /// (positive downstream) and profile exponent `exponent`.
+    #[pyo3(signature = (x, y, max_speed, exponent = 2.0))]
+    fn current_at(&self, x: f64, y: f64, max_speed: f64, exponent: f64) -> PyResult<(f64, f64)> {
+        let current = Current { max_speed, exponent };
+        current.validate("").map_err(to_py)?;
+        let c = self.inner.current_at(&current, Vec2::new(x, y));
+        Ok((c.x, c.y))
     }
 
     fn __repr__(&self) -> String {

@@ -106,6 +106,9 @@ pub struct EncounterRecord {
     pub cpa_time: f64,
     /// Side the ASV evaded to, judged at the CPA.
     pub evaded_to: Side,
+    /// Side the ASV passed to, judged the first time the obstacle fell abaft the ASV's beam
+    /// after entering the influence range (what the reward's COLREGs term looks at).
+    pub passed: Option<Side>,
     /// Encounter type as it would be classified at the CPA (used when never entered).
     cpa_encounter: Encounter,
 }
@@ -118,6 +121,7 @@ impl Default for EncounterRecord {
             min_distance: f64::INFINITY,
             cpa_time: 0.0,
             evaded_to: Side::Starboard,
+            passed: None,
             cpa_encounter: Encounter::Static,
         }
     }
@@ -143,12 +147,24 @@ impl EncounterRecord {
             self.encounter = Some(classify(own_pos, own_vel, ob_pos, ob_vel));
             self.entered_at = Some(t);
         }
+        let side_of = |rel: Vec2| {
+            if cross(crate::geom::unit(own_heading), rel) > 0.0 {
+                Side::Starboard
+            } else {
+                Side::Port
+            }
+        };
+        if self.entered_at.is_some() && self.passed.is_none() {
+            let rel = ob_pos - own_pos;
+            if rel.dot(crate::geom::unit(own_heading)) < 0.0 {
+                self.passed = Some(side_of(rel));
+            }
+        }
         let gap = (ob_pos - own_pos).length() - own_radius - ob_radius;
         if gap < self.min_distance {
             self.min_distance = gap;
             self.cpa_time = t;
-            let side = cross(crate::geom::unit(own_heading), ob_pos - own_pos);
-            self.evaded_to = if side > 0.0 { Side::Starboard } else { Side::Port };
+            self.evaded_to = side_of(ob_pos - own_pos);
             self.cpa_encounter = classify(own_pos, own_vel, ob_pos, ob_vel);
         }
     }
@@ -209,5 +225,33 @@ mod tests {
         assert_eq!(rec.cpa_time, 50.0);
         assert!((rec.min_distance - 4.0).abs() < 1e-12);
         assert_eq!(rec.encounter_type(), Encounter::Static);
+        // Never within the influence range: never judged as passed.
+        assert_eq!(rec.passed, None);
+    }
+
+    #[test]
+    fn passed_side_is_judged_once_abaft_the_beam() {
+        let mut rec = EncounterRecord::default();
+        for k in 0..100 {
+            let t = k as f64;
+            let own = Vec2::new(t, 0.0);
+            let inside = (30.0..60.0).contains(&t);
+            rec.update(
+                t,
+                own,
+                0.0,
+                Vec2::new(1.0, 0.0),
+                1.0,
+                Vec2::new(50.0, -6.0),
+                Vec2::ZERO,
+                1.0,
+                inside,
+            );
+            if t <= 50.0 {
+                assert_eq!(rec.passed, None, "t = {t}");
+            }
+        }
+        assert_eq!(rec.passed, Some(Side::Port));
+        assert_eq!(rec.evaded_to, Side::Port);
     }
 }

@@ -12,6 +12,7 @@
 //! one to starboard); lateral offsets positive to the left of the river's downstream direction.
 
 pub mod colreg;
+pub mod env;
 pub mod error;
 pub mod geom;
 pub mod planner;

@@ -83,3 +83,85 @@ pub fn measure_banks(
         }
     }
 }
+
+/// Distance along the unit direction `dir` from `p` to the circle of centre `c` and radius `r`,
+/// if the ray meets it; zero when `p` is inside the circle.
+pub fn ray_circle(p: Vec2, dir: Vec2, c: Vec2, r: f64) -> Option<f64> {
+    let m = p - c;
+    let b = m.dot(dir);
+    let q = m.dot(m) - r * r;
+    if q <= 0.0 {
+        return Some(0.0);
+    }
+    if b > 0.0 {
+        return None;
+    }
+    let disc = b * b - q;
+    (disc >= 0.0).then(|| -b - disc.sqrt())
+}
+
+/// A fan of rangefinder rays: `count` rays spread evenly over `fov` radians centred on the bow
+/// (one ray points straight ahead), each reaching `range` metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rangefinder {
+    pub count: usize,
+    pub fov: f64,
+    pub range: f64,
+}
+
+impl Rangefinder {
+    /// Bearing of ray `i` from the bow, rad (positive to port).
+    pub fn bearing(&self, i: usize) -> f64 {
+        if self.count <= 1 {
+            0.0
+        } else {
+            -self.fov / 2.0 + self.fov * i as f64 / (self.count - 1) as f64
+        }
+    }
+
+    /// Writes the distance of each ray to the nearest bank or circle into `out`, m.
+    pub fn scan(&self, river: &River, p: Vec2, psi: f64, circles: &[(Vec2, f64)], out: &mut [f64]) {
+        for (i, o) in out.iter_mut().enumerate().take(self.count) {
+            let dir = unit(psi + self.bearing(i));
+            let mut d = river.ray_to_banks(p, dir, self.range);
+            for (c, r) in circles {
+                if let Some(t) = ray_circle(p, dir, *c, *r) {
+                    d = d.min(t);
+                }
+            }
+            *o = d;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ray_circle_distances() {
+        let dir = Vec2::new(1.0, 0.0);
+        assert_eq!(ray_circle(Vec2::ZERO, dir, Vec2::new(10.0, 0.0), 2.0), Some(8.0));
+        assert_eq!(ray_circle(Vec2::ZERO, dir, Vec2::new(-10.0, 0.0), 2.0), None);
+        assert_eq!(ray_circle(Vec2::ZERO, dir, Vec2::new(10.0, 3.0), 2.0), None);
+        assert_eq!(
+            ray_circle(Vec2::new(10.0, 0.5), dir, Vec2::new(10.0, 0.0), 2.0),
+            Some(0.0)
+        );
+        let t = ray_circle(Vec2::ZERO, dir, Vec2::new(10.0, 1.0), 2.0).unwrap();
+        assert!((t - (10.0 - 3f64.sqrt())).abs() < 1e-12);
+    }
+
+    #[test]
+    fn fan_bearings_are_symmetric() {
+        let f = Rangefinder {
+            count: 5,
+            fov: std::f64::consts::PI,
+            range: 100.0,
+        };
+        let b: Vec<f64> = (0..5).map(|i| f.bearing(i)).collect();
+        assert_eq!(b[2], 0.0);
+        assert!((b[0] + b[4]).abs() < 1e-15 && (b[4] - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+        assert_eq!(Rangefinder { count: 1, ..f }.bearing(0), 0.0);
+    }
+}

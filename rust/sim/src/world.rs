@@ -13,7 +13,7 @@ use crate::colreg::{EncounterRecord, Side};
 use crate::error::{Error, Result, positive};
 use crate::geom::Vec2;
 use crate::planner::{ApfParams, Decision, Method, ObstacleView, OwnShip, in_dynamic_influence, plan};
-use crate::river::{Frame, River};
+use crate::river::{Current, Frame, River};
 use crate::sensors::{BankSensor, measure_banks};
 use crate::traffic::{Obstacle, TargetShip};
 use crate::vessel::{Vessel, VesselState};
@@ -185,6 +185,7 @@ impl Trajectory {
 #[derive(Debug, Clone)]
 pub struct World {
     river: Arc<River>,
+    current: Current,
     sim: SimParams,
     planner: ApfParams,
     asv: Vessel,
@@ -203,8 +204,10 @@ pub struct World {
 
 impl World {
     /// Assembles a world; [`crate::scenario::Scenario::build`] is the usual way in.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         river: Arc<River>,
+        current: Current,
         sim: SimParams,
         planner: ApfParams,
         asv: Vessel,
@@ -214,10 +217,12 @@ impl World {
     ) -> Result<World> {
         sim.validate("sim.")?;
         planner.validate("planner.")?;
+        current.validate("current.")?;
         let n_things = obstacles.len() + targets.len();
         let mut w = World {
             currents: vec![Vec2::ZERO; 1 + targets.len()],
             river,
+            current,
             sim,
             planner,
             asv,
@@ -245,6 +250,10 @@ impl World {
 
     pub fn river(&self) -> &Arc<River> {
         &self.river
+    }
+    /// The episode's current field.
+    pub fn current(&self) -> Current {
+        self.current
     }
     pub fn sim(&self) -> &SimParams {
         &self.sim
@@ -423,13 +432,13 @@ impl World {
     }
 
     fn sample_currents(&mut self) {
-        if self.river.current().max_speed == 0.0 {
+        if self.current.max_speed == 0.0 {
             return;
         }
-        self.currents[0] = self.river.current_at(self.asv.state.position());
+        self.currents[0] = self.river.current_at(&self.current, self.asv.state.position());
         for (i, t) in self.targets.iter().enumerate() {
             self.currents[i + 1] = if t.active {
-                self.river.current_at(t.vessel.state.position())
+                self.river.current_at(&self.current, t.vessel.state.position())
             } else {
                 Vec2::ZERO
             };

@@ -1,7 +1,7 @@
 //! Properties of procedurally generated rivers, over many seeds and parameter sets.
 
 use asv_sim::geom::{Vec2, unit};
-use asv_sim::river::{Current, GeneratorParams, River};
+use asv_sim::river::{GeneratorParams, River};
 use proptest::prelude::*;
 
 fn params() -> impl Strategy<Value = GeneratorParams> {
@@ -23,8 +23,7 @@ fn params() -> impl Strategy<Value = GeneratorParams> {
 }
 
 fn river(p: &GeneratorParams) -> River {
-    p.generate(Current::default())
-        .expect("generation succeeds for valid parameters")
+    p.generate().expect("generation succeeds for valid parameters")
 }
 
 proptest! {
@@ -79,7 +78,7 @@ proptest! {
     fn banks_never_cross(p in params()) {
         let r = river(&p);
         // Rebuilding from the bank lines re-runs the crossing checks on them.
-        prop_assert!(River::from_banks(r.left_bank().to_vec(), r.right_bank().to_vec(), Current::default()).is_ok());
+        prop_assert!(River::from_banks(r.left_bank().to_vec(), r.right_bank().to_vec()).is_ok());
         for (l, rr) in r.left_bank().iter().zip(r.right_bank()) {
             prop_assert!((*l - *rr).length() > 1.0);
         }
@@ -115,7 +114,7 @@ fn same_seed_same_river_bit_for_bit() {
 fn beam_and_nearest_differ_at_a_heading_error() {
     // Along the beam the distances grow as 1/cos β; closest-point distances do not.
     let c: Vec<Vec2> = (0..=200).map(|i| Vec2::new(i as f64, 0.0)).collect();
-    let r = River::from_centreline(c, vec![20.0; 201], vec![20.0; 201], Current::default()).unwrap();
+    let r = River::from_centreline(c, vec![20.0; 201], vec![20.0; 201]).unwrap();
     let p = Vec2::new(100.0, 0.0);
     let beta = 0.3f64;
     let (dl, dr) = r.beam_distances(p, beta, 1e4);

@@ -55,8 +55,7 @@ fn bad_scenarios_name_the_field() {
 
 #[test]
 fn malformed_bank_files_name_the_problem() {
-    use asv_sim::river::{Current, River};
-    let c = Current::default();
+    use asv_sim::river::River;
     let bad_geojson = [
         ("{not json", "GeoJSON"),
         (r#"{"type": "Point", "coordinates": [1, 2]}"#, "geometry.type"),
@@ -67,7 +66,7 @@ fn malformed_bank_files_name_the_problem() {
         ),
     ];
     for (text, needle) in bad_geojson {
-        let e = River::from_geojson_str(text, c).unwrap_err().to_string();
+        let e = River::from_geojson_str(text).unwrap_err().to_string();
         assert!(e.contains(needle), "{text} -> {e}");
     }
     let bad_csv = [
@@ -81,14 +80,14 @@ fn malformed_bank_files_name_the_problem() {
         ),
     ];
     for (text, needle) in bad_csv {
-        let e = River::from_csv_str(text, c).unwrap_err().to_string();
+        let e = River::from_csv_str(text).unwrap_err().to_string();
         assert!(e.contains(needle), "{text:?} -> {e}");
     }
 }
 
 #[test]
 fn loaders_agree_with_each_other() {
-    use asv_sim::river::{Current, River};
+    use asv_sim::river::River;
     let left: Vec<String> = (0..=20)
         .map(|i| format!("left,{},{}", i * 10, 30.0 + (i as f64 * 0.3).sin() * 5.0))
         .collect();
@@ -96,7 +95,7 @@ fn loaders_agree_with_each_other() {
         .map(|i| format!("right,{},{}", i * 10, -30.0 + (i as f64 * 0.3).sin() * 5.0))
         .collect();
     let csv = format!("bank,x,y\n{}\n{}\n", left.join("\n"), right.join("\n"));
-    let from_csv = River::from_csv_str(&csv, Current::default()).unwrap();
+    let from_csv = River::from_csv_str(&csv).unwrap();
     let coords = |rows: &[String]| {
         rows.iter()
             .map(|r| {
@@ -113,7 +112,7 @@ fn loaders_agree_with_each_other() {
         coords(&right),
         coords(&left)
     );
-    let from_gj = River::from_geojson_str(&gj, Current::default()).unwrap();
+    let from_gj = River::from_geojson_str(&gj).unwrap();
     assert_eq!(from_csv.centreline(), from_gj.centreline());
     // The centreline is equidistant from both banks; with both banks of the same shape it runs
     // (within the kinks of their 10 m polylines) through their midpoints.
@@ -128,7 +127,7 @@ fn loaders_agree_with_each_other() {
         coords(&ring)
     );
     assert_eq!(
-        River::from_geojson_str(&poly, Current::default()).unwrap().centreline(),
+        River::from_geojson_str(&poly).unwrap().centreline(),
         from_csv.centreline()
     );
 }

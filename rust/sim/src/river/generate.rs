@@ -8,7 +8,7 @@
 //! centreline, never fold over; a final check rejects any crossing and retries with gentler
 //! bends.
 
-use super::{Current, River};
+use super::River;
 use crate::error::{Error, Result, positive};
 use crate::geom::Vec2;
 use rand::{RngExt, SeedableRng};
@@ -87,8 +87,8 @@ impl GeneratorParams {
         Ok(())
     }
 
-    /// Generates the river, with current `current`.
-    pub fn generate(&self, current: Current) -> Result<River> {
+    /// Generates the river.
+    pub fn generate(&self) -> Result<River> {
         self.validate("")?;
         let mut rng = Pcg64Mcg::seed_from_u64(self.seed);
         let n = (self.length / self.spacing).round() as usize + 1;
@@ -150,7 +150,7 @@ impl GeneratorParams {
                 p += Vec2::new(mid.cos(), mid.sin()) * ds;
                 psi += kappa * ds;
             }
-            match River::from_centreline(centre, half.clone(), half.clone(), current) {
+            match River::from_centreline(centre, half.clone(), half.clone()) {
                 Ok(river) => return Ok(river),
                 Err(Error::Invalid { reason, .. }) if reason.contains("cross") => cap *= 0.7,
                 Err(e) => return Err(e),

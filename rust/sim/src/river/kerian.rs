@@ -19,7 +19,7 @@
 //! (1000, 125), (end, 56), so it runs between 56 and 166 m and narrows slowly enough for the
 //! balance controller (DESIGN §2).
 
-use super::{Current, River};
+use super::River;
 use crate::error::Result;
 use crate::geom::{Vec2, deg};
 
@@ -55,8 +55,8 @@ const WIDTH_KNOTS: [(f64, f64); 5] = [
 ];
 const END_WIDTH: f64 = 56.0;
 
-/// Builds the Kerian reach with the given current.
-pub fn kerian_reach(current: Current) -> Result<River> {
+/// Builds the Kerian reach.
+pub fn kerian_reach() -> Result<River> {
     let mut kappa: Vec<f64> = Vec::new();
     for piece in &PIECES {
         match *piece {
@@ -95,7 +95,7 @@ pub fn kerian_reach(current: Current) -> Result<River> {
             (a.1 * a.1 + (b.1 * b.1 - a.1 * a.1) * t).sqrt() * 0.5
         })
         .collect();
-    River::from_centreline(centre, half.clone(), half, current)
+    River::from_centreline(centre, half.clone(), half)
 }
 
 #[cfg(test)]
@@ -104,7 +104,7 @@ mod tests {
 
     #[test]
     fn kerian_matches_the_paper_facts() {
-        let r = kerian_reach(Current::default()).unwrap();
+        let r = kerian_reach().unwrap();
         let c = r.centreline();
         assert_eq!(c[0], Vec2::new(0.0, 10.0));
         let near = |x: f64, y: f64| {

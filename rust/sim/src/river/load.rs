@@ -10,7 +10,7 @@
 //! CSV: a header `bank,x,y` and one row per vertex, `bank` being `left` or `right`, rows of each
 //! bank in upstream-to-downstream order.
 
-use super::{Current, River};
+use super::River;
 use crate::error::{Error, Result};
 use crate::geom::Vec2;
 use geojson::{GeoJson, Geometry, GeometryValue as Value};
@@ -39,7 +39,7 @@ fn positions(field: &str, coords: &[geojson::Position]) -> Result<Vec<Vec2>> {
 
 impl River {
     /// Parses bank lines from GeoJSON text (see the module docs for the accepted shapes).
-    pub fn from_geojson_str(text: &str, current: Current) -> Result<River> {
+    pub fn from_geojson_str(text: &str) -> Result<River> {
         let doc: GeoJson = text.parse().map_err(|e| Error::parse("GeoJSON", e))?;
         let mut lines: Vec<(Option<String>, Vec<Vec2>)> = Vec::new();
         let mut polygon: Option<(Vec<Vec2>, Option<f64>)> = None;
@@ -120,7 +120,7 @@ impl River {
                 ));
             }
             let right: Vec<Vec2> = ring.split_off(k as usize).into_iter().rev().collect();
-            return River::from_banks(ring, right, current);
+            return River::from_banks(ring, right);
         }
         if lines.len() != 2 {
             return Err(Error::invalid(
@@ -141,16 +141,16 @@ impl River {
         }
         let swapped = a.0.as_deref() == Some("right") || b.0.as_deref() == Some("left");
         let (left, right) = if swapped { (b.1, a.1) } else { (a.1, b.1) };
-        River::from_banks(left, right, current)
+        River::from_banks(left, right)
     }
 
     /// Loads bank lines from a GeoJSON file.
-    pub fn from_geojson_file(path: &str, current: Current) -> Result<River> {
-        Self::from_geojson_str(&read(path)?, current)
+    pub fn from_geojson_file(path: &str) -> Result<River> {
+        Self::from_geojson_str(&read(path)?)
     }
 
     /// Parses bank lines from CSV text with header `bank,x,y`.
-    pub fn from_csv_str(text: &str, current: Current) -> Result<River> {
+    pub fn from_csv_str(text: &str) -> Result<River> {
         let mut reader = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
             .from_reader(text.as_bytes());
@@ -187,11 +187,11 @@ impl River {
                 }
             }
         }
-        River::from_banks(left, right, current)
+        River::from_banks(left, right)
     }
 
     /// Loads bank lines from a CSV file.
-    pub fn from_csv_file(path: &str, current: Current) -> Result<River> {
-        Self::from_csv_str(&read(path)?, current)
+    pub fn from_csv_file(path: &str) -> Result<River> {
+        Self::from_csv_str(&read(path)?)
     }
 }

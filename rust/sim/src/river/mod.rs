@@ -1,4 +1,4 @@
-//! River geometry: bank polylines, the centreline and its arc-length frame, and the current.
+//! River geometry: bank polylines, the centreline and its arc-length frame; the current field.
 //!
 //! A [`River`] is immutable once built and is shared between worlds (`Arc<River>`). It is built
 //! either from a centreline with half-widths on each side ([`River::from_centreline`], used by the
@@ -90,7 +90,8 @@ impl Frame {
     }
 }
 
-/// A river reach: two banks, a centreline, its frame and a current field.
+/// A river reach: two banks, a centreline and its frame. Pure geometry, shared between worlds;
+/// the current is a property of each episode ([`Current`]).
 #[derive(Clone)]
 pub struct River {
     centre: Vec<Vec2>,
@@ -104,7 +105,6 @@ pub struct River {
     centre_shape: Polyline,
     left_shape: Polyline,
     right_shape: Polyline,
-    current: Current,
 }
 
 impl std::fmt::Debug for River {
@@ -112,7 +112,6 @@ impl std::fmt::Debug for River {
         f.debug_struct("River")
             .field("length", &self.length())
             .field("vertices", &self.centre.len())
-            .field("current", &self.current)
             .finish()
     }
 }
@@ -255,14 +254,8 @@ fn find_crossing(p: &[Vec2], q: &[Vec2], same: bool) -> Option<(usize, usize)> {
 impl River {
     /// Builds a river from its centreline and the distances from it to each bank at every
     /// vertex. The banks are the centreline offset along its vertex normals.
-    pub fn from_centreline(
-        centre: Vec<Vec2>,
-        half_left: Vec<f64>,
-        half_right: Vec<f64>,
-        current: Current,
-    ) -> Result<River> {
+    pub fn from_centreline(centre: Vec<Vec2>, half_left: Vec<f64>, half_right: Vec<f64>) -> Result<River> {
         check_points("centreline", &centre, 2)?;
-        current.validate("current.")?;
         for (name, hw) in [("half_left", &half_left), ("half_right", &half_right)] {
             if hw.len() != centre.len() {
                 return Err(Error::invalid(
@@ -292,16 +285,15 @@ impl River {
             .zip(&half_right)
             .map(|((c, n), w)| *c - *n * *w)
             .collect();
-        Self::assemble(centre, normal, half_left, half_right, left, right, current)
+        Self::assemble(centre, normal, half_left, half_right, left, right)
     }
 
     /// Builds a river from its left and right bank lines, both listed from upstream to downstream
     /// (the left bank is on the left when looking downstream). The centreline is the line
     /// equidistant from both banks, about one point per metre.
-    pub fn from_banks(left: Vec<Vec2>, right: Vec<Vec2>, current: Current) -> Result<River> {
+    pub fn from_banks(left: Vec<Vec2>, right: Vec<Vec2>) -> Result<River> {
         check_points("left_bank", &left, 2)?;
         check_points("right_bank", &right, 2)?;
-        current.validate("current.")?;
         let lens = [cumulative_length(&left), cumulative_length(&right)];
         let longest = lens.iter().map(|s| *s.last().unwrap()).fold(0.0, f64::max);
         let n = (longest.ceil() as usize + 1).clamp(2, 200_000);
@@ -332,7 +324,7 @@ impl River {
         }
         let half_left = centre.iter().map(|c| ls.distance_to_local_point(*c, false)).collect();
         let half_right = centre.iter().map(|c| rs.distance_to_local_point(*c, false)).collect();
-        Self::assemble(centre, normal, half_left, half_right, left, right, current)
+        Self::assemble(centre, normal, half_left, half_right, left, right)
     }
 
     fn assemble(
@@ -342,7 +334,6 @@ impl River {
         half_right: Vec<f64>,
         left: Vec<Vec2>,
         right: Vec<Vec2>,
-        current: Current,
     ) -> Result<River> {
         if let Some((i, j)) = find_crossing(&left, &right, false) {
             return Err(Error::invalid(
@@ -372,16 +363,6 @@ impl River {
             half_right,
             left,
             right,
-            current,
-        })
-    }
-
-    /// A copy of this river with another current field.
-    pub fn with_current(&self, current: Current) -> Result<River> {
-        current.validate("current.")?;
-        Ok(River {
-            current,
-            ..self.clone()
         })
     }
 
@@ -408,11 +389,6 @@ impl River {
     /// Station of each centreline vertex, m.
     pub fn stations(&self) -> &[f64] {
         &self.station
-    }
-
-    /// The current field.
-    pub fn current(&self) -> Current {
-        self.current
     }
 
     /// Index of the centreline segment holding station `s` (clamped), and the fraction along it.
@@ -552,20 +528,20 @@ impl River {
             .min(self.ray_to_bank(p, dir, max_range, false))
     }
 
-    /// Water velocity at a point with frame `f`, m/s.
-    pub fn current_in_frame(&self, f: &Frame) -> Vec2 {
-        if self.current.max_speed == 0.0 || !f.between_banks() {
+    /// Velocity of the water moving with `current` at a point with frame `f`, m/s.
+    pub fn current_in_frame(&self, current: &Current, f: &Frame) -> Vec2 {
+        if current.max_speed == 0.0 || !f.between_banks() {
             return Vec2::ZERO;
         }
         let half = if f.offset >= 0.0 { f.half_left } else { f.half_right };
         let eta = (f.offset.abs() / half).min(1.0);
-        let speed = self.current.max_speed * (1.0 - eta.powf(self.current.exponent));
+        let speed = current.max_speed * (1.0 - eta.powf(current.exponent));
         crate::geom::unit(f.tangent_heading) * speed
     }
 
-    /// Water velocity at `p`, m/s.
-    pub fn current_at(&self, p: Vec2) -> Vec2 {
-        self.current_in_frame(&self.frame(p))
+    /// Velocity of the water moving with `current` at `p`, m/s.
+    pub fn current_at(&self, current: &Current, p: Vec2) -> Vec2 {
+        self.current_in_frame(current, &self.frame(p))
     }
 }
 
@@ -576,7 +552,7 @@ mod tests {
     fn straight(len: f64, half: f64) -> River {
         let c: Vec<Vec2> = (0..=(len as usize)).map(|i| Vec2::new(i as f64, 0.0)).collect();
         let n = c.len();
-        River::from_centreline(c, vec![half; n], vec![half; n], Current::default()).unwrap()
+        River::from_centreline(c, vec![half; n], vec![half; n]).unwrap()
     }
 
     #[test]
@@ -599,20 +575,19 @@ mod tests {
     fn crossing_banks_are_rejected() {
         let left = vec![Vec2::new(0.0, 10.0), Vec2::new(50.0, 10.0), Vec2::new(100.0, -10.0)];
         let right = vec![Vec2::new(0.0, -10.0), Vec2::new(50.0, -10.0), Vec2::new(100.0, 10.0)];
-        let e = River::from_banks(left, right, Current::default()).unwrap_err();
+        let e = River::from_banks(left, right).unwrap_err();
         assert!(e.to_string().contains("banks cross"), "{e}");
     }
 
     #[test]
     fn parabolic_current_profile() {
-        let r = straight(100.0, 10.0)
-            .with_current(Current {
-                max_speed: 1.0,
-                exponent: 2.0,
-            })
-            .unwrap();
-        assert!((r.current_at(Vec2::new(50.0, 0.0)).x - 1.0).abs() < 1e-12);
-        assert!((r.current_at(Vec2::new(50.0, 5.0)).x - 0.75).abs() < 1e-12);
-        assert_eq!(r.current_at(Vec2::new(50.0, 12.0)), Vec2::ZERO);
+        let r = straight(100.0, 10.0);
+        let c = Current {
+            max_speed: 1.0,
+            exponent: 2.0,
+        };
+        assert!((r.current_at(&c, Vec2::new(50.0, 0.0)).x - 1.0).abs() < 1e-12);
+        assert!((r.current_at(&c, Vec2::new(50.0, 5.0)).x - 0.75).abs() < 1e-12);
+        assert_eq!(r.current_at(&c, Vec2::new(50.0, 12.0)), Vec2::ZERO);
     }
 }

@@ -29,10 +29,13 @@ use crate::error::{Error, Result, finite, non_negative, positive};
 use crate::geom::{Vec2, deg};
 use crate::planner::{ApfParams, Method};
 use crate::river::{Current, GeneratorParams, River, kerian_reach};
+
+mod random;
 use crate::sensors::BankSensor;
 use crate::traffic::{Obstacle, TargetShip};
 use crate::vessel::{Autopilot, Model, ModelKind, Vessel};
 use crate::world::{SimParams, World};
+pub use random::RandomParams;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -54,18 +57,18 @@ pub enum RiverSpec {
 }
 
 impl RiverSpec {
-    /// Builds the river with the given current.
-    pub fn build(&self, current: Current) -> Result<River> {
+    /// Builds the river.
+    pub fn build(&self) -> Result<River> {
         let pts = |v: &[[f64; 2]]| v.iter().map(|p| Vec2::new(p[0], p[1])).collect::<Vec<_>>();
         match self {
-            RiverSpec::Kerian => kerian_reach(current),
+            RiverSpec::Kerian => kerian_reach(),
             RiverSpec::Generated(p) => {
                 p.validate("river.")?;
-                p.generate(current)
+                p.generate()
             }
-            RiverSpec::Geojson { path } => River::from_geojson_file(path, current),
-            RiverSpec::Csv { path } => River::from_csv_file(path, current),
-            RiverSpec::Banks { left, right } => River::from_banks(pts(left), pts(right), current),
+            RiverSpec::Geojson { path } => River::from_geojson_file(path),
+            RiverSpec::Csv { path } => River::from_csv_file(path),
+            RiverSpec::Banks { left, right } => River::from_banks(pts(left), pts(right)),
         }
     }
 }
@@ -393,11 +396,11 @@ impl Scenario {
     /// Builds the river and the world.
     pub fn build(&self) -> Result<World> {
         self.validate()?;
-        let river = Arc::new(self.river.build(self.current)?);
+        let river = Arc::new(self.river.build()?);
         self.build_on(river)
     }
 
-    /// Builds the world on an already built river (its current is the river's own).
+    /// Builds the world on an already built river (which must be the one `river` describes).
     pub fn build_on(&self, river: Arc<River>) -> Result<World> {
         self.validate()?;
         let a = &self.asv;
@@ -452,7 +455,16 @@ impl Scenario {
                 active: true,
             });
         }
-        World::new(river, self.sim, self.planner, asv, a.lane_offset, obstacles, targets)
+        World::new(
+            river,
+            self.current,
+            self.sim,
+            self.planner,
+            asv,
+            a.lane_offset,
+            obstacles,
+            targets,
+        )
     }
 
     /// The sensor the planners use for bank distances.

@@ -1,0 +1,666 @@
+//! The reinforcement-learning task on a world: actions, observations, rewards, endings and
+//! episode metrics. The Gymnasium environment of the Python package is a thin view of this, and
+//! a batch of environments is a batch of these, so a single environment and a vector of them
+//! compute the same numbers by construction.
+//!
+//! **Action**: one number `a` in [−1, 1] (values outside are clipped): the commanded heading is
+//! `ψ + a · max_turn`, held by the autopilot for one control period.
+//!
+//! **Observation** (f32, layout from [`Task::observation_names`]):
+//!
+//! | slots | name | meaning | scale |
+//! |---|---|---|---|
+//! | 0 | `surge` | surge speed through the water | / 5 m/s |
+//! | 1 | `sway` | sway speed | / 2 m/s |
+//! | 2 | `yaw_rate` | yaw rate | / 10°/s |
+//! | 3, 4 | `heading_error_sin`, `_cos` | heading relative to the river tangent | sin, cos |
+//! | 5 | `offset` | lateral offset from the lane, positive to port | / local half-width |
+//! | 6, 7 | `bank_left`, `bank_right` | closest-point distance to the port / starboard bank | / 100 m |
+//! | 8 | `bank_rate` | rate of `bank_left − bank_right` | / 5 m/s |
+//! | 9, 10 | `current_surge`, `current_sway` | water velocity in the body frame | / 2 m/s |
+//! | 11 | `progress` | station along the reach | / reach length |
+//! | 12 | `last_action` | the previous action | as is |
+//! | 13 … | `ray_i` | rangefinder rays from starboard to port, to banks and obstacles | / ray range |
+//! | then 6 per obstacle | `obstacle_k_*` | the k-th nearest obstacle or ship within sensor range: `x` ahead, `y` to port, relative velocity `vx`, `vy` in the body frame, `radius`, `present` | / sensor range, / 5 m/s, / 10 m, 0 or 1 |
+//!
+//! **Reward** per control step, each term with its weight from [`RewardWeights`]:
+//! `progress` (+ stations gained / the distance the ASV sails in a step at its set speed),
+//! `centre` (− squared lane offset over the half-width, at most 1), `smooth` (− squared change of
+//! action), `collision` (− once, on hitting an obstacle, a ship or a bank), `near_miss` (− per
+//! step and per obstacle closer than the planner's `d_0`), `colreg` (− once per obstacle the ASV
+//! passes with it on its starboard side, i.e. evading to port).
+//!
+//! **Endings**: collision, grounding and the end of the reach *terminate*; the step limit, the
+//! scenario's time limit and a target ship hitting an obstacle (when the scenario ends on it)
+//! *truncate*.
+
+use crate::colreg::{Encounter, EncounterRecord, Side};
+use crate::error::{Error, Result, non_negative, positive};
+use crate::geom::{Vec2, deg, wrap_angle};
+use crate::planner::Method;
+use crate::river::River;
+use crate::scenario::{RandomParams, Scenario};
+use crate::sensors::{Rangefinder, measure_banks};
+use crate::world::{EndReason, Thing, World};
+use rand::SeedableRng;
+use rand_pcg::Pcg64Mcg;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// Number of observation slots before the rays.
+pub const OWN_SLOTS: usize = 13;
+/// Observation slots per nearest obstacle.
+pub const OBSTACLE_SLOTS: usize = 6;
+
+/// Weights of the reward terms.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardWeights {
+    pub progress: f64,
+    pub centre: f64,
+    pub smooth: f64,
+    pub collision: f64,
+    pub near_miss: f64,
+    pub colreg: f64,
+}
+
+impl Default for RewardWeights {
+    fn default() -> Self {
+        RewardWeights {
+            progress: 1.0,
+            centre: 0.1,
+            smooth: 0.1,
+            collision: 100.0,
+            near_miss: 1.0,
+            colreg: 20.0,
+        }
+    }
+}
+
+/// The reward of one step, term by term (already weighted).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RewardTerms {
+    pub progress: f64,
+    pub centre: f64,
+    pub smooth: f64,
+    pub collision: f64,
+    pub near_miss: f64,
+    pub colreg: f64,
+}
+
+impl RewardTerms {
+    /// Sum of the terms.
+    pub fn total(&self) -> f64 {
+        self.progress + self.centre + self.smooth + self.collision + self.near_miss + self.colreg
+    }
+
+    /// Names and values, in a fixed order.
+    pub fn named(&self) -> [(&'static str, f64); 6] {
+        [
+            ("progress", self.progress),
+            ("centre", self.centre),
+            ("smooth", self.smooth),
+            ("collision", self.collision),
+            ("near_miss", self.near_miss),
+            ("colreg", self.colreg),
+        ]
+    }
+}
+
+/// Settings of the task (everything but the scenario).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TaskConfig {
+    /// Heading change commanded by an action of ±1, degrees.
+    pub max_turn_deg: f64,
+    /// Number of rangefinder rays (0 for none).
+    pub rays: usize,
+    /// Field of view of the ray fan, degrees, centred on the bow.
+    pub ray_fov_deg: f64,
+    /// Ray range, m.
+    pub ray_range: f64,
+    /// Number of nearest obstacles observed.
+    pub nearest: usize,
+    /// Range within which obstacles are observed, m (gap between hulls).
+    pub sensor_range: f64,
+    /// Control steps before the episode is truncated.
+    pub max_steps: u32,
+    pub reward: RewardWeights,
+}
+
+impl Default for TaskConfig {
+    fn default() -> Self {
+        TaskConfig {
+            max_turn_deg: 10.0,
+            rays: 9,
+            ray_fov_deg: 180.0,
+            ray_range: 100.0,
+            nearest: 4,
+            sensor_range: 150.0,
+            max_steps: 1000,
+            reward: RewardWeights::default(),
+        }
+    }
+}
+
+impl TaskConfig {
+    /// Checks every field, naming the first bad one.
+    pub fn validate(&self) -> Result<()> {
+        positive("max_turn_deg", self.max_turn_deg)?;
+        if self.max_turn_deg > 180.0 {
+            return Err(Error::invalid("max_turn_deg", self.max_turn_deg, "must be at most 180"));
+        }
+        if self.rays > 256 {
+            return Err(Error::invalid("rays", self.rays, "must be at most 256"));
+        }
+        if self.nearest > 64 {
+            return Err(Error::invalid("nearest", self.nearest, "must be at most 64"));
+        }
+        non_negative("ray_fov_deg", self.ray_fov_deg)?;
+        if self.ray_fov_deg > 360.0 {
+            return Err(Error::invalid("ray_fov_deg", self.ray_fov_deg, "must be at most 360"));
+        }
+        positive("ray_range", self.ray_range)?;
+        positive("sensor_range", self.sensor_range)?;
+        if self.max_steps == 0 {
+            return Err(Error::invalid("max_steps", self.max_steps, "must be at least 1"));
+        }
+        let r = &self.reward;
+        for (name, w) in [
+            ("reward.progress", r.progress),
+            ("reward.centre", r.centre),
+            ("reward.smooth", r.smooth),
+            ("reward.collision", r.collision),
+            ("reward.near_miss", r.near_miss),
+            ("reward.colreg", r.colreg),
+        ] {
+            crate::error::finite(name, w)?;
+        }
+        Ok(())
+    }
+
+    /// Length of the observation vector.
+    pub fn observation_size(&self) -> usize {
+        OWN_SLOTS + self.rays + OBSTACLE_SLOTS * self.nearest
+    }
+
+    fn rangefinder(&self) -> Rangefinder {
+        Rangefinder {
+            count: self.rays,
+            fov: deg(self.ray_fov_deg),
+            range: self.ray_range,
+        }
+    }
+}
+
+/// Where episodes come from.
+#[derive(Debug, Clone)]
+pub enum Episodes {
+    /// The same scenario every episode, its river built once.
+    Fixed { scenario: Box<Scenario>, river: Arc<River> },
+    /// A seeded draw from the random family each episode, rivers from a pool built once.
+    Random {
+        params: Box<RandomParams>,
+        pool: Vec<Arc<River>>,
+    },
+}
+
+impl Episodes {
+    /// A fixed scenario.
+    pub fn fixed(scenario: Scenario) -> Result<Episodes> {
+        scenario.validate()?;
+        let river = Arc::new(scenario.river.build()?);
+        // Build once now so a bad placement fails here, not at the first reset.
+        scenario.build_on(river.clone())?;
+        Ok(Episodes::Fixed {
+            scenario: Box::new(scenario),
+            river,
+        })
+    }
+
+    /// The random family.
+    pub fn random(params: RandomParams) -> Result<Episodes> {
+        let pool = params.river_pool()?;
+        Ok(Episodes::Random {
+            params: Box::new(params),
+            pool,
+        })
+    }
+
+    fn draw(&self, rng: &mut Pcg64Mcg) -> Result<World> {
+        match self {
+            Episodes::Fixed { scenario, river } => scenario.build_on(river.clone()),
+            Episodes::Random { params, pool } => {
+                let (river, scenario) = params.draw(pool, rng)?;
+                scenario.build_on(river)
+            }
+        }
+    }
+}
+
+/// Per-obstacle outcome of an episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EncounterOutcome {
+    pub thing: Thing,
+    pub encounter: Encounter,
+    pub entered: bool,
+    pub evaded_to: Side,
+    pub min_distance: f64,
+    pub cpa_time: f64,
+}
+
+/// Metrics of a finished (or running) episode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeMetrics {
+    pub end_reason: Option<EndReason>,
+    /// The ASV hit an obstacle or a ship.
+    pub collision: bool,
+    /// The ASV ran aground.
+    pub grounding: bool,
+    pub steps: u32,
+    pub time: f64,
+    pub episode_return: f64,
+    /// Share of the reach from the start station to the end covered, in [0, 1].
+    pub progress: f64,
+    /// RMS lateral offset from the lane over the control steps, m.
+    pub rms_offset: f64,
+    /// Obstacle-steps with a gap below `d_0`.
+    pub near_miss_steps: u32,
+    pub encounters: Vec<EncounterOutcome>,
+}
+
+/// The outcome of one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepResult {
+    pub reward: f64,
+    pub terms: RewardTerms,
+    pub terminated: bool,
+    pub truncated: bool,
+}
+
+/// One environment: the episodes, the current world and the reward bookkeeping.
+#[derive(Debug, Clone)]
+pub struct Task {
+    config: TaskConfig,
+    episodes: Episodes,
+    rng: Pcg64Mcg,
+    world: World,
+    steps: u32,
+    last_action: f64,
+    start_station: f64,
+    last_station: f64,
+    judged: Vec<bool>,
+    sum_sq_offset: f64,
+    near_miss_steps: u32,
+    episode_return: f64,
+    done: bool,
+    circles: Vec<(Vec2, f64)>,
+    rays: Vec<f64>,
+}
+
+impl Task {
+    /// A task over `episodes`, seeded with `seed` (further resets continue its stream).
+    pub fn new(config: TaskConfig, episodes: Episodes, seed: u64) -> Result<Task> {
+        config.validate()?;
+        let mut rng = Pcg64Mcg::seed_from_u64(seed);
+        let world = episodes.draw(&mut rng)?;
+        let mut t = Task {
+            config,
+            episodes,
+            rng,
+            world,
+            steps: 0,
+            last_action: 0.0,
+            start_station: 0.0,
+            last_station: 0.0,
+            judged: Vec::new(),
+            sum_sq_offset: 0.0,
+            near_miss_steps: 0,
+            episode_return: 0.0,
+            done: false,
+            circles: Vec::new(),
+            rays: vec![0.0; config.rays],
+        };
+        t.begin_episode();
+        Ok(t)
+    }
+
+    pub fn config(&self) -> &TaskConfig {
+        &self.config
+    }
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+    pub fn done(&self) -> bool {
+        self.done
+    }
+    pub fn observation_size(&self) -> usize {
+        self.config.observation_size()
+    }
+
+    fn begin_episode(&mut self) {
+        self.steps = 0;
+        self.last_action = 0.0;
+        let s = self.world.river().frame(self.world.asv().state.position()).s;
+        self.start_station = s;
+        self.last_station = s;
+        self.judged = vec![false; self.world.obstacles().len() + self.world.targets().len()];
+        self.sum_sq_offset = 0.0;
+        self.near_miss_steps = 0;
+        self.episode_return = 0.0;
+        self.done = false;
+    }
+
+    /// Starts a new episode; with `Some(seed)` the generator is reseeded first.
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<()> {
+        if let Some(s) = seed {
+            self.rng = Pcg64Mcg::seed_from_u64(s);
+        }
+        self.world = self.episodes.draw(&mut self.rng)?;
+        self.begin_episode();
+        Ok(())
+    }
+
+    /// The action `method` would take now, in [−1, 1].
+    pub fn expert_action(&self, method: Method) -> f64 {
+        let d = self.world.expert(method);
+        (d.turn / deg(self.config.max_turn_deg)).clamp(-1.0, 1.0)
+    }
+
+    /// Advances one control period under `action` (clipped to [−1, 1]).
+    pub fn step(&mut self, action: f64) -> Result<StepResult> {
+        if !action.is_finite() {
+            return Err(Error::invalid("action", action, "must be a finite number"));
+        }
+        if self.done {
+            return Err(Error::invalid("step", "after the episode ended", "call reset() first"));
+        }
+        let a = action.clamp(-1.0, 1.0);
+        let psi = self.world.asv().state.psi;
+        let end = self.world.step(psi + a * deg(self.config.max_turn_deg))?;
+        self.steps += 1;
+
+        let w = self.config.reward;
+        let asv = *self.world.asv();
+        let river = self.world.river().clone();
+        let f = river.frame(asv.state.position());
+        let lane_offset = f.offset - self.world.asv_lane();
+        let half = if lane_offset >= 0.0 { f.half_left } else { f.half_right };
+        self.sum_sq_offset += lane_offset * lane_offset;
+        let sailed = asv.speed.max(0.1) * self.world.sim().control_dt;
+        let mut terms = RewardTerms {
+            progress: w.progress * (f.s - self.last_station) / sailed,
+            centre: -w.centre * (lane_offset / half).powi(2).min(1.0),
+            smooth: -w.smooth * (a - self.last_action).powi(2),
+            ..RewardTerms::default()
+        };
+        self.last_station = f.s;
+        self.last_action = a;
+
+        let d_0 = self.world.planner_params().d_0;
+        for (k, (_, rec)) in self.world.encounters().iter().enumerate() {
+            if let Some(side) = rec.passed
+                && !self.judged[k]
+            {
+                self.judged[k] = true;
+                if side == Side::Port {
+                    terms.colreg -= w.colreg;
+                }
+            }
+        }
+        let p = asv.state.position();
+        let gaps = self
+            .world
+            .obstacles()
+            .iter()
+            .map(|o| (o.position - p).length() - o.radius)
+            .chain(
+                self.world
+                    .targets()
+                    .iter()
+                    .map(|t| (t.vessel.state.position() - p).length() - t.vessel.radius),
+            );
+        let near = gaps.filter(|g| g - asv.radius < d_0).count() as u32;
+        self.near_miss_steps += near;
+        terms.near_miss = -w.near_miss * near as f64;
+
+        let (terminated, mut truncated) = match end {
+            Some(EndReason::Grounding | EndReason::Collision(_)) => {
+                terms.collision = -w.collision;
+                (true, false)
+            }
+            Some(EndReason::EndOfReach) => (true, false),
+            Some(EndReason::TimeLimit | EndReason::TargetCollision { .. }) => (false, true),
+            None => (false, false),
+        };
+        if !terminated && self.steps >= self.config.max_steps {
+            truncated = true;
+        }
+        self.done = terminated || truncated;
+        let reward = terms.total();
+        self.episode_return += reward;
+        Ok(StepResult {
+            reward,
+            terms,
+            terminated,
+            truncated,
+        })
+    }
+
+    /// Names of the observation slots, in order.
+    pub fn observation_names(&self) -> Vec<String> {
+        let own = [
+            "surge",
+            "sway",
+            "yaw_rate",
+            "heading_error_sin",
+            "heading_error_cos",
+            "offset",
+            "bank_left",
+            "bank_right",
+            "bank_rate",
+            "current_surge",
+            "current_sway",
+            "progress",
+            "last_action",
+        ];
+        let mut names: Vec<String> = own.iter().map(|s| s.to_string()).collect();
+        names.extend((0..self.config.rays).map(|i| format!("ray_{i}")));
+        for k in 0..self.config.nearest {
+            for f in ["x", "y", "vx", "vy", "radius", "present"] {
+                names.push(format!("obstacle_{k}_{f}"));
+            }
+        }
+        names
+    }
+
+    /// Writes the observation into `out` (length [`Task::observation_size`]).
+    pub fn observe(&mut self, out: &mut [f32]) {
+        debug_assert_eq!(out.len(), self.observation_size());
+        let world = &self.world;
+        let river = world.river();
+        let asv = world.asv();
+        let st = asv.state;
+        let p = st.position();
+        let f = river.frame(p);
+        let vel = world.asv_velocity();
+        let banks = measure_banks(river, p, st.psi, vel, true, world.sim().bank_sensor);
+        let lane_offset = f.offset - world.asv_lane();
+        let half = if lane_offset >= 0.0 { f.half_left } else { f.half_right };
+        let err = wrap_angle(st.psi - f.tangent_heading);
+        let current = world.asv_velocity() - st.ground_velocity(Vec2::ZERO);
+        let (sn, cs) = st.psi.sin_cos();
+        let to_body = |v: Vec2| Vec2::new(v.x * cs + v.y * sn, -v.x * sn + v.y * cs);
+        let c_body = to_body(current);
+        let own = [
+            st.u / 5.0,
+            st.v / 2.0,
+            st.r / deg(10.0),
+            err.sin(),
+            err.cos(),
+            (lane_offset / half).clamp(-2.0, 2.0),
+            banks.left / 100.0,
+            banks.right / 100.0,
+            banks.rate / 5.0,
+            c_body.x / 2.0,
+            c_body.y / 2.0,
+            f.s / river.length(),
+            self.last_action,
+        ];
+        for (o, v) in out.iter_mut().zip(own) {
+            *o = v as f32;
+        }
+
+        self.circles.clear();
+        self.circles
+            .extend(world.obstacles().iter().map(|o| (o.position, o.radius)));
+        self.circles.extend(
+            world
+                .targets()
+                .iter()
+                .map(|t| (t.vessel.state.position(), t.vessel.radius)),
+        );
+        let finder = self.config.rangefinder();
+        finder.scan(river, p, st.psi, &self.circles, &mut self.rays);
+        for (o, d) in out[OWN_SLOTS..].iter_mut().zip(&self.rays) {
+            *o = (d / finder.range) as f32;
+        }
+
+        let base = OWN_SLOTS + self.config.rays;
+        out[base..].fill(0.0);
+        let views = world.obstacle_views();
+        let mut order: Vec<(f64, usize)> = views
+            .iter()
+            .enumerate()
+            .map(|(i, v)| ((v.position - p).length() - v.radius - asv.radius, i))
+            .filter(|(gap, _)| *gap <= self.config.sensor_range)
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for (slot, (_, i)) in order.iter().take(self.config.nearest).enumerate() {
+            let v = views[*i];
+            let rel = to_body(v.position - p);
+            let rel_v = to_body(v.velocity - vel);
+            let o = &mut out[base + slot * OBSTACLE_SLOTS..base + (slot + 1) * OBSTACLE_SLOTS];
+            let r = self.config.sensor_range;
+            o.copy_from_slice(&[
+                (rel.x / r) as f32,
+                (rel.y / r) as f32,
+                (rel_v.x / 5.0) as f32,
+                (rel_v.y / 5.0) as f32,
+                (v.radius / 10.0) as f32,
+                1.0,
+            ]);
+        }
+    }
+
+    /// Metrics of the current episode so far.
+    pub fn metrics(&self) -> EpisodeMetrics {
+        let end = self.world.end();
+        let len = self.world.river().length();
+        let s = self.last_station;
+        let encounters = self
+            .world
+            .encounters()
+            .into_iter()
+            .map(|(thing, r): (Thing, EncounterRecord)| EncounterOutcome {
+                thing,
+                encounter: r.encounter_type(),
+                entered: r.entered_at.is_some(),
+                evaded_to: r.evaded_to,
+                min_distance: r.min_distance,
+                cpa_time: r.cpa_time,
+            })
+            .collect();
+        EpisodeMetrics {
+            end_reason: end,
+            collision: matches!(end, Some(EndReason::Collision(_))),
+            grounding: matches!(end, Some(EndReason::Grounding)),
+            steps: self.steps,
+            time: self.world.time(),
+            episode_return: self.episode_return,
+            progress: ((s - self.start_station) / (len - self.start_station).max(1e-9)).clamp(0.0, 1.0),
+            rms_offset: if self.steps > 0 {
+                (self.sum_sq_offset / self.steps as f64).sqrt()
+            } else {
+                0.0
+            },
+            near_miss_steps: self.near_miss_steps,
+            encounters,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper_task(name: &str) -> Task {
+        Task::new(
+            TaskConfig::default(),
+            Episodes::fixed(Scenario::builtin(name).unwrap()).unwrap(),
+            0,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn expert_through_the_task_matches_the_world_run() {
+        let mut task = paper_task("paper-head-on");
+        while !task.done() {
+            let a = task.expert_action(Method::ColregApf);
+            task.step(a).unwrap();
+        }
+        let mut world = Scenario::builtin("paper-head-on").unwrap().build().unwrap();
+        world.run(Method::ColregApf).unwrap();
+        // The expert's turn is at most max_turn, so the action is exact and the runs agree.
+        assert_eq!(task.world().asv().state, world.asv().state);
+        let m = task.metrics();
+        assert!(m.encounters.iter().all(|e| e.evaded_to == Side::Starboard));
+        assert!(!m.collision && m.progress > 0.3);
+    }
+
+    #[test]
+    fn random_episodes_are_seeded() {
+        let mk = || {
+            Task::new(
+                TaskConfig::default(),
+                Episodes::random(RandomParams::default()).unwrap(),
+                7,
+            )
+            .unwrap()
+        };
+        let (mut a, mut b) = (mk(), mk());
+        let mut oa = vec![0.0f32; a.observation_size()];
+        let mut ob = oa.clone();
+        for ep in 0..5 {
+            a.reset(Some(ep)).unwrap();
+            b.reset(Some(ep)).unwrap();
+            for _ in 0..20 {
+                if a.done() {
+                    break;
+                }
+                let ra = a.step(0.3).unwrap();
+                let rb = b.step(0.3).unwrap();
+                a.observe(&mut oa);
+                b.observe(&mut ob);
+                assert_eq!(oa, ob);
+                assert_eq!(ra, rb);
+            }
+        }
+    }
+
+    #[test]
+    fn collision_is_penalised_and_terminal() {
+        let mut task = paper_task("paper-overtaking");
+        // Turn 90° to port, then straight on into the bank.
+        let mut last = None;
+        while !task.done() {
+            last = Some(task.step(if task.steps < 9 { 1.0 } else { 0.0 }).unwrap());
+        }
+        let r = last.unwrap();
+        assert!(r.terminated && !r.truncated);
+        assert_eq!(r.terms.collision, -RewardWeights::default().collision);
+        assert!(task.metrics().grounding);
+        assert!(task.step(0.0).is_err());
+    }
+}

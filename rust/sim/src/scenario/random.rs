@@ -1,0 +1,281 @@
+//! The seeded `random` scenario family: a river from a pool of procedural rivers, a random number
+//! of static obstacles and target ships in overtaking, head-on and overtaken geometry, and a
+//! random current.
+//!
+//! Every placement leaves a passage to starboard: the gap between each obstacle (or target ship
+//! lane) and the bank on the ASV's starboard side is at least `starboard_clearance`, because the
+//! COLREGs rule always evades to starboard and the banks do not repel (DESIGN §2). Placements that
+//! cannot keep it are redrawn, and dropped after 20 tries.
+
+use super::{AsvSpec, Direction, ObstacleSpec, Scenario, TargetSpec};
+use crate::error::{Error, Result, non_negative, positive};
+use crate::planner::Method;
+use crate::river::{Current, GeneratorParams, River};
+use crate::vessel::ModelKind;
+use crate::world::SimParams;
+use rand::{Rng, RngExt};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// Parameters of the random family.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RandomParams {
+    /// Shape of the rivers in the pool (its `seed` is the pool's first seed).
+    pub river: GeneratorParams,
+    /// Number of rivers in the pool; river `k` has seed `river.seed + k`.
+    pub river_pool: usize,
+    /// Smallest and largest number of static obstacles.
+    pub static_obstacles: [usize; 2],
+    /// Smallest and largest number of target ships.
+    pub targets: [usize; 2],
+    /// Relative weights of overtaking, head-on and overtaken target ships.
+    pub encounter_weights: [f64; 3],
+    /// Largest mid-channel current, m/s; each episode draws uniformly in [0, this].
+    pub max_current: f64,
+    /// Smallest and largest static obstacle radius, m.
+    pub obstacle_radius: [f64; 2],
+    /// Least gap between an obstacle (or a target's lane) and the starboard bank, m.
+    pub starboard_clearance: f64,
+    /// ASV speed, m/s.
+    pub asv_speed: f64,
+    /// ASV dynamics model.
+    pub asv_model: ModelKind,
+    /// Station where the ASV starts, m.
+    pub asv_station: f64,
+}
+
+impl Default for RandomParams {
+    fn default() -> Self {
+        RandomParams {
+            river: GeneratorParams {
+                length: 1500.0,
+                width_min: 70.0,
+                width_max: 150.0,
+                ..GeneratorParams::default()
+            },
+            river_pool: 16,
+            static_obstacles: [0, 3],
+            targets: [0, 2],
+            encounter_weights: [1.0, 1.0, 1.0],
+            max_current: 0.5,
+            obstacle_radius: [2.0, 6.0],
+            starboard_clearance: 25.0,
+            asv_speed: 2.5,
+            asv_model: ModelKind::Nomoto,
+            asv_station: 100.0,
+        }
+    }
+}
+
+fn range_usize(field: &str, r: [usize; 2]) -> Result<()> {
+    if r[0] > r[1] || r[1] > 64 {
+        return Err(Error::invalid(
+            field,
+            format!("{r:?}"),
+            "must be [min, max] with min <= max <= 64",
+        ));
+    }
+    Ok(())
+}
+
+impl RandomParams {
+    /// Checks every field, naming the first bad one.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        let f = |n: &str| format!("{prefix}{n}");
+        self.river.validate(&f("river."))?;
+        if self.river_pool == 0 || self.river_pool > 4096 {
+            return Err(Error::invalid(
+                f("river_pool"),
+                self.river_pool,
+                "must be from 1 to 4096",
+            ));
+        }
+        range_usize(&f("static_obstacles"), self.static_obstacles)?;
+        range_usize(&f("targets"), self.targets)?;
+        for (i, w) in self.encounter_weights.iter().enumerate() {
+            non_negative(&format!("{}[{i}]", f("encounter_weights")), *w)?;
+        }
+        if self.targets[1] > 0 && self.encounter_weights.iter().sum::<f64>() <= 0.0 {
+            return Err(Error::invalid(
+                f("encounter_weights"),
+                format!("{:?}", self.encounter_weights),
+                "needs a positive weight",
+            ));
+        }
+        non_negative(&f("max_current"), self.max_current)?;
+        positive(&f("obstacle_radius[0]"), self.obstacle_radius[0])?;
+        if !(self.obstacle_radius[1].is_finite() && self.obstacle_radius[1] >= self.obstacle_radius[0]) {
+            return Err(Error::invalid(
+                f("obstacle_radius[1]"),
+                self.obstacle_radius[1],
+                "must be at least obstacle_radius[0]",
+            ));
+        }
+        non_negative(&f("starboard_clearance"), self.starboard_clearance)?;
+        positive(&f("asv_speed"), self.asv_speed)?;
+        positive(&f("asv_station"), self.asv_station)?;
+        if self.river.length < self.asv_station + 400.0 {
+            return Err(Error::invalid(
+                f("river.length"),
+                self.river.length,
+                "must exceed asv_station by at least 400 m",
+            ));
+        }
+        if self.river.width_min < 2.0 * self.starboard_clearance {
+            return Err(Error::invalid(
+                f("river.width_min"),
+                self.river.width_min,
+                format!(
+                    "must be at least twice starboard_clearance ({})",
+                    self.starboard_clearance
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Builds the river pool.
+    pub fn river_pool(&self) -> Result<Vec<Arc<River>>> {
+        self.validate("")?;
+        (0..self.river_pool)
+            .map(|k| {
+                let p = GeneratorParams {
+                    seed: self.river.seed.wrapping_add(k as u64),
+                    ..self.river.clone()
+                };
+                p.generate().map(Arc::new)
+            })
+            .collect()
+    }
+
+    /// Draws one episode: its river from `pool`, and the scenario to build on it.
+    pub fn draw<R: Rng>(&self, pool: &[Arc<River>], rng: &mut R) -> Result<(Arc<River>, Scenario)> {
+        let k = rng.random_range(0..pool.len());
+        let current = Current {
+            max_speed: self.max_current * rng.random::<f64>(),
+            ..Current::default()
+        };
+        let river = pool[k].clone();
+        let len = river.length();
+        let s0 = self.asv_station;
+        let clear = self.starboard_clearance;
+
+        let mut obstacles: Vec<ObstacleSpec> = Vec::new();
+        let n_static = rng.random_range(self.static_obstacles[0]..=self.static_obstacles[1]);
+        for _ in 0..n_static {
+            for _try in 0..20 {
+                let s = rng.random_range(s0 + 150.0..len - 100.0);
+                let radius = rng.random_range(self.obstacle_radius[0]..=self.obstacle_radius[1]);
+                let (hl, hr) = river.half_widths_at(s);
+                // Near the ASV's track (the centreline) but leaving the starboard passage.
+                let lo = (-hr + radius + clear).max(-10.0);
+                let hi = (hl - radius - 5.0).min(10.0);
+                if lo > hi || obstacles.iter().any(|o| (o.station.unwrap_or(0.0) - s).abs() < 80.0) {
+                    continue;
+                }
+                let offset = rng.random_range(lo..=hi);
+                obstacles.push(ObstacleSpec {
+                    position: None,
+                    station: Some(s),
+                    offset,
+                    radius,
+                });
+                break;
+            }
+        }
+
+        let mut targets: Vec<TargetSpec> = Vec::new();
+        let n_targets = rng.random_range(self.targets[0]..=self.targets[1]);
+        let total: f64 = self.encounter_weights.iter().sum();
+        for _ in 0..n_targets {
+            let pick = rng.random::<f64>() * total;
+            let kind = if pick < self.encounter_weights[0] {
+                0
+            } else if pick < self.encounter_weights[0] + self.encounter_weights[1] {
+                1
+            } else {
+                2
+            };
+            for _try in 0..20 {
+                let (station, direction, speed) = match kind {
+                    0 => (
+                        rng.random_range(s0 + 80.0..s0 + 300.0),
+                        Direction::Downstream,
+                        rng.random_range(0.4..1.5),
+                    ),
+                    1 => (
+                        rng.random_range(s0 + 350.0..len - 50.0),
+                        Direction::Upstream,
+                        rng.random_range(0.8..2.0),
+                    ),
+                    _ => (
+                        rng.random_range(5.0..s0 - 40.0),
+                        Direction::Downstream,
+                        rng.random_range(3.2..4.0),
+                    ),
+                };
+                if station >= len - 30.0 {
+                    continue;
+                }
+                // Lane offset in the target's own sense (positive to its port).
+                let lane = rng.random_range(-6.0..6.0);
+                let river_offset = if direction == Direction::Downstream {
+                    lane
+                } else {
+                    -lane
+                };
+                // The narrowest point between the ASV's start and the target keeps the passage.
+                let (a, b) = (s0.min(station), s0.max(station));
+                let narrowest = (0..=8)
+                    .map(|i| river.half_widths_at(a + (b - a) * i as f64 / 8.0).1)
+                    .fold(f64::INFINITY, f64::min);
+                if river_offset - 2.0 + narrowest < clear {
+                    continue;
+                }
+                if targets
+                    .iter()
+                    .any(|t| (t.station.unwrap_or(0.0) - station).abs() < 30.0)
+                    || obstacles
+                        .iter()
+                        .any(|o| (o.station.unwrap_or(0.0) - station).abs() < 30.0)
+                {
+                    continue;
+                }
+                targets.push(TargetSpec {
+                    position: None,
+                    station: Some(station),
+                    offset: river_offset,
+                    direction,
+                    speed,
+                    lane_offset: lane,
+                    radius: 2.0,
+                    heading_deg: None,
+                    avoidance: Method::Balance,
+                    model: ModelKind::Nomoto,
+                });
+                break;
+            }
+        }
+
+        let scenario = Scenario {
+            name: "random".into(),
+            current,
+            asv: AsvSpec {
+                station: Some(s0),
+                speed: self.asv_speed,
+                model: self.asv_model,
+                ..AsvSpec::default()
+            },
+            obstacles,
+            targets,
+            sim: SimParams {
+                // The environment's step limit truncates episodes.
+                max_time: 1e9,
+                ..SimParams::default()
+            },
+            ..Scenario::default()
+        };
+        Ok((river, scenario))
+    }
+}
