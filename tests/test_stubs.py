@@ -19,14 +19,16 @@ def stub_names() -> dict[str, set[str]]:
             names[""].add(node.name)
         elif isinstance(node, ast.FunctionDef):
             names[""].add(node.name)
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            names[""].add(node.target.id)
     return names
 
 
 def test_stub_matches_module() -> None:
     stubs = stub_names()
     public = {n for n in dir(_core) if not n.startswith("_")}
-    assert public == stubs[""]
-    for cls_name in ("River", "World"):
+    assert public == {n for n in stubs[""] if not n.startswith("_")}
+    for cls_name in ("River", "World", "Task"):
         cls = getattr(_core, cls_name)
         members = {n for n, _ in inspect.getmembers(cls) if not n.startswith("_")}
         stub_members = {n for n in stubs[cls_name] if not n.startswith("_")}

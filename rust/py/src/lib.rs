@@ -6,10 +6,11 @@
 //! user input, so no Rust panic reaches Python.
 
 use asv_sim::colreg::EncounterRecord;
+use asv_sim::env::{EpisodeMetrics, Episodes, StepResult, Task, TaskConfig};
 use asv_sim::geom::Vec2;
 use asv_sim::planner::{Decision, Method};
 use asv_sim::river::{Current, GeneratorParams, River};
-use asv_sim::scenario::Scenario;
+use asv_sim::scenario::{RandomParams, Scenario};
 use asv_sim::world::{EndReason, EventKind, Thing, World};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
 use pyo3::exceptions::{PyOSError, PyValueError};
@@ -72,81 +73,50 @@ struct PyRiver {
     inner: Arc<River>,
 }
 
+impl PyRiver {
+    fn wrap(river: asv_sim::Result<River>) -> PyResult<Self> {
+        Ok(PyRiver {
+            inner: Arc::new(river.map_err(to_py)?),
+        })
+    }
+}
+
 #[pymethods]
 impl PyRiver {
     /// The built-in Kerian reach of the source paper.
     #[staticmethod]
-    #[pyo3(signature = (current_speed = 0.0, current_exponent = 2.0))]
-    fn kerian(current_speed: f64, current_exponent: f64) -> PyResult<Self> {
-        let c = Current {
-            max_speed: current_speed,
-            exponent: current_exponent,
-        };
-        Ok(PyRiver {
-            inner: Arc::new(asv_sim::river::kerian_reach(c).map_err(to_py)?),
-        })
+    fn kerian() -> PyResult<Self> {
+        Self::wrap(asv_sim::river::kerian_reach())
     }
 
     /// A procedural river; keyword arguments are the generator's parameters.
     #[staticmethod]
-    #[pyo3(signature = (current_speed = 0.0, current_exponent = 2.0, **params))]
-    fn generate(current_speed: f64, current_exponent: f64, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+    #[pyo3(signature = (**params))]
+    fn generate(params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let p: GeneratorParams = match params {
             Some(d) => depythonize("river parameters", d.as_any())?,
             None => GeneratorParams::default(),
         };
-        let c = Current {
-            max_speed: current_speed,
-            exponent: current_exponent,
-        };
-        Ok(PyRiver {
-            inner: Arc::new(p.generate(c).map_err(to_py)?),
-        })
+        Self::wrap(p.generate())
     }
 
     /// Bank lines from a GeoJSON file.
     #[staticmethod]
-    #[pyo3(signature = (path, current_speed = 0.0, current_exponent = 2.0))]
-    fn from_geojson(path: &str, current_speed: f64, current_exponent: f64) -> PyResult<Self> {
-        let c = Current {
-            max_speed: current_speed,
-            exponent: current_exponent,
-        };
-        Ok(PyRiver {
-            inner: Arc::new(River::from_geojson_file(path, c).map_err(to_py)?),
-        })
+    fn from_geojson(path: &str) -> PyResult<Self> {
+        Self::wrap(River::from_geojson_file(path))
     }
 
     /// Bank lines from a CSV file with header `bank,x,y`.
     #[staticmethod]
-    #[pyo3(signature = (path, current_speed = 0.0, current_exponent = 2.0))]
-    fn from_csv(path: &str, current_speed: f64, current_exponent: f64) -> PyResult<Self> {
-        let c = Current {
-            max_speed: current_speed,
-            exponent: current_exponent,
-        };
-        Ok(PyRiver {
-            inner: Arc::new(River::from_csv_file(path, c).map_err(to_py)?),
-        })
+    fn from_csv(path: &str) -> PyResult<Self> {
+        Self::wrap(River::from_csv_file(path))
     }
 
     /// Bank lines given as (n, 2) arrays, upstream to downstream.
     #[staticmethod]
-    #[pyo3(signature = (left, right, current_speed = 0.0, current_exponent = 2.0))]
-    fn from_banks(
-        left: PyReadonlyArray2<'_, f64>,
-        right: PyReadonlyArray2<'_, f64>,
-        current_speed: f64,
-        current_exponent: f64,
-    ) -> PyResult<Self> {
-        let c = Current {
-            max_speed: current_speed,
-            exponent: current_exponent,
-        };
+    fn from_banks(left: PyReadonlyArray2<'_, f64>, right: PyReadonlyArray2<'_, f64>) -> PyResult<Self> {
         let (l, r) = (array_to_points("left", &left)?, array_to_points("right", &right)?);
-        Ok(PyRiver {
-            inner: Arc::new(River::from_banks(l, r, c).map_err(to_py)?),
-        })
+        Self::wrap(River::from_banks(l, r))
     }
 
     /// Centreline length, m.
@@ -230,6 +200,17 @@ impl PyRiver {
             self.inner.centreline().len()
         )
     }
+}
+
+fn obstacle_rows<'py>(py: Python<'py>, world: &World) -> Bound<'py, PyArray2<f64>> {
+    let rows: Vec<f64> = world
+        .obstacles()
+        .iter()
+        .flat_map(|o| [o.position.x, o.position.y, o.radius])
+        .collect();
+    numpy::ndarray::Array2::from_shape_vec((world.obstacles().len(), 3), rows)
+        .expect("shape matches the data")
+        .into_pyarray(py)
 }
 
 fn decision_dict<'py>(py: Python<'py>, d: &Decision) -> PyResult<Bound<'py, PyDict>> {
@@ -396,15 +377,7 @@ impl PyWorld {
     /// Static obstacles `[x, y, radius]`, shape (n, 3).
     #[getter]
     fn obstacles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let rows: Vec<f64> = self
-            .inner
-            .obstacles()
-            .iter()
-            .flat_map(|o| [o.position.x, o.position.y, o.radius])
-            .collect();
-        numpy::ndarray::Array2::from_shape_vec((self.inner.obstacles().len(), 3), rows)
-            .expect("shape matches the data")
-            .into_pyarray(py)
+        obstacle_rows(py, &self.inner)
     }
 
     /// Per-obstacle encounter records (static obstacles first, then targets).
@@ -500,6 +473,181 @@ impl PyWorld {
     }
 }
 
+/// The reinforcement-learning task of `asv_gym.RiverEnv`: one environment in Rust.
+#[pyclass(name = "Task", module = "asv_gym._core")]
+struct PyTask {
+    inner: Task,
+}
+
+fn metrics_dict<'py>(py: Python<'py>, m: &EpisodeMetrics) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("end_reason", m.end_reason.map(EndReason::name))?;
+    d.set_item("collision", m.collision)?;
+    d.set_item("grounding", m.grounding)?;
+    d.set_item("steps", m.steps)?;
+    d.set_item("time_s", m.time)?;
+    d.set_item("return", m.episode_return)?;
+    d.set_item("progress", m.progress)?;
+    d.set_item("rms_offset_m", m.rms_offset)?;
+    d.set_item("near_miss_steps", m.near_miss_steps)?;
+    let list = PyList::empty(py);
+    for e in &m.encounters {
+        let ed = thing_dict(py, e.thing)?;
+        ed.set_item("obstacle", e.thing.label())?;
+        ed.set_item("encounter", e.encounter.name())?;
+        ed.set_item("entered_influence", e.entered)?;
+        ed.set_item("evaded_to", e.evaded_to.name())?;
+        ed.set_item("min_distance_m", e.min_distance)?;
+        ed.set_item("cpa_time_s", e.cpa_time)?;
+        list.append(ed)?;
+    }
+    d.set_item("encounters", list)?;
+    Ok(d)
+}
+
+#[pymethods]
+impl PyTask {
+    /// `config`: the task settings (dict); `scenario`: a built-in name, `"random"`, or a scenario
+    /// dict; `random`: the random family's parameters (dict) when `scenario == "random"`.
+    #[new]
+    #[pyo3(signature = (config, scenario, random = None, seed = 0))]
+    fn new(
+        config: &Bound<'_, PyAny>,
+        scenario: &Bound<'_, PyAny>,
+        random: Option<&Bound<'_, PyAny>>,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let config: TaskConfig = depythonize("environment settings", config)?;
+        let episodes = match scenario.extract::<String>() {
+            Ok(name) if name == "random" => {
+                let params: RandomParams = match random {
+                    Some(r) => depythonize("random scenario parameters", r)?,
+                    None => RandomParams::default(),
+                };
+                Episodes::random(params)
+            }
+            Ok(name) => Episodes::fixed(Scenario::builtin(&name).map_err(to_py)?),
+            Err(_) => Episodes::fixed(depythonize("scenario", scenario)?),
+        }
+        .map_err(to_py)?;
+        if random.is_some() && !matches!(episodes, Episodes::Random { .. }) {
+            return Err(PyValueError::new_err(
+                "invalid `random`: random scenario parameters need scenario=\"random\"",
+            ));
+        }
+        Ok(PyTask {
+            inner: Task::new(config, episodes, seed).map_err(to_py)?,
+        })
+    }
+
+    /// Length of the observation vector.
+    #[getter]
+    fn observation_size(&self) -> usize {
+        self.inner.observation_size()
+    }
+
+    /// Names of the observation slots.
+    fn observation_names(&self) -> Vec<String> {
+        self.inner.observation_names()
+    }
+
+    /// Starts a new episode (reseeding first when `seed` is given); returns the observation.
+    #[pyo3(signature = (seed = None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let task = &mut self.inner;
+        let mut obs = vec![0.0f32; task.observation_size()];
+        py.detach(|| -> asv_sim::Result<()> {
+            task.reset(seed)?;
+            task.observe(&mut obs);
+            Ok(())
+        })
+        .map_err(to_py)?;
+        Ok(obs.into_pyarray(py))
+    }
+
+    /// The current observation.
+    fn observe<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        let mut obs = vec![0.0f32; self.inner.observation_size()];
+        self.inner.observe(&mut obs);
+        obs.into_pyarray(py)
+    }
+
+    /// One control period under `action` in [-1, 1]: `(obs, reward, terminated, truncated, terms)`.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: f64,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>)> {
+        let task = &mut self.inner;
+        let mut obs = vec![0.0f32; task.observation_size()];
+        let r = py
+            .detach(|| -> asv_sim::Result<StepResult> {
+                let r = task.step(action)?;
+                task.observe(&mut obs);
+                Ok(r)
+            })
+            .map_err(to_py)?;
+        let terms = PyDict::new(py);
+        for (name, v) in r.terms.named() {
+            terms.set_item(name, v)?;
+        }
+        Ok((obs.into_pyarray(py), r.reward, r.terminated, r.truncated, terms))
+    }
+
+    /// The action planner `method` would take now, in [-1, 1].
+    fn expert_action(&self, method: &str) -> PyResult<f64> {
+        Ok(self.inner.expert_action(self::method(method)?))
+    }
+
+    /// Metrics of the episode so far (complete once it has ended).
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        metrics_dict(py, &self.inner.metrics())
+    }
+
+    /// Whether the episode has ended.
+    #[getter]
+    fn done(&self) -> bool {
+        self.inner.done()
+    }
+
+    /// ASV state `[x, y, psi, u, v, r]`.
+    #[getter]
+    fn asv_state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let s = self.inner.world().asv().state;
+        vec![s.x, s.y, s.psi, s.u, s.v, s.r].into_pyarray(py)
+    }
+
+    /// Static obstacles of the current episode, `[x, y, radius]` rows.
+    #[getter]
+    fn obstacles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        obstacle_rows(py, self.inner.world())
+    }
+
+    /// Time step of one `step`, s.
+    #[getter]
+    fn control_dt(&self) -> f64 {
+        self.inner.world().sim().control_dt
+    }
+
+    /// The river of the current episode.
+    #[getter]
+    fn river(&self) -> PyRiver {
+        PyRiver {
+            inner: self.inner.world().river().clone(),
+        }
+    }
+
+    /// An RGB frame of the current state, shape (height, width, 3), uint8.
+    #[pyo3(signature = (width = 640, height = 480, view = 200.0))]
+    fn render<'py>(&self, py: Python<'py>, width: u32, height: u32, view: f64) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let frame = asv_sim::render::render(&self.inner, width, height, view).map_err(to_py)?;
+        numpy::ndarray::Array3::from_shape_vec((height as usize, width as usize, 3), frame)
+            .map_err(|e| PyValueError::new_err(e.to_string()))
+            .map(|a| a.into_pyarray(py))
+    }
+}
+
 /// Names of the built-in scenarios.
 #[pyfunction]
 fn builtin_scenarios() -> Vec<&'static str> {
@@ -530,10 +678,12 @@ fn planner_methods() -> Vec<&'static str> {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRiver>()?;
     m.add_class::<PyWorld>()?;
+    m.add_class::<PyTask>()?;
     m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(parse_scenario_toml, m)?)?;
     m.add_function(wrap_pyfunction!(planner_methods, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("OBS_BOUND", asv_sim::env::OBS_BOUND)?;
     Ok(())
 }

@@ -6,7 +6,8 @@
 //! **Action**: one number `a` in [−1, 1] (values outside are clipped): the commanded heading is
 //! `ψ + a · max_turn`, held by the autopilot for one control period.
 //!
-//! **Observation** (f32, layout from [`Task::observation_names`]):
+//! **Observation** (f32, layout from [`Task::observation_names`], every slot clipped to
+//! ±[`OBS_BOUND`]):
 //!
 //! | slots | name | meaning | scale |
 //! |---|---|---|---|
@@ -45,12 +46,19 @@ use crate::world::{EndReason, Thing, World};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
 use std::sync::Arc;
+
+/// Control steps of recent track kept for rendering.
+const TRAIL: usize = 600;
 
 /// Number of observation slots before the rays.
 pub const OWN_SLOTS: usize = 13;
 /// Observation slots per nearest obstacle.
 pub const OBSTACLE_SLOTS: usize = 6;
+/// Every observation slot is clipped to [−OBS_BOUND, OBS_BOUND] (the scaled values stay within
+/// [−2, 2] in any sensible river; the clip only bounds the space).
+pub const OBS_BOUND: f32 = 10.0;
 
 /// Weights of the reward terms.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -296,6 +304,7 @@ pub struct Task {
     done: bool,
     circles: Vec<(Vec2, f64)>,
     rays: Vec<f64>,
+    trail: VecDeque<Vec2>,
 }
 
 impl Task {
@@ -320,6 +329,7 @@ impl Task {
             done: false,
             circles: Vec::new(),
             rays: vec![0.0; config.rays],
+            trail: VecDeque::with_capacity(TRAIL),
         };
         t.begin_episode();
         Ok(t)
@@ -349,6 +359,13 @@ impl Task {
         self.near_miss_steps = 0;
         self.episode_return = 0.0;
         self.done = false;
+        self.trail.clear();
+        self.trail.push_back(self.world.asv().state.position());
+    }
+
+    /// The ASV's recent positions, one per control step, oldest first.
+    pub fn trail(&self) -> &VecDeque<Vec2> {
+        &self.trail
     }
 
     /// Starts a new episode; with `Some(seed)` the generator is reseeded first.
@@ -379,6 +396,10 @@ impl Task {
         let psi = self.world.asv().state.psi;
         let end = self.world.step(psi + a * deg(self.config.max_turn_deg))?;
         self.steps += 1;
+        if self.trail.len() == TRAIL {
+            self.trail.pop_front();
+        }
+        self.trail.push_back(self.world.asv().state.position());
 
         let w = self.config.reward;
         let asv = *self.world.asv();
@@ -550,6 +571,9 @@ impl Task {
                 (v.radius / 10.0) as f32,
                 1.0,
             ]);
+        }
+        for o in out.iter_mut() {
+            *o = o.clamp(-OBS_BOUND, OBS_BOUND);
         }
     }
 

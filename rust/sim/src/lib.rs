@@ -16,6 +16,7 @@ pub mod env;
 pub mod error;
 pub mod geom;
 pub mod planner;
+pub mod render;
 pub mod river;
 pub mod scenario;
 pub mod sensors;
