@@ -19,10 +19,16 @@ from asv_gym.scenario import load_scenario, make_world
 #: Control steps before a registered environment is truncated (the env's own ``max_steps``).
 MAX_EPISODE_STEPS = 1000
 
-register(id="asv_gym/River-v0", entry_point="asv_gym.env:RiverEnv", max_episode_steps=MAX_EPISODE_STEPS)
+register(
+    id="asv_gym/River-v0",
+    entry_point="asv_gym.env:RiverEnv",
+    vector_entry_point="asv_gym.vector:RiverVectorEnv",
+    max_episode_steps=MAX_EPISODE_STEPS,
+)
 register(
     id="asv_gym/RiverDiscrete-v0",
     entry_point="asv_gym.env:make_discrete",
+    vector_entry_point="asv_gym.vector:make_discrete_vector",
     max_episode_steps=MAX_EPISODE_STEPS,
 )
 

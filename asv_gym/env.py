@@ -22,6 +22,43 @@ from asv_gym.scenario import load_scenario
 EXPERTS = ("colreg-apf", "gecui-apf", "khatib-apf", "balance")
 
 
+#: Settings of the task, with their defaults: every one is a keyword argument of
+#: :class:`RiverEnv` and :class:`asv_gym.vector.RiverVectorEnv`.
+TASK_DEFAULTS: dict[str, Any] = {
+    "max_turn_deg": 10.0,
+    "rays": 9,
+    "ray_fov_deg": 180.0,
+    "ray_range": 100.0,
+    "nearest": 4,
+    "sensor_range": 150.0,
+    "max_steps": 1000,
+}
+#: Reward weights, keyword arguments named ``<term>_weight``.
+REWARD_DEFAULTS: dict[str, float] = {
+    "progress": 1.0,
+    "centre": 0.1,
+    "smooth": 0.1,
+    "collision": 100.0,
+    "near_miss": 1.0,
+    "colreg": 20.0,
+}
+
+
+def task_arguments(
+    scenario: str | os.PathLike[str] | Mapping[str, Any], settings: Mapping[str, Any]
+) -> tuple[dict[str, Any], str | dict[str, Any], dict[str, Any] | None]:
+    """Splits keyword arguments into the task's settings, its scenario source and the random
+    family's parameters (everything else, allowed only with ``scenario="random"``)."""
+    rest = dict(settings)
+    config: dict[str, Any] = {k: rest.pop(k, v) for k, v in TASK_DEFAULTS.items()}
+    config["reward"] = {k: rest.pop(f"{k}_weight", v) for k, v in REWARD_DEFAULTS.items()}
+    if isinstance(scenario, str) and scenario == "random":
+        return config, "random", rest or None
+    if rest:
+        raise ValueError(f"unknown keyword arguments for scenario {scenario!r}: {', '.join(sorted(rest))}")
+    return config, load_scenario(scenario), None
+
+
 class RiverEnv(gym.Env[np.ndarray, Any]):
     """An ASV on a river among static obstacles and target ships.
 
@@ -32,18 +69,15 @@ class RiverEnv(gym.Env[np.ndarray, Any]):
         render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
         discrete_actions: ``None`` for the continuous ``Box(-1, 1, (1,))`` action, or a number of
             turn levels spread evenly over [-1, 1] for a ``Discrete`` action.
-        max_turn_deg: heading change commanded by an action of ±1, degrees per step.
-        rays: number of rangefinder rays (0 for none); ``ray_fov_deg``: their fan, degrees;
-            ``ray_range``: their reach, m.
-        nearest: how many of the nearest obstacles and ships are observed; ``sensor_range``:
-            within what gap, m.
-        max_steps: control steps before truncation.
-        progress_weight, centre_weight, smooth_weight, collision_weight, near_miss_weight,
-            colreg_weight: the reward weights (see the README's reward table).
         render_size: ``(width, height)`` of frames, pixels; ``render_view_m``: metres across.
-        **random_params: parameters of the ``random`` family (``static_obstacles=[0, 3]``,
-            ``targets=[0, 2]``, ``max_current=0.5``, ``starboard_clearance=25.0``, ``river={...}``,
-            ...); only with ``scenario="random"``. Unknown names raise ``ValueError``.
+        **settings: the task's settings (:data:`TASK_DEFAULTS`: ``max_turn_deg`` — heading change
+            of an action of ±1, degrees; ``rays``, ``ray_fov_deg``, ``ray_range`` — the
+            rangefinder fan; ``nearest``, ``sensor_range`` — the observed obstacles;
+            ``max_steps`` — control steps before truncation), the reward weights
+            (:data:`REWARD_DEFAULTS`, as ``progress_weight=``, ``centre_weight=``, ...), and with
+            ``scenario="random"`` the random family's parameters (``static_obstacles=[0, 3]``,
+            ``targets=[0, 2]``, ``max_current=0.5``, ``starboard_clearance=25.0``,
+            ``river={...}``, ...). Unknown names raise ``ValueError`` naming them.
 
     Out-of-range continuous actions are clipped to [-1, 1]; NaN or infinite actions raise
     ``ValueError``; a wrong shape raises ``ValueError`` and a non-numeric dtype ``TypeError``,
@@ -58,53 +92,17 @@ class RiverEnv(gym.Env[np.ndarray, Any]):
         *,
         render_mode: str | None = None,
         discrete_actions: int | None = None,
-        max_turn_deg: float = 10.0,
-        rays: int = 9,
-        ray_fov_deg: float = 180.0,
-        ray_range: float = 100.0,
-        nearest: int = 4,
-        sensor_range: float = 150.0,
-        max_steps: int = 1000,
-        progress_weight: float = 1.0,
-        centre_weight: float = 0.1,
-        smooth_weight: float = 0.1,
-        collision_weight: float = 100.0,
-        near_miss_weight: float = 1.0,
-        colreg_weight: float = 20.0,
         render_size: tuple[int, int] = (640, 480),
         render_view_m: float = 200.0,
-        **random_params: Any,
+        **settings: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"invalid `render_mode` = {render_mode!r}: expected one of {self.metadata['render_modes']}"
             )
-        config = {
-            "max_turn_deg": max_turn_deg,
-            "rays": rays,
-            "ray_fov_deg": ray_fov_deg,
-            "ray_range": ray_range,
-            "nearest": nearest,
-            "sensor_range": sensor_range,
-            "max_steps": max_steps,
-            "reward": {
-                "progress": progress_weight,
-                "centre": centre_weight,
-                "smooth": smooth_weight,
-                "collision": collision_weight,
-                "near_miss": near_miss_weight,
-                "colreg": colreg_weight,
-            },
-        }
-        source: str | dict[str, Any]
-        if isinstance(scenario, str) and scenario == "random":
-            source = "random"
-        else:
-            if random_params:
-                names = ", ".join(sorted(random_params))
-                raise ValueError(f"unknown keyword arguments for scenario {scenario!r}: {names}")
-            source = load_scenario(scenario)
-        self._task = _core.Task(config, source, random=random_params or None, seed=0)
+        config, source, random_params = task_arguments(scenario, settings)
+        self._task = _core.Task(config, source, random=random_params, seed=0)
+        self._seeded = False
         self.scenario = scenario if isinstance(scenario, str) else "custom"
         self.render_mode = render_mode
         self.render_size = (int(render_size[0]), int(render_size[1]))
@@ -136,10 +134,13 @@ class RiverEnv(gym.Env[np.ndarray, Any]):
         super().reset(seed=seed)
         if options:
             raise ValueError(f"invalid `options`: RiverEnv takes none, got {sorted(options)}")
-        # Without a seed the episode comes from the environment's own generator, seeded by the
-        # first reset's seed, so a seeded run stays reproducible across resets.
-        episode_seed = seed if seed is not None else int(self.np_random.integers(0, 2**63))
-        obs = self._task.reset(episode_seed)
+        # Without a seed the next episode continues the task's own generator (seeded by the last
+        # seed given), so a seeded run stays reproducible across resets and equals the vector
+        # env's. An environment never seeded takes its first seed from Gymnasium's np_random.
+        if seed is None and not self._seeded:
+            seed = int(self.np_random.integers(0, 2**63))
+        self._seeded = True
+        obs = self._task.reset(seed)
         if self.render_mode == "human":
             self.render()
         return obs, {}

@@ -54,3 +54,62 @@ def test_ppo_learns_for_a_few_thousand_steps() -> None:
     np.testing.assert_allclose(monitored, env.returns[: len(monitored)], rtol=1e-5, atol=1e-5)
     action, _ = model.predict(env.reset(seed=1)[0], deterministic=True)
     assert env.action_space.contains(action)
+
+
+def test_ppo_on_the_native_vec_env_under_vecnormalize_and_vecmonitor() -> None:
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from asv_gym.sb3 import RiverVecEnv
+
+    torch.set_num_threads(1)
+    venv = RiverVecEnv(8, max_steps=120)
+    venv.seed(0)
+    monitored = VecMonitor(venv)
+    env = VecNormalize(monitored)
+    model = PPO("MlpPolicy", env, n_steps=256, batch_size=256, n_epochs=1, seed=0, device="cpu", verbose=0)
+    model.learn(total_timesteps=4096)
+    assert model.num_timesteps >= 4096
+    assert len(model.ep_info_buffer) > 0
+    assert env.obs_rms.count > 4096
+
+
+def test_vecmonitor_statistics_match_the_env_metrics() -> None:
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from asv_gym.sb3 import RiverVecEnv
+
+    env = VecMonitor(RiverVecEnv(4, max_steps=50))
+    env.seed(5)
+    obs = env.reset()
+    assert obs.shape == (4, env.observation_space.shape[0])
+    rng = np.random.default_rng(0)
+    checked = 0
+    for _ in range(200):
+        obs, rewards, dones, infos = env.step(rng.uniform(-1, 1, (4, 1)).astype(np.float32))
+        assert rewards.dtype == np.float32
+        for i in np.flatnonzero(dones):
+            info = infos[i]
+            metrics = info["episode_metrics"]
+            assert info["episode"]["l"] == metrics["steps"]
+            assert info["episode"]["r"] == pytest.approx(metrics["return"], abs=1e-4)
+            assert info["TimeLimit.truncated"] == (
+                metrics["end_reason"] not in ("grounding", "collision", "end-of-reach")
+            )
+            assert info["terminal_observation"].shape == obs[i].shape
+            checked += 1
+    assert checked >= 8
+
+
+def test_vec_env_attributes_and_methods() -> None:
+    from asv_gym.sb3 import RiverVecEnv
+
+    env = RiverVecEnv(3)
+    assert env.get_attr("render_mode") == [None, None, None]
+    env.reset()
+    actions = env.env_method("expert_action", "colreg-apf")
+    assert len(actions) == 3 and all(env.action_space.contains(a) for a in actions)
+    assert env.env_is_wrapped(gym.Wrapper) == [False] * 3
+    with pytest.raises(AttributeError, match="fly"):
+        env.env_method("fly")

@@ -28,7 +28,7 @@ def test_stub_matches_module() -> None:
     stubs = stub_names()
     public = {n for n in dir(_core) if not n.startswith("_")}
     assert public == {n for n in stubs[""] if not n.startswith("_")}
-    for cls_name in ("River", "World", "Task"):
+    for cls_name in ("River", "World", "Task", "Batch"):
         cls = getattr(_core, cls_name)
         members = {n for n, _ in inspect.getmembers(cls) if not n.startswith("_")}
         stub_members = {n for n in stubs[cls_name] if not n.startswith("_")}

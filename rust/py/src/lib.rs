@@ -5,6 +5,7 @@
 //! field and the value), except unreadable files, which raise `OSError`. Nothing here unwraps
 //! user input, so no Rust panic reaches Python.
 
+use asv_sim::batch::{Autoreset, Batch, StepBuffers};
 use asv_sim::colreg::EncounterRecord;
 use asv_sim::env::{EpisodeMetrics, Episodes, StepResult, Task, TaskConfig};
 use asv_sim::geom::Vec2;
@@ -12,7 +13,7 @@ use asv_sim::planner::{Decision, Method};
 use asv_sim::river::{Current, GeneratorParams, River};
 use asv_sim::scenario::{RandomParams, Scenario};
 use asv_sim::world::{EndReason, EventKind, Thing, World};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArrayDyn, PyReadwriteArrayDyn};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -479,6 +480,34 @@ struct PyTask {
     inner: Task,
 }
 
+/// Settings and episodes from the Python arguments shared by `Task` and `Batch`.
+fn task_args(
+    config: &Bound<'_, PyAny>,
+    scenario: &Bound<'_, PyAny>,
+    random: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(TaskConfig, Episodes)> {
+    let config: TaskConfig = depythonize("environment settings", config)?;
+    config.validate().map_err(to_py)?;
+    let episodes = match scenario.extract::<String>() {
+        Ok(name) if name == "random" => {
+            let params: RandomParams = match random {
+                Some(r) => depythonize("random scenario parameters", r)?,
+                None => RandomParams::default(),
+            };
+            Episodes::random(params)
+        }
+        Ok(name) => Episodes::fixed(Scenario::builtin(&name).map_err(to_py)?),
+        Err(_) => Episodes::fixed(depythonize("scenario", scenario)?),
+    }
+    .map_err(to_py)?;
+    if random.is_some() && !matches!(episodes, Episodes::Random { .. }) {
+        return Err(PyValueError::new_err(
+            "invalid `random`: random scenario parameters need scenario=\"random\"",
+        ));
+    }
+    Ok((config, episodes))
+}
+
 fn metrics_dict<'py>(py: Python<'py>, m: &EpisodeMetrics) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("end_reason", m.end_reason.map(EndReason::name))?;
@@ -517,24 +546,7 @@ impl PyTask {
         random: Option<&Bound<'_, PyAny>>,
         seed: u64,
     ) -> PyResult<Self> {
-        let config: TaskConfig = depythonize("environment settings", config)?;
-        let episodes = match scenario.extract::<String>() {
-            Ok(name) if name == "random" => {
-                let params: RandomParams = match random {
-                    Some(r) => depythonize("random scenario parameters", r)?,
-                    None => RandomParams::default(),
-                };
-                Episodes::random(params)
-            }
-            Ok(name) => Episodes::fixed(Scenario::builtin(&name).map_err(to_py)?),
-            Err(_) => Episodes::fixed(depythonize("scenario", scenario)?),
-        }
-        .map_err(to_py)?;
-        if random.is_some() && !matches!(episodes, Episodes::Random { .. }) {
-            return Err(PyValueError::new_err(
-                "invalid `random`: random scenario parameters need scenario=\"random\"",
-            ));
-        }
+        let (config, episodes) = task_args(config, scenario, random)?;
         Ok(PyTask {
             inner: Task::new(config, episodes, seed).map_err(to_py)?,
         })
@@ -641,11 +653,178 @@ impl PyTask {
     /// An RGB frame of the current state, shape (height, width, 3), uint8.
     #[pyo3(signature = (width = 640, height = 480, view = 200.0))]
     fn render<'py>(&self, py: Python<'py>, width: u32, height: u32, view: f64) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        let frame = asv_sim::render::render(&self.inner, width, height, view).map_err(to_py)?;
-        numpy::ndarray::Array3::from_shape_vec((height as usize, width as usize, 3), frame)
-            .map_err(|e| PyValueError::new_err(e.to_string()))
-            .map(|a| a.into_pyarray(py))
+        frame_array(py, &self.inner, width, height, view)
     }
+}
+
+/// N environments in Rust, stepped in parallel into caller-owned numpy buffers.
+#[pyclass(name = "Batch", module = "asv_gym._core")]
+struct PyBatch {
+    inner: Batch,
+}
+
+fn slice_mut<'a, T: numpy::Element>(field: &str, a: &'a mut PyReadwriteArrayDyn<'_, T>) -> PyResult<&'a mut [T]> {
+    a.as_slice_mut()
+        .map_err(|_| PyValueError::new_err(format!("`{field}` must be a C-contiguous array")))
+}
+
+#[pymethods]
+impl PyBatch {
+    /// `autoreset` is `"next-step"` or `"same-step"`; environment `i` is seeded with `seed + i`.
+    #[new]
+    #[pyo3(signature = (config, scenario, num_envs, random = None, seed = 0, autoreset = "next-step"))]
+    fn new(
+        config: &Bound<'_, PyAny>,
+        scenario: &Bound<'_, PyAny>,
+        num_envs: usize,
+        random: Option<&Bound<'_, PyAny>>,
+        seed: u64,
+        autoreset: &str,
+    ) -> PyResult<Self> {
+        let (config, episodes) = task_args(config, scenario, random)?;
+        let mode = match autoreset {
+            "next-step" => Autoreset::NextStep,
+            "same-step" => Autoreset::SameStep,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "invalid `autoreset` = {other:?}: expected \"next-step\" or \"same-step\""
+                )));
+            }
+        };
+        Ok(PyBatch {
+            inner: Batch::new(config, episodes, num_envs, seed, mode).map_err(to_py)?,
+        })
+    }
+
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.inner.len()
+    }
+
+    #[getter]
+    fn observation_size(&self) -> usize {
+        self.inner.observation_size()
+    }
+
+    /// Names of the observation slots.
+    fn observation_names(&self) -> Vec<String> {
+        self.inner.task(0).observation_names()
+    }
+
+    /// Time step of one `step`, s.
+    #[getter]
+    fn control_dt(&self) -> f64 {
+        self.inner.task(0).world().sim().control_dt
+    }
+
+    /// Resets environments (all, or where `mask`), reseeding those with a seed, and writes all
+    /// observations into `obs` (float32, shape (n, observation_size)).
+    #[pyo3(signature = (seeds, obs, mask = None))]
+    fn reset(
+        &mut self,
+        py: Python<'_>,
+        seeds: Vec<Option<u64>>,
+        mut obs: PyReadwriteArrayDyn<'_, f32>,
+        mask: Option<PyReadonlyArrayDyn<'_, bool>>,
+    ) -> PyResult<()> {
+        let obs = slice_mut("obs", &mut obs)?;
+        let mask_slice = match &mask {
+            Some(m) => Some(
+                m.as_slice()
+                    .map_err(|_| PyValueError::new_err("`reset_mask` must be contiguous"))?,
+            ),
+            None => None,
+        };
+        let batch = &mut self.inner;
+        py.detach(|| batch.reset(&seeds, mask_slice, obs)).map_err(to_py)
+    }
+
+    /// Steps every environment with `actions` (float64, shape (n,)), writing into the buffers.
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        actions: PyReadonlyArrayDyn<'_, f64>,
+        mut obs: PyReadwriteArrayDyn<'_, f32>,
+        mut rewards: PyReadwriteArrayDyn<'_, f64>,
+        mut terminated: PyReadwriteArrayDyn<'_, bool>,
+        mut truncated: PyReadwriteArrayDyn<'_, bool>,
+        mut final_obs: PyReadwriteArrayDyn<'_, f32>,
+        mut terms: PyReadwriteArrayDyn<'_, f64>,
+    ) -> PyResult<()> {
+        let actions = actions
+            .as_slice()
+            .map_err(|_| PyValueError::new_err("`actions` must be contiguous"))?;
+        let out = StepBuffers {
+            obs: slice_mut("obs", &mut obs)?,
+            rewards: slice_mut("rewards", &mut rewards)?,
+            terminated: slice_mut("terminated", &mut terminated)?,
+            truncated: slice_mut("truncated", &mut truncated)?,
+            final_obs: slice_mut("final_obs", &mut final_obs)?,
+            terms: slice_mut("terms", &mut terms)?,
+        };
+        let batch = &mut self.inner;
+        py.detach(|| batch.step(actions, out)).map_err(to_py)
+    }
+
+    /// Metrics of the episode environment `i` finished on the last step, or `None`.
+    fn final_metrics<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.check_index(i)?;
+        self.inner.final_metrics(i).map(|m| metrics_dict(py, m)).transpose()
+    }
+
+    /// Metrics of environment `i`'s running episode.
+    fn metrics<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyDict>> {
+        self.check_index(i)?;
+        metrics_dict(py, &self.inner.task(i).metrics())
+    }
+
+    /// The action `method` would take now in every environment, written into `out` (float64, (n,)).
+    fn expert_actions(&self, py: Python<'_>, method: &str, mut out: PyReadwriteArrayDyn<'_, f64>) -> PyResult<()> {
+        let m = self::method(method)?;
+        let out = slice_mut("out", &mut out)?;
+        let batch = &self.inner;
+        py.detach(|| batch.expert_actions(m, out)).map_err(to_py)
+    }
+
+    /// An RGB frame of environment `i`.
+    #[pyo3(signature = (i, width = 640, height = 480, view = 200.0))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        i: usize,
+        width: u32,
+        height: u32,
+        view: f64,
+    ) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        self.check_index(i)?;
+        frame_array(py, self.inner.task(i), width, height, view)
+    }
+}
+
+impl PyBatch {
+    fn check_index(&self, i: usize) -> PyResult<()> {
+        if i >= self.inner.len() {
+            return Err(PyValueError::new_err(format!(
+                "invalid environment index {i}: the batch has {}",
+                self.inner.len()
+            )));
+        }
+        Ok(())
+    }
+}
+
+fn frame_array<'py>(
+    py: Python<'py>,
+    task: &Task,
+    width: u32,
+    height: u32,
+    view: f64,
+) -> PyResult<Bound<'py, PyArray3<u8>>> {
+    let frame = asv_sim::render::render(task, width, height, view).map_err(to_py)?;
+    numpy::ndarray::Array3::from_shape_vec((height as usize, width as usize, 3), frame)
+        .map_err(|e| PyValueError::new_err(e.to_string()))
+        .map(|a| a.into_pyarray(py))
 }
 
 /// Names of the built-in scenarios.
@@ -679,6 +858,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRiver>()?;
     m.add_class::<PyWorld>()?;
     m.add_class::<PyTask>()?;
+    m.add_class::<PyBatch>()?;
     m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(parse_scenario_toml, m)?)?;

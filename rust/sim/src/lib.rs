@@ -11,6 +11,7 @@
 //! counter-clockwise positive from east (so a positive heading change turns to port, a negative
 //! one to starboard); lateral offsets positive to the left of the river's downstream direction.
 
+pub mod batch;
 pub mod colreg;
 pub mod env;
 pub mod error;

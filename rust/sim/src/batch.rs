@@ -1,0 +1,313 @@
+//! N environments stepped together: flat caller-owned buffers, rayon-parallel steps, autoreset
+//! inside.
+//!
+//! Each environment is a [`Task`] with its own seeded generator, so results do not depend on the
+//! number of threads or on the batch an environment sits in: environment `i` of a batch computes
+//! exactly what a single environment with the same seeds computes. Rivers are shared (`Arc`)
+//! between all environments.
+//!
+//! Autoreset, per Gymnasium's two modes (`done` = terminated or truncated):
+//!
+//! | mode | step where an episode ends | next step |
+//! |---|---|---|
+//! | next-step | returns the final observation, reward and flags | resets that environment, ignores its action, returns the first observation with reward 0 and both flags false |
+//! | same-step | resets at once: returns the *first* observation of the next episode with the final reward and flags; the final observation and metrics are kept for the caller | steps normally |
+
+use crate::env::{EpisodeMetrics, Episodes, StepResult, Task, TaskConfig};
+use crate::error::{Error, Result};
+use rayon::prelude::*;
+
+/// Gymnasium's autoreset modes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Autoreset {
+    NextStep,
+    SameStep,
+}
+
+/// One environment of the batch with its per-step bookkeeping.
+#[derive(Debug, Clone)]
+struct Slot {
+    task: Task,
+    /// Next-step mode: this environment's episode ended on the previous step.
+    pending_reset: bool,
+    /// The metrics of the episode that ended on the last step, if one did.
+    final_metrics: Option<EpisodeMetrics>,
+}
+
+/// Caller-owned output buffers of one batch step.
+pub struct StepBuffers<'a> {
+    /// `n × observation_size` observations.
+    pub obs: &'a mut [f32],
+    pub rewards: &'a mut [f64],
+    pub terminated: &'a mut [bool],
+    pub truncated: &'a mut [bool],
+    /// Same-step mode: the final observations of environments whose episode ended (`n ×
+    /// observation_size`; rows of the others are left as they were).
+    pub final_obs: &'a mut [f32],
+    /// The reward terms, `n × 6` in [`crate::env::RewardTerms::named`] order.
+    pub terms: &'a mut [f64],
+}
+
+/// A batch of environments.
+#[derive(Debug, Clone)]
+pub struct Batch {
+    slots: Vec<Slot>,
+    obs_size: usize,
+    mode: Autoreset,
+}
+
+/// Number of reward terms written per environment.
+pub const TERMS: usize = 6;
+
+fn check_len(field: &str, got: usize, want: usize) -> Result<()> {
+    if got != want {
+        return Err(Error::invalid(
+            field,
+            format!("length {got}"),
+            format!("expected length {want}"),
+        ));
+    }
+    Ok(())
+}
+
+impl Batch {
+    /// `n` environments over `episodes`, environment `i` seeded with `seed + i`.
+    pub fn new(config: TaskConfig, episodes: Episodes, n: usize, seed: u64, mode: Autoreset) -> Result<Batch> {
+        if n == 0 || n > 1 << 20 {
+            return Err(Error::invalid("num_envs", n, "must be from 1 to 1048576"));
+        }
+        let slots = (0..n)
+            .map(|i| {
+                Task::new(config, episodes.clone(), seed.wrapping_add(i as u64)).map(|task| Slot {
+                    task,
+                    pending_reset: false,
+                    final_metrics: None,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Batch {
+            obs_size: config.observation_size(),
+            slots,
+            mode,
+        })
+    }
+
+    pub fn len(&self) -> usize {
+        self.slots.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.slots.is_empty()
+    }
+    pub fn observation_size(&self) -> usize {
+        self.obs_size
+    }
+    pub fn mode(&self) -> Autoreset {
+        self.mode
+    }
+
+    /// Environment `i`.
+    pub fn task(&self, i: usize) -> &Task {
+        &self.slots[i].task
+    }
+
+    /// Metrics of the episode environment `i` finished on the last step, if it finished one.
+    pub fn final_metrics(&self, i: usize) -> Option<&EpisodeMetrics> {
+        self.slots[i].final_metrics.as_ref()
+    }
+
+    /// Resets the environments where `mask` is true (all when `None`), reseeding environment `i`
+    /// with `seeds[i]` where given, and writes every observation into `obs`.
+    pub fn reset(&mut self, seeds: &[Option<u64>], mask: Option<&[bool]>, obs: &mut [f32]) -> Result<()> {
+        let n = self.len();
+        check_len("seeds", seeds.len(), n)?;
+        check_len("observations", obs.len(), n * self.obs_size)?;
+        if let Some(m) = mask {
+            check_len("reset_mask", m.len(), n)?;
+        }
+        self.slots
+            .par_iter_mut()
+            .zip(obs.par_chunks_mut(self.obs_size))
+            .enumerate()
+            .try_for_each(|(i, (slot, o))| -> Result<()> {
+                if mask.is_none_or(|m| m[i]) {
+                    slot.task.reset(seeds[i])?;
+                    slot.pending_reset = false;
+                    slot.final_metrics = None;
+                }
+                slot.task.observe(o);
+                Ok(())
+            })
+    }
+
+    /// Steps every environment with its action, writing results into `out`.
+    pub fn step(&mut self, actions: &[f64], out: StepBuffers<'_>) -> Result<()> {
+        let n = self.len();
+        let d = self.obs_size;
+        check_len("actions", actions.len(), n)?;
+        check_len("observations", out.obs.len(), n * d)?;
+        check_len("rewards", out.rewards.len(), n)?;
+        check_len("terminated", out.terminated.len(), n)?;
+        check_len("truncated", out.truncated.len(), n)?;
+        check_len("final observations", out.final_obs.len(), n * d)?;
+        check_len("reward terms", out.terms.len(), n * TERMS)?;
+        if let Some((i, a)) = actions.iter().enumerate().find(|(_, a)| !a.is_finite()) {
+            return Err(Error::invalid(format!("actions[{i}]"), a, "must be a finite number"));
+        }
+        let mode = self.mode;
+        self.slots
+            .par_iter_mut()
+            .zip(out.obs.par_chunks_mut(d))
+            .zip(out.final_obs.par_chunks_mut(d))
+            .zip(out.terms.par_chunks_mut(TERMS))
+            .zip(out.rewards.par_iter_mut())
+            .zip(out.terminated.par_iter_mut().zip(out.truncated.par_iter_mut()))
+            .zip(actions.par_iter())
+            .try_for_each(
+                |((((((slot, o), fo), terms), reward), (term, trunc)), a)| -> Result<()> {
+                    slot.final_metrics = None;
+                    if slot.pending_reset {
+                        slot.task.reset(None)?;
+                        slot.pending_reset = false;
+                        slot.task.observe(o);
+                        *reward = 0.0;
+                        *term = false;
+                        *trunc = false;
+                        terms.fill(0.0);
+                        return Ok(());
+                    }
+                    let r: StepResult = slot.task.step(*a)?;
+                    *reward = r.reward;
+                    *term = r.terminated;
+                    *trunc = r.truncated;
+                    for (t, (_, v)) in terms.iter_mut().zip(r.terms.named()) {
+                        *t = v;
+                    }
+                    if r.terminated || r.truncated {
+                        slot.final_metrics = Some(slot.task.metrics());
+                        match mode {
+                            Autoreset::NextStep => {
+                                slot.pending_reset = true;
+                                slot.task.observe(o);
+                            }
+                            Autoreset::SameStep => {
+                                slot.task.observe(fo);
+                                slot.task.reset(None)?;
+                                slot.task.observe(o);
+                            }
+                        }
+                    } else {
+                        slot.task.observe(o);
+                    }
+                    Ok(())
+                },
+            )
+    }
+
+    /// The action `method` would take now in each environment, written into `out`.
+    pub fn expert_actions(&self, method: crate::planner::Method, out: &mut [f64]) -> Result<()> {
+        check_len("actions", out.len(), self.len())?;
+        self.slots
+            .par_iter()
+            .zip(out.par_iter_mut())
+            .for_each(|(s, o)| *o = s.task.expert_action(method));
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::RandomParams;
+
+    fn batch(n: usize, seed: u64, mode: Autoreset) -> Batch {
+        let config = TaskConfig {
+            max_steps: 40,
+            ..TaskConfig::default()
+        };
+        Batch::new(
+            config,
+            Episodes::random(RandomParams::default()).unwrap(),
+            n,
+            seed,
+            mode,
+        )
+        .unwrap()
+    }
+
+    fn run(b: &mut Batch, steps: usize) -> (Vec<f32>, Vec<f64>) {
+        let (n, d) = (b.len(), b.observation_size());
+        let mut obs = vec![0.0; n * d];
+        let mut fo = vec![0.0; n * d];
+        let (mut r, mut te, mut tr, mut terms) = (vec![0.0; n], vec![false; n], vec![false; n], vec![0.0; n * TERMS]);
+        let seeds: Vec<Option<u64>> = (0..n).map(|i| Some(100 + i as u64)).collect();
+        b.reset(&seeds, None, &mut obs).unwrap();
+        let (mut all_obs, mut all_r) = (Vec::new(), Vec::new());
+        for k in 0..steps {
+            let actions: Vec<f64> = (0..n).map(|i| ((k * 7 + i * 3) as f64 * 0.37).sin()).collect();
+            b.step(
+                &actions,
+                StepBuffers {
+                    obs: &mut obs,
+                    rewards: &mut r,
+                    terminated: &mut te,
+                    truncated: &mut tr,
+                    final_obs: &mut fo,
+                    terms: &mut terms,
+                },
+            )
+            .unwrap();
+            all_obs.extend_from_slice(&obs);
+            all_r.extend_from_slice(&r);
+        }
+        (all_obs, all_r)
+    }
+
+    #[test]
+    fn thread_count_does_not_change_results() {
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let a = one.install(|| run(&mut batch(6, 0, Autoreset::NextStep), 100));
+        let b = two.install(|| run(&mut batch(6, 0, Autoreset::NextStep), 100));
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn an_environment_computes_the_same_in_any_batch() {
+        let (n, d) = (5, batch(1, 0, Autoreset::SameStep).observation_size());
+        let (big_obs, big_r) = run(&mut batch(n, 0, Autoreset::SameStep), 90);
+        // Environment 3 of the batch, alone, with the same seeds (construction seed 3, reset 103).
+        let mut alone = Batch::new(
+            TaskConfig {
+                max_steps: 40,
+                ..TaskConfig::default()
+            },
+            Episodes::random(RandomParams::default()).unwrap(),
+            1,
+            3,
+            Autoreset::SameStep,
+        )
+        .unwrap();
+        let mut obs = vec![0.0; d];
+        alone.reset(&[Some(103)], None, &mut obs).unwrap();
+        let mut fo = vec![0.0; d];
+        let (mut r, mut te, mut tr, mut terms) = (vec![0.0], vec![false], vec![false], vec![0.0; TERMS]);
+        for k in 0..90 {
+            let a = ((k * 7 + 3 * 3) as f64 * 0.37).sin();
+            alone
+                .step(
+                    &[a],
+                    StepBuffers {
+                        obs: &mut obs,
+                        rewards: &mut r,
+                        terminated: &mut te,
+                        truncated: &mut tr,
+                        final_obs: &mut fo,
+                        terms: &mut terms,
+                    },
+                )
+                .unwrap();
+            assert_eq!(&obs[..], &big_obs[(k * n + 3) * d..(k * n + 4) * d], "step {k}");
+            assert_eq!(r[0], big_r[k * n + 3]);
+        }
+    }
+}
