@@ -351,7 +351,7 @@ impl Task {
     fn begin_episode(&mut self) {
         self.steps = 0;
         self.last_action = 0.0;
-        let s = self.world.river().frame(self.world.asv().state.position()).s;
+        let s = self.world.asv_probe().frame.s;
         self.start_station = s;
         self.last_station = s;
         self.judged = vec![false; self.world.obstacles().len() + self.world.targets().len()];
@@ -403,8 +403,7 @@ impl Task {
 
         let w = self.config.reward;
         let asv = *self.world.asv();
-        let river = self.world.river().clone();
-        let f = river.frame(asv.state.position());
+        let f = self.world.asv_probe().frame;
         let lane_offset = f.offset - self.world.asv_lane();
         let half = if lane_offset >= 0.0 { f.half_left } else { f.half_right };
         self.sum_sq_offset += lane_offset * lane_offset;
@@ -503,9 +502,10 @@ impl Task {
         let asv = world.asv();
         let st = asv.state;
         let p = st.position();
-        let f = river.frame(p);
+        let probe = world.asv_probe();
+        let f = probe.frame;
         let vel = world.asv_velocity();
-        let banks = measure_banks(river, p, st.psi, vel, true, world.sim().bank_sensor);
+        let banks = measure_banks(river, probe, st.psi, vel, true, world.sim().bank_sensor);
         let lane_offset = f.offset - world.asv_lane();
         let half = if lane_offset >= 0.0 { f.half_left } else { f.half_right };
         let err = wrap_angle(st.psi - f.tangent_heading);

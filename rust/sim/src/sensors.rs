@@ -14,7 +14,7 @@
 //! river's right bank.
 
 use crate::geom::{Vec2, unit};
-use crate::river::River;
+use crate::river::{Probe, River};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 
@@ -41,16 +41,17 @@ pub struct BankMeasurement {
 /// Largest range of the beam rangefinder, m.
 pub const BEAM_RANGE: f64 = 1000.0;
 
-/// Measures the banks from `position` with heading `psi` and ground velocity `velocity`.
+/// Measures the banks from a vessel at `probe.position` (probed by [`River::probe`] or
+/// [`River::probe_global`]), with heading `psi` and ground velocity `velocity`.
 pub fn measure_banks(
     river: &River,
-    position: Vec2,
+    probe: &Probe,
     psi: f64,
     velocity: Vec2,
     downstream: bool,
     sensor: BankSensor,
 ) -> BankMeasurement {
-    let (ql, qr) = river.nearest_bank_points(position);
+    let (position, ql, qr) = (probe.position, probe.left, probe.right);
     let (ul, ur) = ((position - ql).normalize_or_zero(), (position - qr).normalize_or_zero());
     let (dl, dr) = ((position - ql).length(), (position - qr).length());
     let rate_river = velocity.dot(ul - ur);
@@ -62,7 +63,7 @@ pub fn measure_banks(
     match sensor {
         BankSensor::Nearest => BankMeasurement { left, right, rate },
         BankSensor::Beam => {
-            let f = river.frame(position);
+            let f = probe.frame;
             let (mut to_port, mut to_stbd) = (f.half_left - f.offset, f.half_right + f.offset);
             if !downstream {
                 std::mem::swap(&mut to_port, &mut to_stbd);

@@ -13,7 +13,7 @@ use crate::colreg::{EncounterRecord, Side};
 use crate::error::{Error, Result, positive};
 use crate::geom::Vec2;
 use crate::planner::{ApfParams, Decision, Method, ObstacleView, OwnShip, in_dynamic_influence, plan};
-use crate::river::{Current, Frame, River};
+use crate::river::{Current, Cursor, Probe, River};
 use crate::sensors::{BankSensor, measure_banks};
 use crate::traffic::{Obstacle, TargetShip};
 use crate::vessel::{Vessel, VesselState};
@@ -194,6 +194,10 @@ pub struct World {
     targets: Vec<TargetShip>,
     /// Current at each vessel (ASV first), sampled at the last physics step.
     currents: Vec<Vec2>,
+    /// Where each vessel (ASV first) is on the river, tracked across physics steps.
+    cursors: Vec<Cursor>,
+    /// Frame and nearest bank points of each vessel (ASV first) at the last physics step.
+    probes: Vec<Probe>,
     time: f64,
     control_steps: u64,
     end: Option<EndReason>,
@@ -221,6 +225,8 @@ impl World {
         let n_things = obstacles.len() + targets.len();
         let mut w = World {
             currents: vec![Vec2::ZERO; 1 + targets.len()],
+            cursors: vec![Cursor::default(); 1 + targets.len()],
+            probes: Vec::with_capacity(1 + targets.len()),
             river,
             current,
             sim,
@@ -236,6 +242,7 @@ impl World {
             records: vec![EncounterRecord::default(); n_things],
             trajectory: None,
         };
+        w.probe_vessels();
         w.sample_currents();
         if sim.record {
             w.trajectory = Some(Trajectory {
@@ -333,10 +340,11 @@ impl World {
         }));
     }
 
-    fn own_ship(&self, vessel: &Vessel, velocity: Vec2, downstream: bool, lane: f64) -> OwnShip {
+    /// Vessel `k` (0 the ASV, `i + 1` target `i`) as a planner sees itself.
+    fn own_ship(&self, k: usize, vessel: &Vessel, velocity: Vec2, downstream: bool, lane: f64) -> OwnShip {
         let m = measure_banks(
             &self.river,
-            vessel.state.position(),
+            &self.probes[k],
             vessel.state.psi,
             velocity,
             downstream,
@@ -356,7 +364,7 @@ impl World {
 
     /// The ASV as the planners see it.
     pub fn asv_own_ship(&self) -> OwnShip {
-        self.own_ship(&self.asv, self.asv_velocity(), true, self.asv_lane)
+        self.own_ship(0, &self.asv, self.asv_velocity(), true, self.asv_lane)
     }
 
     /// What `method` would command for the ASV now.
@@ -413,7 +421,7 @@ impl World {
             if !t.active {
                 continue;
             }
-            let own = self.own_ship(&t.vessel, self.target_velocity(i), t.downstream, t.lane_offset);
+            let own = self.own_ship(i + 1, &t.vessel, self.target_velocity(i), t.downstream, t.lane_offset);
             if t.avoidance != Method::Balance {
                 // Others as seen by this target: the ASV, the obstacles and the other targets.
                 self.obstacle_views_into(&mut views);
@@ -431,18 +439,43 @@ impl World {
         }
     }
 
+    /// Probes every vessel's place on the river (stopped targets keep their last probe).
+    fn probe_vessels(&mut self) {
+        let river = &self.river;
+        let first = self.probes.is_empty();
+        let asv = river.probe(self.asv.state.position(), &mut self.cursors[0]);
+        if first {
+            self.probes.push(asv);
+        } else {
+            self.probes[0] = asv;
+        }
+        for (i, t) in self.targets.iter().enumerate() {
+            if first {
+                self.probes
+                    .push(river.probe(t.vessel.state.position(), &mut self.cursors[i + 1]));
+            } else if t.active {
+                self.probes[i + 1] = river.probe(t.vessel.state.position(), &mut self.cursors[i + 1]);
+            }
+        }
+    }
+
     fn sample_currents(&mut self) {
         if self.current.max_speed == 0.0 {
             return;
         }
-        self.currents[0] = self.river.current_at(&self.current, self.asv.state.position());
+        self.currents[0] = self.river.current_in_frame(&self.current, &self.probes[0].frame);
         for (i, t) in self.targets.iter().enumerate() {
             self.currents[i + 1] = if t.active {
-                self.river.current_at(&self.current, t.vessel.state.position())
+                self.river.current_in_frame(&self.current, &self.probes[i + 1].frame)
             } else {
                 Vec2::ZERO
             };
         }
+    }
+
+    /// Frame and nearest bank points of the ASV at the last physics step.
+    pub fn asv_probe(&self) -> &Probe {
+        &self.probes[0]
     }
 
     fn physics_step(&mut self) {
@@ -454,6 +487,7 @@ impl World {
             }
         }
         self.time += dt;
+        self.probe_vessels();
         self.sample_currents();
         self.check_events();
         self.update_records();
@@ -470,16 +504,19 @@ impl World {
         }
     }
 
-    /// Whether the hull circle of `v`, whose frame is `f`, touches or crosses a bank.
-    fn grounded(&self, v: &Vessel, f: &Frame) -> bool {
-        let (dl, dr) = self.river.bank_distances(v.state.position());
-        dl <= v.radius || dr <= v.radius || !f.between_banks()
+    /// Whether the hull circle of `v`, probed as `probe`, touches or crosses a bank.
+    fn grounded(v: &Vessel, probe: &Probe) -> bool {
+        let p = v.state.position();
+        let r2 = v.radius * v.radius;
+        (probe.left - p).length_squared() <= r2
+            || (probe.right - p).length_squared() <= r2
+            || !probe.frame.between_banks()
     }
 
     fn check_events(&mut self) {
         let p = self.asv.state.position();
-        let asv_frame = self.river.frame(p);
-        if self.grounded(&self.asv, &asv_frame) {
+        let asv_frame = self.probes[0].frame;
+        if Self::grounded(&self.asv, &self.probes[0]) {
             self.log(EventKind::AsvGrounding);
             self.finish(EndReason::Grounding);
         }
@@ -515,11 +552,11 @@ impl World {
                 }
                 continue;
             }
-            let f = self.river.frame(q);
-            if f.s <= 0.0 || f.s >= self.river.length() {
+            let probe = self.probes[i + 1];
+            if probe.frame.s <= 0.0 || probe.frame.s >= self.river.length() {
                 self.targets[i].active = false;
                 self.log(EventKind::TargetLeftReach(i));
-            } else if self.grounded(&t, &f) {
+            } else if Self::grounded(&t, &probe) {
                 self.targets[i].active = false;
                 self.log(EventKind::TargetGrounding(i));
             }
@@ -566,7 +603,7 @@ impl World {
 
     fn record(&mut self) {
         let Some(tr) = self.trajectory.as_mut() else { return };
-        let f = self.river.frame(self.asv.state.position());
+        let f = self.probes[0].frame;
         tr.time.push(self.time);
         tr.asv.push(self.asv.state);
         tr.asv_frame.push((f.s, f.offset));

@@ -96,6 +96,36 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, .. ProptestConfig::default() })]
+
+    /// A cursor following a vessel finds what the global (BVH) queries find.
+    #[test]
+    fn tracked_probes_equal_global_queries(p in params(), lateral in -0.8..0.8f64, wobble in 0.0..0.5f64) {
+        let r = river(&p);
+        let mut cursor = asv_sim::river::Cursor::default();
+        let mut s = 1.0;
+        while s < r.length() - 1.0 {
+            let half = r.width_at(s) / 2.0;
+            let pt = r.point_at(s, half * (lateral + wobble * (s * 0.05).sin()).clamp(-0.9, 0.9));
+            let tracked = r.probe(pt, &mut cursor);
+            let global = r.frame(pt);
+            // Within 0.1 mm: a point a hair from a vertex may be put on the edge by one and on
+            // the vertex by the other, whose offsets use the segment and the bisector normal.
+            prop_assert!((tracked.frame.s - global.s).abs() < 1e-4, "s {} vs {}", tracked.frame.s, global.s);
+            prop_assert!((tracked.frame.offset - global.offset).abs() < 1e-4, "offset {} vs {} at s {}", tracked.frame.offset, global.offset, s);
+            let (dl, dr) = r.bank_distances(pt);
+            // Exact within 10 m of a bank (where grounding is decided), within 0.1 % farther off
+            // (a far kinked bank can leave the walk on a neighbouring local minimum).
+            for (got, want) in [((tracked.left - pt).length(), dl), ((tracked.right - pt).length(), dr)] {
+                let tol = if want < 10.0 { 1e-9 } else { 1e-3 * want };
+                prop_assert!(got >= want - 1e-9 && got - want <= tol, "bank {} vs {} at s {}", got, want, s);
+            }
+            s += 0.25;
+        }
+    }
+}
+
 #[test]
 fn same_seed_same_river_bit_for_bit() {
     let p = GeneratorParams {

@@ -2,7 +2,7 @@
 //!
 //! The centreline's curvature is a sum of three sinusoids of random wavelength and phase, scaled
 //! so that its largest magnitude is `max_curvature`; the width follows knots drawn every
-//! `width_knot_spacing` metres, with `w²` linear between knots and its slope limited so that the
+//! `width_knot_spacing` metres, with `w²` eased (cosine) between knots and its slope limited so that the
 //! balance controller's geometric feedback `G = w·w′/2` stays below 13 m/rad (DESIGN §2). The
 //! curvature is also capped at `0.5 / half_width`, so the banks, which are offsets of the
 //! centreline, never fold over; a final check rejects any crossing and retries with gentler
@@ -99,7 +99,8 @@ impl GeneratorParams {
         let knot_ds = self.length / knots as f64;
         let mut w2 = Vec::with_capacity(knots + 1);
         let (lo, hi) = (self.width_min.powi(2), self.width_max.powi(2));
-        let max_step = MAX_WIDTH_SQUARED_SLOPE * knot_ds;
+        // The eased profile's steepest slope is π/2 times the mean slope between knots.
+        let max_step = MAX_WIDTH_SQUARED_SLOPE * knot_ds * 2.0 / std::f64::consts::PI;
         for k in 0..=knots {
             let draw = lo + (hi - lo) * rng.random::<f64>();
             let v = if k == 0 {
@@ -114,7 +115,8 @@ impl GeneratorParams {
             .map(|i| {
                 let x = i as f64 * ds / knot_ds;
                 let k = (x.floor() as usize).min(knots - 1);
-                let t = x - k as f64;
+                // Cosine easing between knots: no kink in the banks at a knot.
+                let t = 0.5 - 0.5 * (std::f64::consts::PI * (x - k as f64)).cos();
                 (w2[k] + (w2[k + 1] - w2[k]) * t).sqrt() * 0.5
             })
             .collect();

@@ -90,6 +90,79 @@ impl Frame {
     }
 }
 
+/// Where a vessel was on the river at its last query: the nearest centreline and bank segments.
+/// Kept per vessel so each physics step's queries are local searches (see [`River::probe`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Cursor {
+    centre: usize,
+    left: usize,
+    right: usize,
+    valid: bool,
+}
+
+/// A point's frame and its nearest points on the left and right banks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Probe {
+    /// The probed point.
+    pub position: Vec2,
+    pub frame: Frame,
+    pub left: Vec2,
+    pub right: Vec2,
+}
+
+/// Segments scanned on each side of a local minimum, to step over the second minimum a kink in
+/// the polyline (a width knot, a hand-drawn bank) can make next to the true one. A point far from
+/// a kinked bank may still settle on a minimum a few millimetres longer than the true distance
+/// (under 0.1 %); near the bank, where grounding is decided, the minima merge.
+const PROBE_WINDOW: usize = 4;
+
+/// Nearest point of `points` (a polyline) to `p`, found by walking from segment `hint` while a
+/// neighbouring segment is strictly nearer, then scanning [`PROBE_WINDOW`] segments either side
+/// for a nearer one (and walking on from it); `hint` is updated. Returns the segment, the
+/// fraction along it (clamped to [0, 1]) and the point.
+fn nearest_segment(points: &[Vec2], p: Vec2, hint: &mut usize) -> (usize, f64, Vec2) {
+    let last = points.len() - 2;
+    let project = |i: usize| {
+        let (a, b) = (points[i], points[i + 1]);
+        let ab = b - a;
+        let t = ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
+        let q = a + ab * t;
+        ((p - q).length_squared(), t, q)
+    };
+    let mut i = (*hint).min(last);
+    let mut best = project(i);
+    loop {
+        if i > 0 {
+            let down = project(i - 1);
+            if down.0 < best.0 {
+                i -= 1;
+                best = down;
+                continue;
+            }
+        }
+        if i < last {
+            let up = project(i + 1);
+            if up.0 < best.0 {
+                i += 1;
+                best = up;
+                continue;
+            }
+        }
+        let mut jumped = false;
+        for j in i.saturating_sub(PROBE_WINDOW)..=(i + PROBE_WINDOW).min(last) {
+            let cand = project(j);
+            if cand.0 < best.0 {
+                (i, best, jumped) = (j, cand, true);
+            }
+        }
+        if !jumped {
+            break;
+        }
+    }
+    *hint = i;
+    (i, best.1, best.2)
+}
+
 /// A river reach: two banks, a centreline and its frame. Pure geometry, shared between worlds;
 /// the current is a property of each episode ([`Current`]).
 #[derive(Clone)]
@@ -431,31 +504,35 @@ impl River {
     /// Projects `p` into the arc-length frame.
     pub fn frame(&self, p: Vec2) -> Frame {
         let (proj, (seg, loc)) = self.centre_shape.project_local_point_and_get_location(p, false);
-        let seg = seg as usize;
-        let d = p - proj.point;
-        let (s, offset, tangent) = match loc {
-            SegmentPointLocation::OnEdge(bary) => {
-                let a = self.centre[seg];
-                let b = self.centre[seg + 1];
-                let t = (b - a).normalize_or_zero();
-                (
-                    self.station[seg] + (self.station[seg + 1] - self.station[seg]) * bary[1],
-                    cross(t, d),
-                    t,
-                )
-            }
-            SegmentPointLocation::OnVertex(v) => {
-                let i = seg + v as usize;
-                let nrm = self.normal[i];
-                let t = Vec2::new(nrm.y, -nrm.x);
-                // Past either end the along-track component extends the station beyond [0, L].
-                let along = if i == 0 || i + 1 == self.centre.len() {
-                    d.dot(t)
-                } else {
-                    0.0
-                };
-                (self.station[i] + along, d.dot(nrm), t)
-            }
+        let t = match loc {
+            SegmentPointLocation::OnEdge(bary) => bary[1],
+            SegmentPointLocation::OnVertex(v) => v as f64,
+        };
+        self.frame_from_projection(p, seg as usize, t, proj.point)
+    }
+
+    /// The frame of `p` given its nearest centreline point `q`, at fraction `t` of segment `seg`
+    /// (`t` = 0 or 1 when the nearest point is a vertex).
+    fn frame_from_projection(&self, p: Vec2, seg: usize, t: f64, q: Vec2) -> Frame {
+        let d = p - q;
+        let (s, offset, tangent) = if t > 0.0 && t < 1.0 {
+            let dir = (self.centre[seg + 1] - self.centre[seg]).normalize_or_zero();
+            (
+                self.station[seg] + (self.station[seg + 1] - self.station[seg]) * t,
+                cross(dir, d),
+                dir,
+            )
+        } else {
+            let i = seg + t as usize;
+            let nrm = self.normal[i];
+            let dir = Vec2::new(nrm.y, -nrm.x);
+            // Past either end the along-track component extends the station beyond [0, L].
+            let along = if i == 0 || i + 1 == self.centre.len() {
+                d.dot(dir)
+            } else {
+                0.0
+            };
+            (self.station[i] + along, d.dot(nrm), dir)
         };
         let (half_left, half_right) = self.half_widths_at(s);
         Frame {
@@ -465,6 +542,37 @@ impl River {
             half_left,
             half_right,
         }
+    }
+
+    /// Frame and nearest bank points of `p`, found by short local searches from where `cursor`
+    /// last was (a vessel moves a fraction of a segment per physics step), which then follows
+    /// `p`. A fresh cursor starts from global (BVH) queries.
+    pub fn probe(&self, p: Vec2, cursor: &mut Cursor) -> Probe {
+        if !cursor.valid {
+            let (_, (c, _)) = self.centre_shape.project_local_point_and_get_location(p, false);
+            let (_, (l, _)) = self.left_shape.project_local_point_and_get_location(p, false);
+            let (_, (r, _)) = self.right_shape.project_local_point_and_get_location(p, false);
+            *cursor = Cursor {
+                centre: c as usize,
+                left: l as usize,
+                right: r as usize,
+                valid: true,
+            };
+        }
+        let (seg, t, q) = nearest_segment(&self.centre, p, &mut cursor.centre);
+        let (_, _, left) = nearest_segment(&self.left, p, &mut cursor.left);
+        let (_, _, right) = nearest_segment(&self.right, p, &mut cursor.right);
+        Probe {
+            position: p,
+            frame: self.frame_from_projection(p, seg, t, q),
+            left,
+            right,
+        }
+    }
+
+    /// [`River::probe`] without a cursor: global queries, for one-off use.
+    pub fn probe_global(&self, p: Vec2) -> Probe {
+        self.probe(p, &mut Cursor::default())
     }
 
     /// Whether `p` is water: between the banks and within the reach's two ends.
