@@ -38,7 +38,7 @@
 use crate::colreg::{Encounter, EncounterRecord, Side};
 use crate::error::{Error, Result, non_negative, positive};
 use crate::geom::{Vec2, deg, wrap_angle};
-use crate::planner::Method;
+use crate::planner::{Method, ObstacleView};
 use crate::river::River;
 use crate::scenario::{RandomParams, Scenario};
 use crate::sensors::{Rangefinder, measure_banks};
@@ -302,8 +302,11 @@ pub struct Task {
     near_miss_steps: u32,
     episode_return: f64,
     done: bool,
+    // Scratch buffers of `observe`, kept so that stepping allocates nothing.
     circles: Vec<(Vec2, f64)>,
     rays: Vec<f64>,
+    views: Vec<ObstacleView>,
+    order: Vec<(f64, usize)>,
     trail: VecDeque<Vec2>,
 }
 
@@ -329,6 +332,8 @@ impl Task {
             done: false,
             circles: Vec::new(),
             rays: vec![0.0; config.rays],
+            views: Vec::new(),
+            order: Vec::new(),
             trail: VecDeque::with_capacity(TRAIL),
         };
         t.begin_episode();
@@ -549,16 +554,19 @@ impl Task {
 
         let base = OWN_SLOTS + self.config.rays;
         out[base..].fill(0.0);
-        let views = world.obstacle_views();
-        let mut order: Vec<(f64, usize)> = views
-            .iter()
-            .enumerate()
-            .map(|(i, v)| ((v.position - p).length() - v.radius - asv.radius, i))
-            .filter(|(gap, _)| *gap <= self.config.sensor_range)
-            .collect();
-        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        for (slot, (_, i)) in order.iter().take(self.config.nearest).enumerate() {
-            let v = views[*i];
+        world.obstacle_views_into(&mut self.views);
+        self.order.clear();
+        self.order.extend(
+            self.views
+                .iter()
+                .enumerate()
+                .map(|(i, v)| ((v.position - p).length() - v.radius - asv.radius, i))
+                .filter(|(gap, _)| *gap <= self.config.sensor_range),
+        );
+        self.order
+            .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for (slot, (_, i)) in self.order.iter().take(self.config.nearest).enumerate() {
+            let v = self.views[*i];
             let rel = to_body(v.position - p);
             let rel_v = to_body(v.velocity - vel);
             let o = &mut out[base + slot * OBSTACLE_SLOTS..base + (slot + 1) * OBSTACLE_SLOTS];

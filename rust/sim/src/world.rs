@@ -326,7 +326,8 @@ impl World {
         v
     }
 
-    fn obstacle_views_into(&self, v: &mut Vec<ObstacleView>) {
+    /// [`World::obstacle_views`] into a reused buffer.
+    pub fn obstacle_views_into(&self, v: &mut Vec<ObstacleView>) {
         v.clear();
         v.extend(self.obstacles.iter().map(|o| ObstacleView {
             position: o.position,

@@ -171,6 +171,9 @@ pub struct River {
     station: Vec<f64>,
     /// Unit left normal at each centreline vertex (bisector of the adjacent segments).
     normal: Vec<Vec2>,
+    /// Heading of each centreline segment, and of each vertex's bisector tangent, rad.
+    segment_heading: Vec<f64>,
+    vertex_heading: Vec<f64>,
     half_left: Vec<f64>,
     half_right: Vec<f64>,
     left: Vec<Vec2>,
@@ -425,7 +428,11 @@ impl River {
             }
         }
         let station = cumulative_length(&centre);
+        let segment_heading = centre.windows(2).map(|w| heading_of(w[1] - w[0])).collect();
+        let vertex_heading = normal.iter().map(|n| heading_of(Vec2::new(n.y, -n.x))).collect();
         Ok(River {
+            segment_heading,
+            vertex_heading,
             centre_shape: polyline(&centre),
             left_shape: polyline(&left),
             right_shape: polyline(&right),
@@ -515,32 +522,32 @@ impl River {
     /// (`t` = 0 or 1 when the nearest point is a vertex).
     fn frame_from_projection(&self, p: Vec2, seg: usize, t: f64, q: Vec2) -> Frame {
         let d = p - q;
-        let (s, offset, tangent) = if t > 0.0 && t < 1.0 {
+        let lerp = |v: &[f64], i: usize, f: f64| v[i] + (v[i + 1] - v[i]) * f;
+        if t > 0.0 && t < 1.0 {
             let dir = (self.centre[seg + 1] - self.centre[seg]).normalize_or_zero();
-            (
-                self.station[seg] + (self.station[seg + 1] - self.station[seg]) * t,
-                cross(dir, d),
-                dir,
-            )
-        } else {
-            let i = seg + t as usize;
-            let nrm = self.normal[i];
-            let dir = Vec2::new(nrm.y, -nrm.x);
-            // Past either end the along-track component extends the station beyond [0, L].
-            let along = if i == 0 || i + 1 == self.centre.len() {
-                d.dot(dir)
-            } else {
-                0.0
+            return Frame {
+                s: lerp(&self.station, seg, t),
+                offset: cross(dir, d),
+                tangent_heading: self.segment_heading[seg],
+                half_left: lerp(&self.half_left, seg, t),
+                half_right: lerp(&self.half_right, seg, t),
             };
-            (self.station[i] + along, d.dot(nrm), dir)
+        }
+        let i = seg + t as usize;
+        let nrm = self.normal[i];
+        let dir = Vec2::new(nrm.y, -nrm.x);
+        // Past either end the along-track component extends the station beyond [0, L].
+        let along = if i == 0 || i + 1 == self.centre.len() {
+            d.dot(dir)
+        } else {
+            0.0
         };
-        let (half_left, half_right) = self.half_widths_at(s);
         Frame {
-            s,
-            offset,
-            tangent_heading: heading_of(tangent),
-            half_left,
-            half_right,
+            s: self.station[i] + along,
+            offset: d.dot(nrm),
+            tangent_heading: self.vertex_heading[i],
+            half_left: self.half_left[i],
+            half_right: self.half_right[i],
         }
     }
 
@@ -643,7 +650,12 @@ impl River {
         }
         let half = if f.offset >= 0.0 { f.half_left } else { f.half_right };
         let eta = (f.offset.abs() / half).min(1.0);
-        let speed = current.max_speed * (1.0 - eta.powf(current.exponent));
+        let shape = if current.exponent == 2.0 {
+            eta * eta
+        } else {
+            eta.powf(current.exponent)
+        };
+        let speed = current.max_speed * (1.0 - shape);
         crate::geom::unit(f.tangent_heading) * speed
     }
 

@@ -247,10 +247,12 @@ fn heading_along(river: &River, p: Vec2, direction: Direction) -> f64 {
 
 fn check_in_water(field: &str, river: &River, p: Vec2, clearance: f64) -> Result<()> {
     let value = format!("[{:.3}, {:.3}]", p.x, p.y);
-    if !river.is_water(p) {
+    let probe = river.probe_global(p);
+    let f = probe.frame;
+    if !(f.between_banks() && f.s >= 0.0 && f.s <= river.length()) {
         return Err(Error::invalid(field, value, "is not in the river"));
     }
-    let (dl, dr) = river.bank_distances(p);
+    let (dl, dr) = ((probe.left - p).length(), (probe.right - p).length());
     if dl.min(dr) <= clearance {
         return Err(Error::invalid(
             field,
