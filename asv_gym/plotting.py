@@ -92,3 +92,74 @@ def paper_figures(report: Report, out_dir: str) -> list[str]:
     plt.close(fig)
     paths.append(path)
     return paths
+
+
+def benchmark_figures(results: Any, out_dir: str) -> list[str]:
+    """A bar chart of the safety and COLREGs rates and one sample-trajectory figure per policy."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle
+
+    os.makedirs(out_dir, exist_ok=True)
+    policies = list(dict.fromkeys(r.policy for r in results))
+    families = list(dict.fromkeys(r.family for r in results))
+    metrics = (
+        ("collision_rate", "collision rate"),
+        ("grounding_rate", "grounding rate"),
+        ("starboard_share", "share evaded to starboard"),
+    )
+    fig, axes = plt.subplots(1, len(metrics), figsize=(5 * len(metrics), 4 + 0.15 * len(families)))
+    width = 0.8 / max(len(policies), 1)
+    for ax, (key, title) in zip(axes, metrics, strict=True):
+        for k, policy in enumerate(policies):
+            vals: list[float] = []
+            errs: list[list[float]] = [[], []]
+            for fam in families:
+                r = next((r for r in results if r.policy == policy and r.family == fam), None)
+                v = r.summary()[key] if r is not None else None
+                value = v.value if v is not None and v.value is not None else 0.0
+                vals.append(value)
+                errs[0].append(max(0.0, value - (v.lo if v is not None and v.lo is not None else value)))
+                errs[1].append(max(0.0, (v.hi if v is not None and v.hi is not None else value) - value))
+            ys = np.arange(len(families)) + k * width
+            ax.barh(ys, vals, width, xerr=errs, label=policy, capsize=2)
+        ax.set_yticks(np.arange(len(families)) + width * (len(policies) - 1) / 2, families, fontsize=8)
+        ax.set_xlim(0, 1)
+        ax.set_title(title, fontsize=10)
+    axes[0].legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    paths = [os.path.join(out_dir, "rates.png")]
+    fig.savefig(paths[0], dpi=110)
+    plt.close(fig)
+    for policy in policies:
+        samples = [s for r in results if r.policy == policy for s in r.samples[:1]]
+        if not samples:
+            continue
+        cols = min(len(samples), 4)
+        rows = (len(samples) + cols - 1) // cols
+        fig, axes = plt.subplots(rows, cols, figsize=(4.5 * cols, 4 * rows), squeeze=False)
+        for ax, r, s in zip(
+            axes.flat, [r for r in results if r.policy == policy and r.samples], samples, strict=False
+        ):
+            ax.plot(s.left[:, 0], s.left[:, 1], color=BANK_COLOUR, lw=1)
+            ax.plot(s.right[:, 0], s.right[:, 1], color=BANK_COLOUR, lw=1)
+            for x, y, rad in s.obstacles:
+                ax.add_patch(Circle((x, y), rad, color="black"))
+            ax.plot(s.trail[:, 0], s.trail[:, 1], color=ASV_COLOUR, lw=1.2)
+            pad = 60.0
+            ax.set_xlim(s.trail[:, 0].min() - pad, s.trail[:, 0].max() + pad)
+            ax.set_ylim(s.trail[:, 1].min() - pad, s.trail[:, 1].max() + pad)
+            ax.set_aspect("equal")
+            ax.set_title(f"{r.family} seed {s.seed}: {s.end_reason}", fontsize=8)
+        for ax in axes.flat[len(samples) :]:
+            ax.set_axis_off()
+        fig.suptitle(policy, fontsize=10)
+        fig.tight_layout()
+        safe = policy.replace("/", "_").replace(":", "_")
+        path = os.path.join(out_dir, f"trajectories_{safe}.png")
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        paths.append(path)
+    return paths

@@ -787,6 +787,34 @@ impl PyBatch {
         py.detach(|| batch.expert_actions(m, out)).map_err(to_py)
     }
 
+    /// Environment `i`'s recent ASV track (one point per control step, up to 600), shape (n, 2).
+    /// Right after an episode ends (next-step autoreset) it is that episode's track.
+    fn trail<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.check_index(i)?;
+        let pts: Vec<Vec2> = self.inner.task(i).trail().iter().copied().collect();
+        Ok(points_to_array(py, &pts))
+    }
+
+    /// Environment `i`'s river and static obstacles: `(left_bank, right_bank, obstacles)`.
+    #[allow(clippy::type_complexity)]
+    fn scene<'py>(
+        &self,
+        py: Python<'py>,
+        i: usize,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+    )> {
+        self.check_index(i)?;
+        let w = self.inner.task(i).world();
+        Ok((
+            points_to_array(py, w.river().left_bank()),
+            points_to_array(py, w.river().right_bank()),
+            obstacle_rows(py, w),
+        ))
+    }
+
     /// An RGB frame of environment `i`.
     #[pyo3(signature = (i, width = 640, height = 480, view = 200.0))]
     fn render<'py>(

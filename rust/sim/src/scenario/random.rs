@@ -37,6 +37,9 @@ pub struct RandomParams {
     pub obstacle_radius: [f64; 2],
     /// Least gap between an obstacle (or a target's lane) and the starboard bank, m.
     pub starboard_clearance: f64,
+    /// When set, static obstacles are placed with a starboard gap drawn from this range instead
+    /// (m; the `tight` benchmark family, where the starboard passage is too narrow to keep).
+    pub starboard_gap: Option<[f64; 2]>,
     /// ASV speed, m/s.
     pub asv_speed: f64,
     /// ASV dynamics model.
@@ -61,6 +64,7 @@ impl Default for RandomParams {
             max_current: 0.5,
             obstacle_radius: [2.0, 6.0],
             starboard_clearance: 25.0,
+            starboard_gap: None,
             asv_speed: 2.5,
             asv_model: ModelKind::Nomoto,
             asv_station: 100.0,
@@ -113,6 +117,15 @@ impl RandomParams {
             ));
         }
         non_negative(&f("starboard_clearance"), self.starboard_clearance)?;
+        if let Some([lo, hi]) = self.starboard_gap
+            && !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi >= lo)
+        {
+            return Err(Error::invalid(
+                f("starboard_gap"),
+                format!("[{lo}, {hi}]"),
+                "must be [min, max] with 0 <= min <= max",
+            ));
+        }
         positive(&f("asv_speed"), self.asv_speed)?;
         positive(&f("asv_station"), self.asv_station)?;
         if self.river.length < self.asv_station + 400.0 {
@@ -168,13 +181,21 @@ impl RandomParams {
                 let s = rng.random_range(s0 + 150.0..len - 100.0);
                 let radius = rng.random_range(self.obstacle_radius[0]..=self.obstacle_radius[1]);
                 let (hl, hr) = river.half_widths_at(s);
-                // Near the ASV's track (the centreline) but leaving the starboard passage.
-                let lo = (-hr + radius + clear).max(-10.0);
-                let hi = (hl - radius - 5.0).min(10.0);
-                if lo > hi || obstacles.iter().any(|o| (o.station.unwrap_or(0.0) - s).abs() < 80.0) {
+                if obstacles.iter().any(|o| (o.station.unwrap_or(0.0) - s).abs() < 80.0) {
                     continue;
                 }
-                let offset = rng.random_range(lo..=hi);
+                let offset = if let Some([g_lo, g_hi]) = self.starboard_gap {
+                    // Tight: the starboard passage is only `gap` wide.
+                    -hr + radius + rng.random_range(g_lo..=g_hi)
+                } else {
+                    // Near the ASV's track (the centreline) but leaving the starboard passage.
+                    let lo = (-hr + radius + clear).max(-10.0);
+                    let hi = (hl - radius - 5.0).min(10.0);
+                    if lo > hi {
+                        continue;
+                    }
+                    rng.random_range(lo..=hi)
+                };
                 obstacles.push(ObstacleSpec {
                     position: None,
                     station: Some(s),

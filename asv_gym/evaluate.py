@@ -1,0 +1,233 @@
+"""The benchmark harness: run policies over a suite's families and aggregate the metrics.
+
+Each family runs all its episodes at once in a :class:`asv_gym.vector.RiverVectorEnv` (one
+environment per episode, seeded by the suite), and each environment's first episode is kept.
+Per policy and family the harness reports, with 95 % intervals (Wilson for rates, a seeded
+bootstrap for means and quantiles):
+
+- safety: collision rate, grounding rate, near-miss rate (episodes with a gap under ``d_0``),
+  CPA distance (median and 5th percentile over encounters);
+- COLREGs: share of encounters evaded to starboard, head-on (Rule 14) compliance;
+- tracking and efficiency: RMS lane offset, progress, time, episode return.
+
+"Encounters" are the obstacles and ships that came within the planner's influence range.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from asv_gym.policies import Policy
+from asv_gym.suites import Family, Suite
+from asv_gym.vector import RiverVectorEnv
+
+Z95 = 1.959963984540054
+
+
+@dataclass
+class Interval:
+    value: float | None
+    lo: float | None
+    hi: float | None
+
+    def as_dict(self) -> dict[str, float | None]:
+        return {"value": self.value, "lo": self.lo, "hi": self.hi}
+
+    def fmt(self, spec: str = ".2f") -> str:
+        if self.value is None:
+            return "-"
+        if self.lo is None or self.hi is None:
+            return format(self.value, spec)
+        return f"{format(self.value, spec)} [{format(self.lo, spec)}, {format(self.hi, spec)}]"
+
+
+def wilson(successes: int, n: int) -> Interval:
+    """Wilson score interval of a rate."""
+    if n == 0:
+        return Interval(None, None, None)
+    p = successes / n
+    denom = 1 + Z95**2 / n
+    centre = (p + Z95**2 / (2 * n)) / denom
+    half = Z95 * math.sqrt(p * (1 - p) / n + Z95**2 / (4 * n * n)) / denom
+    return Interval(p, min(p, max(0.0, centre - half)), max(p, min(1.0, centre + half)))
+
+
+def bootstrap(
+    values: Sequence[float], stat: Callable[[np.ndarray], float], resamples: int = 1000
+) -> Interval:
+    """Seeded percentile bootstrap of ``stat`` (the same data give the same interval)."""
+    x = np.asarray(values, dtype=np.float64)
+    if len(x) == 0:
+        return Interval(None, None, None)
+    value = float(stat(x))
+    if len(x) == 1:
+        return Interval(value, None, None)
+    rng = np.random.default_rng(0)
+    stats = [float(stat(x[rng.integers(0, len(x), len(x))])) for _ in range(resamples)]
+    lo, hi = np.percentile(stats, [2.5, 97.5])
+    return Interval(value, float(lo), float(hi))
+
+
+def mean(x: np.ndarray) -> float:
+    return float(np.mean(x))
+
+
+def p5(x: np.ndarray) -> float:
+    return float(np.percentile(x, 5))
+
+
+def median(x: np.ndarray) -> float:
+    return float(np.median(x))
+
+
+@dataclass
+class Sample:
+    """One episode kept for plotting: its track, banks and obstacles."""
+
+    seed: int
+    trail: np.ndarray
+    left: np.ndarray
+    right: np.ndarray
+    obstacles: np.ndarray
+    end_reason: str
+
+
+@dataclass
+class FamilyResult:
+    policy: str
+    family: str
+    seeds: list[int]
+    episodes: list[dict[str, Any]]
+    samples: list[Sample] = field(default_factory=list)
+
+    def encounters(self) -> list[dict[str, Any]]:
+        return [e for ep in self.episodes for e in ep["encounters"] if e["entered_influence"]]
+
+    def summary(self) -> dict[str, Interval | int]:
+        eps = self.episodes
+        n = len(eps)
+        enc = self.encounters()
+        head_on = [e for e in enc if e["encounter"] == "head-on"]
+        gaps = [e["min_distance_m"] for e in enc]
+        return {
+            "episodes": n,
+            "collision_rate": wilson(sum(bool(e["collision"]) for e in eps), n),
+            "grounding_rate": wilson(sum(bool(e["grounding"]) for e in eps), n),
+            "near_miss_rate": wilson(sum(e["near_miss_steps"] > 0 for e in eps), n),
+            "encounters": len(enc),
+            "starboard_share": wilson(sum(e["evaded_to"] == "starboard" for e in enc), len(enc)),
+            "head_on_compliance": wilson(sum(e["evaded_to"] == "starboard" for e in head_on), len(head_on)),
+            "cpa_median_m": bootstrap(gaps, median),
+            "cpa_p5_m": bootstrap(gaps, p5),
+            "rms_offset_m": bootstrap([e["rms_offset_m"] for e in eps], mean),
+            "progress": bootstrap([e["progress"] for e in eps], mean),
+            "time_s": bootstrap([e["time_s"] for e in eps], mean),
+            "mean_return": bootstrap([e["return"] for e in eps], mean),
+        }
+
+
+def run_family(
+    policy: Policy,
+    suite: Suite,
+    family: Family,
+    *,
+    episodes: int | None = None,
+    max_steps: int = 1000,
+    samples: int = 2,
+) -> FamilyResult:
+    """Runs ``policy`` on every episode of ``family`` (the first episode of each environment)."""
+    seeds = suite.seeds(family, episodes)
+    kwargs: dict[str, Any] = dict(family.params) if family.scenario == "random" else {}
+    venv = RiverVectorEnv(len(seeds), family.scenario, max_steps=max_steps, **kwargs)
+    obs, _ = venv.reset(seed=seeds)
+    done = np.zeros(len(seeds), dtype=np.bool_)
+    metrics: list[dict[str, Any] | None] = [None] * len(seeds)
+    kept: list[Sample] = []
+    while not done.all():
+        obs, _, terminated, truncated, _ = venv.step(policy.act(obs, venv))
+        for i in np.flatnonzero((terminated | truncated) & ~done):
+            m = venv.final_metrics(int(i))
+            metrics[i] = m
+            done[i] = True
+            if i < samples and m is not None:
+                left, right, obstacles = venv._batch.scene(int(i))
+                kept.append(
+                    Sample(seeds[i], venv._batch.trail(int(i)), left, right, obstacles, m["end_reason"])
+                )
+    episodes_done = [m for m in metrics if m is not None]
+    return FamilyResult(policy.name, family.name, seeds, episodes_done, sorted(kept, key=lambda s: s.seed))
+
+
+def run_suite(
+    policies: Sequence[Policy],
+    suite: Suite,
+    *,
+    episodes: int | None = None,
+    max_steps: int = 1000,
+    progress: bool = True,
+) -> list[FamilyResult]:
+    """Runs every policy on every family of ``suite``."""
+    results = []
+    total = len(policies) * len(suite.families)
+    for k, (policy, family) in enumerate((p, f) for p in policies for f in suite.families):
+        if progress:
+            print(f"[{k + 1}/{total}] {policy.name} on {suite.id}/{family.name}", file=sys.stderr, flush=True)
+        results.append(run_family(policy, suite, family, episodes=episodes, max_steps=max_steps))
+    return results
+
+
+COLUMNS = (
+    ("collision_rate", "collision", ".2f"),
+    ("grounding_rate", "grounding", ".2f"),
+    ("starboard_share", "starboard", ".2f"),
+    ("head_on_compliance", "rule 14", ".2f"),
+    ("cpa_median_m", "CPA med m", ".1f"),
+    ("cpa_p5_m", "CPA p5 m", ".1f"),
+    ("near_miss_rate", "near miss", ".2f"),
+    ("rms_offset_m", "RMS m", ".1f"),
+    ("progress", "progress", ".2f"),
+    ("time_s", "time s", ".0f"),
+    ("mean_return", "return", ".0f"),
+)
+
+
+def format_table(results: Sequence[FamilyResult]) -> str:
+    """One Markdown table: a row per policy and family, 95 % intervals in brackets."""
+    head = "| policy | family | episodes | " + " | ".join(c[1] for c in COLUMNS) + " |"
+    lines = [head, "|" + "---|" * (3 + len(COLUMNS))]
+    for r in results:
+        s = r.summary()
+        cells = []
+        for key, _, spec in COLUMNS:
+            v = s[key]
+            cells.append(v.fmt(spec) if isinstance(v, Interval) else str(v))
+        lines.append(f"| {r.policy} | {r.family} | {s['episodes']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def to_json(suite: Suite, results: Sequence[FamilyResult]) -> dict[str, Any]:
+    """The results as one JSON object: per policy and family, every metric with its interval."""
+    rows = []
+    for r in results:
+        summary = {k: (v.as_dict() if isinstance(v, Interval) else v) for k, v in r.summary().items()}
+        rows.append({"policy": r.policy, "family": r.family, **summary})
+    return {"suite": suite.id, "suite_version": suite.version, "results": rows}
+
+
+def to_csv_rows(results: Sequence[FamilyResult]) -> list[dict[str, Any]]:
+    rows = []
+    for r in results:
+        row: dict[str, Any] = {"policy": r.policy, "family": r.family}
+        for k, v in r.summary().items():
+            if isinstance(v, Interval):
+                row[k], row[f"{k}_lo"], row[f"{k}_hi"] = v.value, v.lo, v.hi
+            else:
+                row[k] = v
+        rows.append(row)
+    return rows

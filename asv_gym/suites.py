@@ -1,0 +1,97 @@
+"""Fixed, versioned scenario suites for benchmarking heading policies.
+
+A suite's id and version fix every episode: family ``f`` of suite ``s`` version ``v`` runs episodes
+seeded ``base + k`` with ``base = crc32("s/v/f")``, so results compare across releases. Changing a
+family's parameters means a new suite version.
+
+- ``paper`` — the source paper's two scenarios, one episode each.
+- ``standard`` — random rivers with: static obstacle fields, overtaking, head-on, being
+  overtaken, mixed traffic, each in still water and with a current; every obstacle leaves a
+  passage to starboard. Plus ``tight``: static obstacles with a starboard gap of 2–6 m, too narrow
+  to keep the COLREGs rule, to show what each policy does then.
+- ``quick`` — three small families of ``standard``, for CI.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass(frozen=True)
+class Family:
+    """One family of seeded episodes."""
+
+    name: str
+    #: ``"random"`` (with ``params``) or a built-in scenario name.
+    scenario: str = "random"
+    #: Parameters of the random family.
+    params: dict[str, Any] = field(default_factory=dict)
+    episodes: int = 50
+
+
+@dataclass(frozen=True)
+class Suite:
+    id: str
+    version: int
+    families: tuple[Family, ...]
+
+    def seeds(self, family: Family, episodes: int | None = None) -> list[int]:
+        """The episode seeds of ``family`` in this suite."""
+        base = zlib.crc32(f"{self.id}/{self.version}/{family.name}".encode())
+        return [base + k for k in range(episodes if episodes is not None else family.episodes)]
+
+
+STILL = {"max_current": 0.0}
+CURRENT = {"max_current": 0.6}
+ENCOUNTERS: dict[str, dict[str, Any]] = {
+    "static": {"static_obstacles": [1, 3], "targets": [0, 0]},
+    "overtaking": {"static_obstacles": [0, 0], "targets": [1, 1], "encounter_weights": [1.0, 0.0, 0.0]},
+    "head-on": {"static_obstacles": [0, 0], "targets": [1, 1], "encounter_weights": [0.0, 1.0, 0.0]},
+    "overtaken": {"static_obstacles": [0, 0], "targets": [1, 1], "encounter_weights": [0.0, 0.0, 1.0]},
+    "mixed": {"static_obstacles": [1, 2], "targets": [1, 2]},
+}
+
+
+def _standard() -> tuple[Family, ...]:
+    families = []
+    for name, params in ENCOUNTERS.items():
+        families.append(Family(name, params={**params, **STILL}))
+        families.append(Family(f"{name}+current", params={**params, **CURRENT}))
+    families.append(
+        Family(
+            "tight",
+            params={"static_obstacles": [1, 2], "targets": [0, 0], "starboard_gap": [2.0, 6.0], **STILL},
+        )
+    )
+    return tuple(families)
+
+
+SUITES: dict[str, Suite] = {
+    "paper": Suite(
+        "paper",
+        1,
+        (
+            Family("paper-overtaking", "paper-overtaking", episodes=1),
+            Family("paper-head-on", "paper-head-on", episodes=1),
+        ),
+    ),
+    "standard": Suite("standard", 1, _standard()),
+    "quick": Suite(
+        "quick",
+        1,
+        (
+            Family("static", params={**ENCOUNTERS["static"], **STILL}, episodes=6),
+            Family("head-on", params={**ENCOUNTERS["head-on"], **STILL}, episodes=6),
+            Family("mixed+current", params={**ENCOUNTERS["mixed"], **CURRENT}, episodes=6),
+        ),
+    ),
+}
+
+
+def get_suite(name: str) -> Suite:
+    try:
+        return SUITES[name]
+    except KeyError:
+        raise ValueError(f"unknown suite {name!r}: known suites are {', '.join(SUITES)}") from None

@@ -1,0 +1,159 @@
+"""The benchmark harness: metrics on hand-made episodes, determinism, the CLI."""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any
+
+import numpy as np
+import pytest
+
+from asv_gym import World, cli, evaluate, policies, suites
+
+
+def episode(**over: Any) -> dict[str, Any]:
+    base: dict[str, Any] = {
+        "end_reason": "end-of-reach",
+        "collision": False,
+        "grounding": False,
+        "steps": 500,
+        "time_s": 500.0,
+        "return": 480.0,
+        "progress": 1.0,
+        "rms_offset_m": 2.0,
+        "near_miss_steps": 0,
+        "encounters": [],
+    }
+    base.update(over)
+    return base
+
+
+def encounter(encounter: str, evaded_to: str, gap: float, entered: bool = True) -> dict[str, Any]:
+    return {
+        "kind": "static" if encounter == "static" else "target",
+        "encounter": encounter,
+        "evaded_to": evaded_to,
+        "min_distance_m": gap,
+        "entered_influence": entered,
+    }
+
+
+def summary(*eps: dict[str, Any]) -> dict[str, Any]:
+    return evaluate.FamilyResult("p", "f", list(range(len(eps))), list(eps)).summary()
+
+
+def test_a_pass_to_port_lowers_the_starboard_share() -> None:
+    s = summary(
+        episode(encounters=[encounter("static", "starboard", 9.0)]),
+        episode(encounters=[encounter("static", "port", 12.0)]),
+        episode(encounters=[encounter("static", "port", 30.0, entered=False)]),  # never an encounter
+    )
+    assert s["encounters"] == 2
+    assert s["starboard_share"].value == 0.5
+    assert s["cpa_median_m"].value == pytest.approx(10.5)
+
+
+def test_a_collision_and_a_grounding_are_counted_apart() -> None:
+    s = summary(
+        episode(collision=True, end_reason="collision"),
+        episode(grounding=True, end_reason="grounding"),
+        episode(),
+        episode(),
+    )
+    assert s["collision_rate"].value == 0.25 and s["grounding_rate"].value == 0.25
+    lo, hi = s["collision_rate"].lo, s["collision_rate"].hi
+    assert lo is not None and hi is not None and 0.0 < lo < 0.25 < hi < 1.0
+
+
+def test_a_near_miss_is_an_episode_with_a_gap_under_d0() -> None:
+    s = summary(episode(near_miss_steps=3), episode(), episode(), episode())
+    assert s["near_miss_rate"].value == 0.25
+
+
+def test_a_head_on_pass_port_to_port_complies_with_rule_14() -> None:
+    # Port to port: each vessel turned to starboard.
+    s = summary(
+        episode(encounters=[encounter("head-on", "starboard", 12.0)]),
+        episode(encounters=[encounter("head-on", "port", 12.0), encounter("static", "starboard", 8.0)]),
+    )
+    assert s["head_on_compliance"].value == 0.5
+    assert s["starboard_share"].value == pytest.approx(2 / 3)
+
+
+def test_the_simulator_reports_the_hand_made_geometries() -> None:
+    """End to end: an obstacle 4 m to starboard of a straight run is passed to port (balance
+    control does not avoid), with a near miss; one dead ahead is hit."""
+    river = {"kind": "banks", "left": [[0.0, 60.0], [2000.0, 60.0]], "right": [[0.0, -60.0], [2000.0, -60.0]]}
+    base = {"river": river, "asv": {"position": [10.0, 0.0], "heading_deg": 0.0}, "sim": {"max_time": 300.0}}
+    passed = World({**base, "obstacles": [{"position": [300.0, -7.0], "radius": 2.0}]})
+    assert passed.run("balance") == "time-limit"
+    (e,) = passed.encounters()
+    assert e["evaded_to"] == "port" and e["min_distance_m"] == pytest.approx(3.0, abs=0.01)
+    hit = World({**base, "obstacles": [{"position": [300.0, 0.0], "radius": 2.0}]})
+    assert hit.run("balance") == "collision" and hit.collided_with == {"kind": "static", "index": 0}
+    # The COLREGs rule evades the same obstacle to starboard, outside d_0.
+    avoided = World({**base, "obstacles": [{"position": [300.0, 0.0], "radius": 2.0}]})
+    assert avoided.run("colreg-apf") == "time-limit"
+    (e,) = avoided.encounters()
+    assert e["evaded_to"] == "starboard" and e["min_distance_m"] >= 5.0
+
+
+def test_same_command_same_numbers() -> None:
+    suite = suites.get_suite("quick")
+    chosen = [policies.make_policy("colreg-apf"), policies.make_policy("random", seed=1)]
+    a = evaluate.to_json(suite, evaluate.run_suite(chosen, suite, episodes=2, progress=False))
+    chosen = [policies.make_policy("colreg-apf"), policies.make_policy("random", seed=1)]
+    b = evaluate.to_json(suite, evaluate.run_suite(chosen, suite, episodes=2, progress=False))
+    assert a == b
+    assert a["suite"] == "quick" and len(a["results"]) == 2 * len(suite.families)
+
+
+def test_suite_seeds_are_fixed_by_id_version_and_family() -> None:
+    std = suites.get_suite("standard")
+    fam = std.families[0]
+    assert std.seeds(fam, 3) == std.seeds(fam, 3)
+    assert std.seeds(fam, 3) != std.seeds(std.families[1], 3)
+    assert {f.name for f in std.families} >= {"static", "head-on+current", "overtaken", "mixed", "tight"}
+    with pytest.raises(ValueError, match="quick"):
+        suites.get_suite("nope")
+
+
+def test_tight_family_leaves_no_starboard_passage() -> None:
+    from asv_gym.vector import RiverVectorEnv
+
+    tight = next(f for f in suites.get_suite("standard").families if f.name == "tight")
+    env = RiverVectorEnv(4, **tight.params)
+    env.reset(seed=0)
+    for i in range(4):
+        _, right, obstacles = env._batch.scene(i)
+        for x, y, r in obstacles:
+            gap = np.min(np.hypot(right[:, 0] - x, right[:, 1] - y)) - r
+            assert gap < 8.0
+
+
+def test_callables_and_unknown_policies() -> None:
+    pol = policies.make_policy(lambda obs: np.zeros((len(obs), 1)))
+    suite = suites.get_suite("quick")
+    (res,) = [evaluate.run_family(pol, suite, suite.families[0], episodes=2, max_steps=30)]
+    assert len(res.episodes) == 2 and all(e["steps"] <= 30 for e in res.episodes)
+    with pytest.raises(ValueError, match="sb3:PATH"):
+        policies.make_policy("clever")
+    with pytest.raises(FileNotFoundError):
+        policies.make_policy("sb3:/nonexistent/model.zip")
+
+
+def test_benchmark_cli_writes_json_csv_and_figures(
+    tmp_path: os.PathLike[str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = os.path.join(os.fspath(tmp_path), "bench")
+    code = cli.main(
+        ["benchmark", "--suite", "quick", "--policy", "colreg-apf", "--episodes", "2", "--json", "--out", out]
+    )
+    assert code == 0
+    doc = json.loads(capsys.readouterr().out)
+    row = doc["results"][0]
+    for key in ("episodes", "collision_rate", "starboard_share", "cpa_p5_m", "rms_offset_m", "mean_return"):
+        assert key in row
+    assert set(row["collision_rate"]) == {"value", "lo", "hi"}
+    assert {"results.json", "results.csv", "rates.png"} <= set(os.listdir(out))
