@@ -7,8 +7,9 @@ family's parameters means a new suite version.
 - ``paper`` — the source paper's two scenarios, one episode each.
 - ``standard`` — random rivers with: static obstacle fields, overtaking, head-on, being
   overtaken, mixed traffic, each in still water and with a current; every obstacle leaves a
-  passage to starboard. Plus ``tight``: static obstacles with a starboard gap of 2–6 m, too narrow
-  to keep the COLREGs rule, to show what each policy does then.
+  passage to starboard. Plus ``tight``: shoals that block the track from 2–6 m off the starboard
+  bank to 3 m past the centreline, so only a port passage exists and the COLREGs rule cannot be
+  kept, to show what each policy does then.
 - ``quick`` — three small families of ``standard``, for CI.
 """
 

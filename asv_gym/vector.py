@@ -182,6 +182,11 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         metrics: dict[str, Any] | None = self._batch.final_metrics(i)
         return metrics
 
+    def river_of(self, i: int) -> _core.River:
+        """The river of environment ``i``'s current episode."""
+        river: _core.River = self._batch.river(i)
+        return river
+
     def episode_metrics(self, i: int) -> dict[str, Any]:
         """Metrics of environment ``i``'s running episode."""
         metrics: dict[str, Any] = self._batch.metrics(i)

@@ -125,11 +125,17 @@ def test_tight_family_leaves_no_starboard_passage() -> None:
     tight = next(f for f in suites.get_suite("standard").families if f.name == "tight")
     env = RiverVectorEnv(4, **tight.params)
     env.reset(seed=0)
+    blocked = 0
     for i in range(4):
+        river = env.river_of(i)
         _, right, obstacles = env._batch.scene(i)
         for x, y, r in obstacles:
             gap = np.min(np.hypot(right[:, 0] - x, right[:, 1] - y)) - r
-            assert gap < 8.0
+            _, offset, _, _, _ = river.frame(x, y)
+            # A narrow starboard gap, and the shoal reaches past the centreline.
+            assert gap < 7.0 and offset + r > 2.5
+            blocked += 1
+    assert blocked >= 4
 
 
 def test_callables_and_unknown_policies() -> None:

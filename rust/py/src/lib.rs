@@ -795,6 +795,14 @@ impl PyBatch {
         Ok(points_to_array(py, &pts))
     }
 
+    /// The river of environment `i`'s current episode.
+    fn river(&self, i: usize) -> PyResult<PyRiver> {
+        self.check_index(i)?;
+        Ok(PyRiver {
+            inner: self.inner.task(i).world().river().clone(),
+        })
+    }
+
     /// Environment `i`'s river and static obstacles: `(left_bank, right_bank, obstacles)`.
     #[allow(clippy::type_complexity)]
     fn scene<'py>(

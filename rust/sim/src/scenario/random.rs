@@ -37,8 +37,9 @@ pub struct RandomParams {
     pub obstacle_radius: [f64; 2],
     /// Least gap between an obstacle (or a target's lane) and the starboard bank, m.
     pub starboard_clearance: f64,
-    /// When set, static obstacles are placed with a starboard gap drawn from this range instead
-    /// (m; the `tight` benchmark family, where the starboard passage is too narrow to keep).
+    /// When set, each static obstacle is a shoal reaching from this far off the starboard bank
+    /// (m, drawn from the range) to 3 m past the centreline, so only the port side is open: the
+    /// `tight` benchmark family, where the COLREGs rule cannot be kept.
     pub starboard_gap: Option<[f64; 2]>,
     /// ASV speed, m/s.
     pub asv_speed: f64,
@@ -179,14 +180,20 @@ impl RandomParams {
         for _ in 0..n_static {
             for _try in 0..20 {
                 let s = rng.random_range(s0 + 150.0..len - 100.0);
-                let radius = rng.random_range(self.obstacle_radius[0]..=self.obstacle_radius[1]);
+                let mut radius = rng.random_range(self.obstacle_radius[0]..=self.obstacle_radius[1]);
                 let (hl, hr) = river.half_widths_at(s);
                 if obstacles.iter().any(|o| (o.station.unwrap_or(0.0) - s).abs() < 80.0) {
                     continue;
                 }
                 let offset = if let Some([g_lo, g_hi]) = self.starboard_gap {
-                    // Tight: the starboard passage is only `gap` wide.
-                    -hr + radius + rng.random_range(g_lo..=g_hi)
+                    // Tight: a shoal from `gap` off the starboard bank to 3 m past the centreline
+                    // blocks the track, leaving only the port side open.
+                    let gap = rng.random_range(g_lo..=g_hi);
+                    radius = (hr - gap + 3.0) / 2.0;
+                    if radius < 1.0 {
+                        continue;
+                    }
+                    -hr + gap + radius
                 } else {
                     // Near the ASV's track (the centreline) but leaving the starboard passage.
                     let lo = (-hr + radius + clear).max(-10.0);

@@ -1,0 +1,90 @@
+"""Behaviour cloning and DAgger from the batched COLREGs-APF expert.
+
+    python baselines/bc_dagger.py --iterations 6 --out runs/dagger
+
+Iteration 0 rolls the expert itself through a vector env and records (observation, expert action)
+pairs; each later iteration rolls the learned policy (DAgger) and labels the states it visits
+with the expert's action, all experts of the batch in one Rust call. The policy is an SB3
+``MlpPolicy`` (the network PPO would use) fitted by least squares on its mean action, saved as a
+PPO model so that ``asv-gym benchmark --policy sb3:OUT/model.zip`` loads it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+
+from asv_gym.sb3 import RiverVecEnv
+from asv_gym.vector import RiverVectorEnv
+
+
+def rollout(venv: RiverVectorEnv, model: PPO | None, steps: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """States visited by the expert (``model`` None) or the learner, labelled by the expert."""
+    obs, _ = venv.reset(seed=seed)
+    xs, ys = [], []
+    for _ in range(steps):
+        expert = venv.expert_actions("colreg-apf")
+        xs.append(obs.copy())
+        ys.append(expert.copy())
+        if model is None:
+            actions = expert
+        else:
+            actions, _ = model.predict(obs, deterministic=True)
+        obs, *_ = venv.step(np.asarray(actions, dtype=np.float32))
+    return np.concatenate(xs), np.concatenate(ys)
+
+
+def fit(model: PPO, x: np.ndarray, y: np.ndarray, epochs: int, seed: int) -> float:
+    policy = model.policy
+    opt = torch.optim.Adam(policy.parameters(), lr=1e-3)
+    xt, yt = torch.as_tensor(x), torch.as_tensor(y)
+    gen = torch.Generator().manual_seed(seed)
+    loss = torch.tensor(0.0)
+    for _ in range(epochs):
+        for idx in torch.randperm(len(xt), generator=gen).split(1024):
+            mean = policy.get_distribution(xt[idx]).distribution.mean
+            loss = torch.nn.functional.mse_loss(mean, yt[idx])
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+    return float(loss)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument(
+        "--iterations", type=int, default=6, help="DAgger iterations (0 = behaviour cloning only)"
+    )
+    parser.add_argument("--envs", type=int, default=64)
+    parser.add_argument("--steps", type=int, default=400, help="control steps per rollout")
+    parser.add_argument("--epochs", type=int, default=8)
+    parser.add_argument("--out", default="runs/dagger")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+
+    torch.set_num_threads(1)
+    torch.manual_seed(args.seed)
+    os.makedirs(args.out, exist_ok=True)
+    venv = RiverVectorEnv(args.envs)
+    model = PPO(
+        "MlpPolicy", RiverVecEnv(1), policy_kwargs={"net_arch": [128, 128]}, seed=args.seed, device="cpu"
+    )
+    x, y = rollout(venv, None, args.steps, args.seed)
+    for it in range(args.iterations + 1):
+        loss = fit(model, x, y, args.epochs, args.seed + it)
+        print(f"iteration {it}: {len(x)} samples, mse {loss:.4f}", flush=True)
+        if it < args.iterations:
+            xi, yi = rollout(venv, model, args.steps, args.seed + 1000 * (it + 1))
+            x, y = np.concatenate([x, xi]), np.concatenate([y, yi])
+    model.save(os.path.join(args.out, "model.zip"))
+    print(f"saved {args.out}/model.zip")
+
+
+if __name__ == "__main__":
+    main()
