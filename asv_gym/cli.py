@@ -52,6 +52,9 @@ def _benchmark(args: argparse.Namespace) -> int:
     else:
         print(f"suite {suite.id} v{suite.version}; 95 % intervals in brackets")
         print(evaluate.format_table(results))
+        if len(suite.families) > 1:
+            print("\nAll families pooled, `tight` apart:")
+            print(evaluate.format_table(evaluate.pooled(results)))
     return 0
 
 

@@ -211,6 +211,19 @@ def format_table(results: Sequence[FamilyResult]) -> str:
     return "\n".join(lines)
 
 
+def pooled(results: Sequence[FamilyResult], apart: Sequence[str] = ("tight",)) -> list[FamilyResult]:
+    """Per policy, every family's episodes pooled into one result (families in ``apart`` are
+    left out: ``tight`` measures what happens when the rule cannot be kept)."""
+    out = []
+    for policy in dict.fromkeys(r.policy for r in results):
+        mine = [r for r in results if r.policy == policy and r.family not in apart]
+        if mine:
+            episodes = [e for r in mine for e in r.episodes]
+            seeds = [s for r in mine for s in r.seeds]
+            out.append(FamilyResult(policy, "pooled", seeds, episodes))
+    return out
+
+
 def to_json(suite: Suite, results: Sequence[FamilyResult]) -> dict[str, Any]:
     """The results as one JSON object: per policy and family, every metric with its interval."""
     rows = []
