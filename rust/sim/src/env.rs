@@ -423,7 +423,7 @@ impl Task {
         self.last_action = a;
 
         let d_0 = self.world.planner_params().d_0;
-        for (k, (_, rec)) in self.world.encounters().iter().enumerate() {
+        for (k, rec) in self.world.records().iter().enumerate() {
             if let Some(side) = rec.passed
                 && !self.judged[k]
             {

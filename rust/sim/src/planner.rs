@@ -23,7 +23,7 @@
 //! hardest starboard turn, `Δ = −max_turn`.
 
 use crate::error::{Result, non_negative, positive};
-use crate::geom::{Vec2, cross, deg, heading_of, unit};
+use crate::geom::{Vec2, cross, deg, unit};
 use serde::{Deserialize, Serialize};
 
 /// Which heading law a planner applies.
@@ -300,11 +300,6 @@ pub fn plan(p: &ApfParams, method: Method, own: &OwnShip, obstacles: &[ObstacleV
         offset,
         unavoidable,
     }
-}
-
-/// Heading of the resultant force (for plots and diagnostics).
-pub fn resultant_heading(k_a: f64, psi_b: f64, f_rep: Vec2) -> f64 {
-    heading_of(unit(psi_b) * k_a + f_rep)
 }
 
 #[cfg(test)]

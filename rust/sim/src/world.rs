@@ -9,7 +9,7 @@
 //! end of the reach; then, after the control period, the time limit. The first ending found ends
 //! the episode; every collision is also logged as an [`Event`].
 
-use crate::colreg::{EncounterRecord, Side};
+use crate::colreg::EncounterRecord;
 use crate::error::{Error, Result, positive};
 use crate::geom::Vec2;
 use crate::planner::{ApfParams, Decision, Method, ObstacleView, OwnShip, in_dynamic_influence, plan};
@@ -129,11 +129,6 @@ impl EndReason {
             EndReason::EndOfReach => "end-of-reach",
             EndReason::TimeLimit => "time-limit",
         }
-    }
-
-    /// Whether the ASV itself came to harm.
-    pub fn asv_failed(self) -> bool {
-        matches!(self, EndReason::Grounding | EndReason::Collision(_))
     }
 }
 
@@ -294,6 +289,11 @@ impl World {
     }
     pub fn trajectory(&self) -> Option<&Trajectory> {
         self.trajectory.as_ref()
+    }
+
+    /// Encounter records in the order of [`World::encounters`], without their labels.
+    pub fn records(&self) -> &[EncounterRecord] {
+        &self.records
     }
 
     /// Encounter records, static obstacles first, then target ships.
@@ -611,13 +611,5 @@ impl World {
         for (k, t) in self.targets.iter().enumerate() {
             tr.targets[k].push(t.vessel.state.position());
         }
-    }
-
-    /// Share of encounters (obstacles the ASV came within influence range of) evaded to
-    /// starboard, or `None` without encounters.
-    pub fn starboard_share(&self) -> Option<f64> {
-        let entered: Vec<_> = self.records.iter().filter(|r| r.entered_at.is_some()).collect();
-        (!entered.is_empty())
-            .then(|| entered.iter().filter(|r| r.evaded_to == Side::Starboard).count() as f64 / entered.len() as f64)
     }
 }

@@ -610,14 +610,6 @@ impl River {
         )
     }
 
-    /// Closest points on the (left, right) banks to `p`.
-    pub fn nearest_bank_points(&self, p: Vec2) -> (Vec2, Vec2) {
-        (
-            self.left_shape.project_local_point(p, false).point,
-            self.right_shape.project_local_point(p, false).point,
-        )
-    }
-
     /// Distances (left, right) from `p` to the banks along the beam of a vessel heading `psi`,
     /// as an on-board rangefinder pointed abeam would read them; `max_range` when nothing is hit.
     pub fn beam_distances(&self, p: Vec2, psi: f64, max_range: f64) -> (f64, f64) {

@@ -31,7 +31,6 @@ use crate::planner::{ApfParams, Method};
 use crate::river::{Current, GeneratorParams, River, kerian_reach};
 
 mod random;
-use crate::sensors::BankSensor;
 use crate::traffic::{Obstacle, TargetShip};
 use crate::vessel::{Autopilot, Model, ModelKind, Vessel};
 use crate::world::{SimParams, World};
@@ -467,11 +466,6 @@ impl Scenario {
             obstacles,
             targets,
         )
-    }
-
-    /// The sensor the planners use for bank distances.
-    pub fn bank_sensor(&self) -> BankSensor {
-        self.sim.bank_sensor
     }
 }
 
