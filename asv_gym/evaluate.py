@@ -177,9 +177,23 @@ def run_suite(
     total = len(policies) * len(suite.families)
     for k, (policy, family) in enumerate((p, f) for p in policies for f in suite.families):
         if progress:
-            print(f"[{k + 1}/{total}] {policy.name} on {suite.id}/{family.name}", file=sys.stderr, flush=True)
+            _progress(k, total, f"{policy.name} on {suite.id}/{family.name}")
         results.append(run_family(policy, suite, family, episodes=episodes, max_steps=max_steps))
+    if progress:
+        _progress(total, total, "done")
     return results
+
+
+def _progress(done: int, total: int, what: str) -> None:
+    """A one-line progress bar on stderr (a plain line per update when stderr is not a terminal)."""
+    width = 30
+    filled = width * done // max(total, 1)
+    bar = f"[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {what}"
+    if sys.stderr.isatty():
+        end = "\n" if done == total else ""
+        print(f"\r{bar[:100]:<100}", end=end, file=sys.stderr, flush=True)
+    else:
+        print(bar, file=sys.stderr, flush=True)
 
 
 COLUMNS = (

@@ -35,7 +35,9 @@ class RiverVecEnv(VecEnv):
         scenario: str | os.PathLike[str] | Mapping[str, Any] = "random",
         **kwargs: Any,
     ) -> None:
-        self.venv = RiverVectorEnv(num_envs, scenario, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
+        self.venv = RiverVectorEnv(
+            num_envs, scenario, autoreset_mode=AutoresetMode.SAME_STEP, reward_terms=False, **kwargs
+        )
         self._actions: np.ndarray | None = None
         super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
 

@@ -57,6 +57,7 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         render_size: tuple[int, int] = (640, 480),
         render_view_m: float = 200.0,
         copy: bool = True,
+        reward_terms: bool = True,
         max_episode_steps: int | None = None,
         **settings: Any,
     ) -> None:
@@ -91,6 +92,7 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self.num_envs = num_envs
         self.render_mode = render_mode
         self.copy = copy
+        self.reward_terms = reward_terms
         self.single_observation_space = self._single.observation_space
         self.single_action_space = self._single.action_space
         self.observation_space = batch_space(self.single_observation_space, num_envs)
@@ -222,12 +224,14 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         return values
 
     def _infos(self) -> dict[str, Any]:
-        every = np.ones(self.num_envs, dtype=np.bool_)
-        terms: dict[str, Any] = {}
-        for k, name in enumerate(_TERMS):
-            terms[name] = self._terms[:, k].copy()
-            terms[f"_{name}"] = every.copy()
-        infos: dict[str, Any] = {"reward_terms": terms, "_reward_terms": every}
+        infos: dict[str, Any] = {}
+        if self.reward_terms:
+            every = np.ones(self.num_envs, dtype=np.bool_)
+            terms: dict[str, Any] = {}
+            for k, name in enumerate(_TERMS):
+                terms[name] = self._terms[:, k].copy()
+                terms[f"_{name}"] = every.copy()
+            infos = {"reward_terms": terms, "_reward_terms": every}
         ended = np.flatnonzero(self._terminated | self._truncated)
         same_step = self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
         for i in ended:

@@ -9,7 +9,8 @@ of:
 - ``gymnasium.vector.SyncVectorEnv`` of ``River-v0`` at N = 16;
 - a straightforward pure-NumPy single environment of the same ASV dynamics (Nomoto, RK4, PD
   autopilot) and balance control on the same river, the baseline a user would write;
-for the default random scenario with and without rangefinder rays. Prints a Markdown table.
+for the default random scenario with and without rangefinder rays; then the share of wall time
+that SB3 PPO spends in the environment when training on ``RiverVecEnv(16)``. Prints Markdown.
 """
 
 from __future__ import annotations
@@ -114,12 +115,41 @@ def numpy_baseline(seconds: float) -> float:
     return rate(sim.step, 1, seconds)
 
 
+def ppo_env_share(steps: int) -> tuple[float, float]:
+    """Trains SB3 PPO on ``RiverVecEnv(16)`` for ``steps`` steps; returns (steps/s, share of the
+    wall time spent inside the environment's step)."""
+    import torch
+    from stable_baselines3 import PPO
+
+    from asv_gym.sb3 import RiverVecEnv
+
+    class Timed(RiverVecEnv):
+        spent = 0.0
+
+        def step_wait(self):  # type: ignore[no-untyped-def]
+            t0 = time.perf_counter()
+            out = super().step_wait()
+            Timed.spent += time.perf_counter() - t0
+            return out
+
+    torch.set_num_threads(1)
+    env = Timed(16)
+    model = PPO("MlpPolicy", env, n_steps=256, batch_size=1024, n_epochs=5, device="cpu", seed=0)
+    start = time.perf_counter()
+    model.learn(total_timesteps=steps)
+    wall = time.perf_counter() - start
+    return steps / wall, Timed.spent / wall
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--seconds", type=float, default=3.0, help="measuring time per row")
     parser.add_argument("--quick", action="store_true", help="skip N = 4096")
+    parser.add_argument(
+        "--ppo-steps", type=int, default=65536, help="PPO steps for the training share (0: skip)"
+    )
     args = parser.parse_args()
     t = args.seconds
     rows: list[tuple[str, int, float, float]] = []
@@ -146,6 +176,12 @@ def main() -> None:
         f"| pure-NumPy single env (balance control, no obstacles) | 1 | 0 | {numpy_rate:,.0f} | "
         f"{10 * numpy_rate:,.0f} | - | 1× |"
     )
+    if args.ppo_steps > 0:
+        sps, share = ppo_env_share(args.ppo_steps)
+        print(
+            f"\nSB3 PPO on `RiverVecEnv(16)`, {args.ppo_steps} steps: {sps:,.0f} steps/s, "
+            f"{100 * share:.1f} % of the wall time in the environment."
+        )
 
 
 if __name__ == "__main__":
