@@ -82,7 +82,9 @@ pub enum Direction {
 }
 
 /// A place in the river: an absolute `position`, or a `station` and lateral `offset` (the three
-/// fields every ASV, obstacle and target spec carries).
+/// fields every ASV, obstacle and target spec carries). The specs repeat the three fields rather
+/// than flatten this struct into them because serde's `flatten` cannot be combined with
+/// `deny_unknown_fields`, and rejecting unknown keys matters more.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Placement {
     position: Option<[f64; 2]>,
