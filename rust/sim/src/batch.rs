@@ -234,30 +234,59 @@ mod tests {
         .unwrap()
     }
 
-    fn run(b: &mut Batch, steps: usize) -> (Vec<f32>, Vec<f64>) {
-        let (n, d) = (b.len(), b.observation_size());
-        let mut obs = vec![0.0; n * d];
-        let mut fo = vec![0.0; n * d];
-        let (mut r, mut te, mut tr, mut terms) = (vec![0.0; n], vec![false; n], vec![false; n], vec![0.0; n * TERMS]);
-        let seeds: Vec<Option<u64>> = (0..n).map(|i| Some(100 + i as u64)).collect();
-        b.reset(&seeds, None, &mut obs).unwrap();
-        let (mut all_obs, mut all_r) = (Vec::new(), Vec::new());
-        for k in 0..steps {
-            let actions: Vec<f64> = (0..n).map(|i| ((k * 7 + i * 3) as f64 * 0.37).sin()).collect();
+    /// Output buffers for a batch of `n` environments with `d` observation slots.
+    struct Buffers {
+        obs: Vec<f32>,
+        final_obs: Vec<f32>,
+        rewards: Vec<f64>,
+        terminated: Vec<bool>,
+        truncated: Vec<bool>,
+        terms: Vec<f64>,
+    }
+
+    impl Buffers {
+        fn new(n: usize, d: usize) -> Self {
+            Buffers {
+                obs: vec![0.0; n * d],
+                final_obs: vec![0.0; n * d],
+                rewards: vec![0.0; n],
+                terminated: vec![false; n],
+                truncated: vec![false; n],
+                terms: vec![0.0; n * TERMS],
+            }
+        }
+
+        fn step(&mut self, b: &mut Batch, actions: &[f64]) {
             b.step(
-                &actions,
+                actions,
                 StepBuffers {
-                    obs: &mut obs,
-                    rewards: &mut r,
-                    terminated: &mut te,
-                    truncated: &mut tr,
-                    final_obs: &mut fo,
-                    terms: &mut terms,
+                    obs: &mut self.obs,
+                    rewards: &mut self.rewards,
+                    terminated: &mut self.terminated,
+                    truncated: &mut self.truncated,
+                    final_obs: &mut self.final_obs,
+                    terms: &mut self.terms,
                 },
             )
             .unwrap();
-            all_obs.extend_from_slice(&obs);
-            all_r.extend_from_slice(&r);
+        }
+    }
+
+    /// The action of environment `i` at step `k` in these tests.
+    fn action(k: usize, i: usize) -> f64 {
+        ((k * 7 + i * 3) as f64 * 0.37).sin()
+    }
+
+    fn run(b: &mut Batch, steps: usize) -> (Vec<f32>, Vec<f64>) {
+        let mut buf = Buffers::new(b.len(), b.observation_size());
+        let seeds: Vec<Option<u64>> = (0..b.len()).map(|i| Some(100 + i as u64)).collect();
+        b.reset(&seeds, None, &mut buf.obs).unwrap();
+        let (mut all_obs, mut all_r) = (Vec::new(), Vec::new());
+        for k in 0..steps {
+            let actions: Vec<f64> = (0..b.len()).map(|i| action(k, i)).collect();
+            buf.step(b, &actions);
+            all_obs.extend_from_slice(&buf.obs);
+            all_r.extend_from_slice(&buf.rewards);
         }
         (all_obs, all_r)
     }
@@ -276,38 +305,13 @@ mod tests {
         let (n, d) = (5, batch(1, 0, Autoreset::SameStep).observation_size());
         let (big_obs, big_r) = run(&mut batch(n, 0, Autoreset::SameStep), 90);
         // Environment 3 of the batch, alone, with the same seeds (construction seed 3, reset 103).
-        let mut alone = Batch::new(
-            TaskConfig {
-                max_steps: 40,
-                ..TaskConfig::default()
-            },
-            Episodes::random(RandomParams::default()).unwrap(),
-            1,
-            3,
-            Autoreset::SameStep,
-        )
-        .unwrap();
-        let mut obs = vec![0.0; d];
-        alone.reset(&[Some(103)], None, &mut obs).unwrap();
-        let mut fo = vec![0.0; d];
-        let (mut r, mut te, mut tr, mut terms) = (vec![0.0], vec![false], vec![false], vec![0.0; TERMS]);
+        let mut alone = batch(1, 3, Autoreset::SameStep);
+        let mut buf = Buffers::new(1, d);
+        alone.reset(&[Some(103)], None, &mut buf.obs).unwrap();
         for k in 0..90 {
-            let a = ((k * 7 + 3 * 3) as f64 * 0.37).sin();
-            alone
-                .step(
-                    &[a],
-                    StepBuffers {
-                        obs: &mut obs,
-                        rewards: &mut r,
-                        terminated: &mut te,
-                        truncated: &mut tr,
-                        final_obs: &mut fo,
-                        terms: &mut terms,
-                    },
-                )
-                .unwrap();
-            assert_eq!(&obs[..], &big_obs[(k * n + 3) * d..(k * n + 4) * d], "step {k}");
-            assert_eq!(r[0], big_r[k * n + 3]);
+            buf.step(&mut alone, &[action(k, 3)]);
+            assert_eq!(&buf.obs[..], &big_obs[(k * n + 3) * d..(k * n + 4) * d], "step {k}");
+            assert_eq!(buf.rewards[0], big_r[k * n + 3]);
         }
     }
 }
