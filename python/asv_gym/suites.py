@@ -12,12 +12,16 @@ curved generated rivers.
 
 - ``paper`` — the source paper's two scenarios, one episode each.
 - ``standard`` — random rivers with: static obstacle fields, overtaking, head-on, being
-  overtaken, mixed traffic, each in still water and with a current; every obstacle leaves a
-  passage to starboard. Plus ``tight``: shoals that block the track from 2–6 m off the starboard
-  bank to 3 m past the centreline, so only a port passage exists and the COLREGs rule cannot be
-  kept, to show what each policy does then.
+  overtaken, a ferry crossing bank to bank, mixed traffic, each in still water and with a
+  current; every obstacle leaves a passage to starboard. The target ships of these families
+  ignore the rules (they hold their lanes and crossings), but in ``mixed``, where half of them
+  keep the rules; ``head-on+yielding``, ``overtaken+yielding`` and ``crossing+yielding`` have
+  ships that give way where the COLREGs make them the give-way vessel and stand on otherwise
+  (:attr:`Family.traffic` says which). Plus ``tight``: shoals that block the track from 2–6 m off
+  the starboard bank to 3 m past the centreline, so only a port passage exists and the COLREGs
+  rule cannot be kept, to show what each policy does then.
   ``kerian``, ``geojson`` and ``narrow`` place mixed traffic on those other rivers.
-- ``quick`` — three small families of ``standard``, for CI.
+- ``quick`` — four small families of ``standard``, for CI.
 """
 
 from __future__ import annotations
@@ -26,6 +30,8 @@ import importlib.resources
 import zlib
 from dataclasses import dataclass, field
 from typing import Any
+
+from asv_gym import _core
 
 
 @dataclass(frozen=True)
@@ -38,6 +44,29 @@ class Family:
     #: Parameters of the random family.
     params: dict[str, Any] = field(default_factory=dict)
     episodes: int = 50
+
+    @property
+    def traffic(self) -> str:
+        """Which traffic the family has, in words (for tables and results)."""
+        if self.scenario != "random":
+            return f"the {self.scenario} scenario"
+        p = {**RANDOM_DEFAULTS, **self.params}
+
+        def count(r: list[int], what: str) -> str:
+            n = f"{r[0]}" if r[0] == r[1] else f"{r[0]}-{r[1]}"
+            return f"{n} {what}" + ("" if r == [1, 1] else "s")
+
+        parts = []
+        if p["static_obstacles"][1] > 0:
+            parts.append(count(p["static_obstacles"], "static obstacle"))
+        if p["targets"][1] > 0:
+            kinds = [k for k, w in zip(TARGET_KINDS, p["encounter_weights"], strict=True) if w > 0]
+            share = p["rule_keeping"]
+            conduct = {0.0: "ignoring the rules", 1.0: "keeping the rules"}.get(
+                share, f"{share:.0%} keeping the rules"
+            )
+            parts.append(f"{count(p['targets'], 'target ship')} ({', '.join(kinds)}), {conduct}")
+        return "; ".join(parts) or "no traffic"
 
     def env_params(self, split: str) -> dict[str, Any]:
         """The random family's parameters for an environment, drawing generated rivers from
@@ -64,15 +93,36 @@ class Suite:
         return [base + k for k in range(episodes if episodes is not None else family.episodes)]
 
 
+#: The random family's defaults, read from the core.
+RANDOM_DEFAULTS: dict[str, Any] = _core.random_defaults()
+#: What each entry of ``encounter_weights`` weighs.
+TARGET_KINDS = ("overtaking", "head-on", "overtaken", "crossing")
+
 STILL = {"max_current": 0.0}
 CURRENT = {"max_current": 0.6}
+IGNORING = {"rule_keeping": 0.0}
+YIELDING = {"rule_keeping": 1.0}
+
+
+def _one(kind: str) -> dict[str, Any]:
+    """One target ship of ``kind``."""
+    weights = [float(k == kind) for k in TARGET_KINDS]
+    return {"static_obstacles": [0, 0], "targets": [1, 1], "encounter_weights": weights}
+
+
 ENCOUNTERS: dict[str, dict[str, Any]] = {
     "static": {"static_obstacles": [1, 3], "targets": [0, 0]},
-    "overtaking": {"static_obstacles": [0, 0], "targets": [1, 1], "encounter_weights": [1.0, 0.0, 0.0]},
-    "head-on": {"static_obstacles": [0, 0], "targets": [1, 1], "encounter_weights": [0.0, 1.0, 0.0]},
-    "overtaken": {"static_obstacles": [0, 0], "targets": [1, 1], "encounter_weights": [0.0, 0.0, 1.0]},
-    "mixed": {"static_obstacles": [1, 2], "targets": [1, 2]},
+    **{kind: {**_one(kind), **IGNORING} for kind in TARGET_KINDS},
+    "mixed": {
+        "static_obstacles": [1, 2],
+        "targets": [1, 2],
+        "encounter_weights": [1.0] * len(TARGET_KINDS),
+        "rule_keeping": 0.5,
+    },
 }
+#: The encounters where a target that keeps the rules must give way or stand on differently
+#: from one that ignores them.
+YIELDING_FAMILIES = ("head-on", "overtaken", "crossing")
 
 
 #: The reach the ``geojson`` family loads (shipped with the package).
@@ -92,6 +142,8 @@ def _standard() -> tuple[Family, ...]:
     for name, params in ENCOUNTERS.items():
         families.append(Family(name, params={**params, **STILL}))
         families.append(Family(f"{name}+current", params={**params, **CURRENT}))
+    for name in YIELDING_FAMILIES:
+        families.append(Family(f"{name}+yielding", params={**_one(name), **YIELDING, **STILL}))
     for name, river in OTHER_RIVERS.items():
         families.append(Family(name, params={**ENCOUNTERS["mixed"], **STILL, **river}))
     families.append(
@@ -112,13 +164,14 @@ SUITES: dict[str, Suite] = {
             Family("paper-head-on", "paper-head-on", episodes=1),
         ),
     ),
-    "standard": Suite("standard", 2, _standard()),
+    "standard": Suite("standard", 3, _standard()),
     "quick": Suite(
         "quick",
-        2,
+        3,
         (
             Family("static", params={**ENCOUNTERS["static"], **STILL}, episodes=6),
             Family("head-on", params={**ENCOUNTERS["head-on"], **STILL}, episodes=6),
+            Family("crossing+yielding", params={**_one("crossing"), **YIELDING, **STILL}, episodes=6),
             Family("mixed+current", params={**ENCOUNTERS["mixed"], **CURRENT}, episodes=6),
         ),
     ),

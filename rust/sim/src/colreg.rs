@@ -4,8 +4,9 @@
 //! **When an encounter is decided.** At the first instant that either the obstacle comes within
 //! the planner's influence range, or, in the river frame, the two would meet within
 //! [`DECISION_HORIZON`] (the along-channel gap over the along-channel closing speed) with their
-//! tracks laterally overlapping (the lateral gap between the hulls at most [`OVERLAP`]). The
-//! type is fixed then, so it is decided early (by time to the meeting, not at the planner's
+//! tracks laterally overlapping (the lateral gap between the hulls at most [`OVERLAP`]); for a
+//! crossing, within the horizon and [`OVERLAP`] at their river-frame closest approach
+//! ([`meeting_soon`]). Target ships that keep the rules use the same test. The type is fixed then, so it is decided early (by time to the meeting, not at the planner's
 //! range) and stays stable through a bend.
 //!
 //! **Types in the river frame** (both vessels on the reach; `u` is the along-channel and `c` the
@@ -38,8 +39,11 @@ pub const DECISION_HORIZON: f64 = 120.0;
 pub const OVERLAP: f64 = 30.0;
 /// Largest lateral departure from its track at the decision for a vessel that stands on, m.
 pub const STAND_ON_TOLERANCE: f64 = 5.0;
-/// Lateral departure from the track at the decision that counts as evasive action, m.
-pub const ACTION_THRESHOLD: f64 = 2.0;
+/// Lateral departure from the track at the decision that counts as evasive action, m: the
+/// most a vessel that stands on may depart ([`STAND_ON_TOLERANCE`]), so that the tracking error
+/// of balance control in a bend (about 2 m) is not taken for an action (Rule 8 asks for action
+/// "large enough to be readily apparent").
+pub const ACTION_THRESHOLD: f64 = STAND_ON_TOLERANCE;
 /// Growth of the gap past its minimum after which the CPA counts as passed, m.
 pub const PASSED_MARGIN: f64 = 5.0;
 
@@ -68,9 +72,10 @@ impl Seen {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Fault {
-    /// The ASV: every collision but being run down from astern while standing on.
+    /// The ASV: every collision but being run down while standing on.
     Own,
-    /// The other vessel: it was overtaking the ASV, which stood on (Rules 13 and 17).
+    /// The other vessel: the ASV was the stand-on vessel (being overtaken, Rules 13 and 17, or
+    /// crossing with the other on its port side, Rules 15 and 17) and stood on.
     Other,
 }
 
@@ -98,17 +103,31 @@ pub fn classify_in_river(own: &Seen, ob: &Seen) -> Option<Encounter> {
 }
 
 /// Whether, in the river frame, `own` and `ob` would meet within [`DECISION_HORIZON`] with
-/// overlapping tracks.
+/// overlapping tracks. Along the channel: the along-channel gap closes within the horizon and
+/// the lateral gap between the hulls is at most [`OVERLAP`]. Where either moves more across the
+/// channel than along it (a crossing): their stations and offsets, moving straight at their
+/// channel velocities, come within [`OVERLAP`] of each other within the horizon.
 pub fn meeting_soon(own: &Seen, ob: &Seen) -> bool {
     let (Some(fo), Some(ft)) = (own.frame, ob.frame) else {
         return false;
     };
-    let (u_own, _) = own.channel_velocity(&fo);
-    let (u_ob, _) = ob.channel_velocity(&ft);
+    let (u_own, c_own) = own.channel_velocity(&fo);
+    let (u_ob, c_ob) = ob.channel_velocity(&ft);
     let gap = ft.s - fo.s;
+    let radii = own.radius + ob.radius;
+    if c_own.abs() > u_own.abs() || c_ob.abs() > u_ob.abs() {
+        let d = Vec2::new(gap, ft.offset - fo.offset);
+        let v = Vec2::new(u_ob - u_own, c_ob - c_own);
+        let vv = v.length_squared();
+        if vv < 1e-6 {
+            return false;
+        }
+        let t = -d.dot(v) / vv;
+        return t > 0.0 && t <= DECISION_HORIZON && (d + v * t).length() - radii <= OVERLAP;
+    }
     // Along-channel closing speed: positive when the along-channel gap shrinks.
     let closing = (u_own - u_ob) * gap.signum();
-    let lateral = (ft.offset - fo.offset).abs() - own.radius - ob.radius;
+    let lateral = (ft.offset - fo.offset).abs() - radii;
     closing > 1e-3 && gap.abs() / closing <= DECISION_HORIZON && lateral <= OVERLAP
 }
 
@@ -335,12 +354,14 @@ impl EncounterRecord {
         let kind = self.encounter_type();
         let decided = self.complete();
         let when = |k: Encounter, v: bool| (decided && kind == k).then_some(v);
-        let crossing_kept = safe
-            && if self.give_way {
-                self.astern_at_cpa
-            } else {
-                self.stood_on()
-            };
+        // The give-way vessel passes astern, safely; the stand-on vessel holds its track (a
+        // collision it stood on for is the other's fault, as when overtaken).
+        let crossing_kept = if self.give_way {
+            safe && self.astern_at_cpa
+        } else {
+            self.stood_on()
+        };
+        let stand_on = kind == Encounter::Overtaken || kind == Encounter::Crossing && !self.give_way;
         Verdicts {
             rule_14: when(Encounter::HeadOn, safe && self.evaded_to == Side::Starboard),
             rule_13: when(Encounter::Overtaking, safe),
@@ -348,14 +369,14 @@ impl EncounterRecord {
             rule_15: when(Encounter::Crossing, crossing_kept),
             rule_2b: (decided && kind == Encounter::Static && self.starboard_blocked).then_some(safe),
             fault: (self.min_distance <= 0.0).then(|| {
-                if kind == Encounter::Overtaken && self.stood_on() {
+                if stand_on && self.stood_on() {
                     Fault::Other
                 } else {
                     Fault::Own
                 }
             }),
             // Rule 8 asks early action of a vessel that must act: not of a stand-on vessel.
-            action_lead: if decided && kind != Encounter::Overtaken && (kind != Encounter::Crossing || self.give_way) {
+            action_lead: if decided && !stand_on {
                 self.action_at.map(|a| self.cpa_time - a).filter(|l| *l >= 0.0)
             } else {
                 None
@@ -375,8 +396,8 @@ pub struct Verdicts {
     pub rule_13: Option<bool>,
     /// Being overtaken: stood on (kept the track within 5 m up to the CPA).
     pub rule_17: Option<bool>,
-    /// Crossing: gave way by passing astern of a target on the own starboard side, or stood on
-    /// for one on the port side; safely either way.
+    /// Crossing: gave way by passing astern of a target on the own starboard side, safely, or
+    /// stood on (kept the track within 5 m up to the CPA) for one on the port side.
     pub rule_15: Option<bool>,
     /// A static obstacle with the starboard passage blocked: passed safely, on either side.
     pub rule_2b: Option<bool>,

@@ -278,6 +278,10 @@ pub struct EncounterOutcome {
     /// When the encounter was decided (see [`crate::colreg`]), s; `None`: it never was.
     pub decided_at: Option<f64>,
     pub starboard_blocked: bool,
+    /// In a crossing: the target came from the ASV's starboard side, so the ASV gives way.
+    pub give_way: bool,
+    /// In a crossing: the ASV passed astern of the target at the CPA.
+    pub astern_at_cpa: bool,
     /// Decided and its CPA passed (or a collision with it): the verdicts are final.
     pub complete: bool,
     pub verdicts: Verdicts,
@@ -296,6 +300,8 @@ impl EncounterOutcome {
             encounter: r.encounter_type(),
             decided_at: r.decided_at,
             starboard_blocked: r.starboard_blocked,
+            give_way: r.give_way,
+            astern_at_cpa: r.astern_at_cpa,
             complete: r.complete(),
             verdicts: r.verdicts(d_0),
             entered_at: r.entered_at,
@@ -315,7 +321,7 @@ impl Serialize for EncounterOutcome {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         use serde::ser::SerializeStruct;
         let v = &self.verdicts;
-        let mut m = s.serialize_struct("EncounterOutcome", 20)?;
+        let mut m = s.serialize_struct("EncounterOutcome", 22)?;
         m.serialize_field("kind", self.thing.kind())?;
         m.serialize_field("index", &self.thing.index())?;
         m.serialize_field("obstacle", &self.thing.label())?;
@@ -324,6 +330,9 @@ impl Serialize for EncounterOutcome {
         m.serialize_field("decided_at_s", &self.decided_at)?;
         m.serialize_field("complete", &self.complete)?;
         m.serialize_field("starboard_blocked", &self.starboard_blocked)?;
+        let crossing = self.encounter == Encounter::Crossing;
+        m.serialize_field("give_way", &crossing.then_some(self.give_way))?;
+        m.serialize_field("astern_at_cpa", &crossing.then_some(self.astern_at_cpa))?;
         m.serialize_field("rule_14", &v.rule_14)?;
         m.serialize_field("rule_13", &v.rule_13)?;
         m.serialize_field("rule_17", &v.rule_17)?;
@@ -549,9 +558,8 @@ impl Task {
             .map(|o| (o.position - p).length() - o.radius)
             .chain(
                 self.world
-                    .targets()
-                    .iter()
-                    .map(|t| (t.vessel.state.position() - p).length() - t.vessel.radius),
+                    .present_targets()
+                    .map(|(_, t)| (t.vessel.state.position() - p).length() - t.vessel.radius),
             );
         let near = gaps.filter(|g| g - asv.radius < d_0).count() as u32;
         self.near_miss_steps += near;
@@ -668,9 +676,8 @@ impl Task {
             .extend(world.obstacles().iter().map(|o| (o.position, o.radius)));
         self.circles.extend(
             world
-                .targets()
-                .iter()
-                .map(|t| (t.vessel.state.position(), t.vessel.radius)),
+                .present_targets()
+                .map(|(_, t)| (t.vessel.state.position(), t.vessel.radius)),
         );
         let finder = self.config.rangefinder();
         finder.scan(river, p, st.psi, &self.circles, &mut self.rays);

@@ -136,7 +136,7 @@ pub fn render(task: &Task, width: u32, height: u32, view_m: f64) -> Result<Vec<u
             pix.fill_path(&c, &paint(60, 60, 60), FillRule::Winding, ident, None);
         }
     }
-    for t in world.targets() {
+    for (_, t) in world.present_targets() {
         if let Some(h) = hull(
             &view,
             t.vessel.state.position(),

@@ -1,13 +1,42 @@
-//! Traffic: static circular obstacles and target ships.
+//! Traffic: static circular obstacles and target ships, and how a target ship steers.
 //!
-//! A target ship follows a lane (the centreline plus a lateral offset, positive to its own port)
-//! by balance control at constant speed, downstream or upstream. By default it does not avoid
-//! anything, as in the source paper's scenarios; it may be given an APF method to avoid the other
-//! vessels and obstacles instead.
+//! A target ship either follows a lane (the centreline plus a lateral offset, positive to its own
+//! port) by balance control, downstream or upstream, or is a **ferry** that crosses the river from
+//! its start to a landing on the other bank and moors there. It sails at constant speed.
+//!
+//! Its **conduct** towards the ASV is one of:
+//! - it ignores the rules (the default, as in the source paper's scenarios): it keeps its lane or
+//!   its crossing whatever the ASV does; it may instead be given an APF method, with which it
+//!   avoids every vessel and obstacle without regard to the rules;
+//! - it keeps the rules of the COLREGs towards the ASV. Each time the two would meet soon
+//!   ([`colreg::meeting_soon`], the same test that decides the ASV's encounters), it takes the
+//!   role the rules give it and keeps it until the closest point of approach is past and clear:
+//!   - head-on (Rule 14): give way, shifting its lane to its own starboard so that the two pass
+//!     port to port at least [`GIVE_WAY_CLEARANCE`] apart;
+//!   - overtaking the ASV (Rule 13): give way, shifting its lane to the side of the ASV with more
+//!     water, [`GIVE_WAY_CLEARANCE`] clear, and back only once past and clear;
+//!   - crossing with the ASV on its own starboard side (Rule 15): give way by steering for a point
+//!     [`GIVE_WAY_CLEARANCE`] astern of the ASV, so that it passes astern, until it has crossed the
+//!     ASV's track;
+//!   - being overtaken, or crossing with the ASV on its port side (Rule 17): stand on, holding its
+//!     lane or its crossing.
+//!
+//!   The manoeuvres are planned early and made substantially, as Rules 8 and 16 ask of a give-way
+//!   vessel; lane shifts stop [`BANK_MARGIN`] short of the banks.
 
-use crate::geom::Vec2;
+use crate::colreg::{self, Encounter, PASSED_MARGIN, Seen};
+use crate::geom::{Vec2, heading_of, unit};
 use crate::planner::Method;
+use crate::river::Frame;
 use crate::vessel::Vessel;
+use serde::{Deserialize, Serialize};
+
+/// Least lateral gap between the hulls a give-way target plans for, m.
+pub const GIVE_WAY_CLEARANCE: f64 = 15.0;
+/// Least water a give-way target leaves between its hull and a bank when it shifts its lane, m.
+pub const BANK_MARGIN: f64 = 8.0;
+/// Distance from its landing at which a ferry has arrived and moors, m.
+pub const LANDING_RADIUS: f64 = 3.0;
 
 /// A static circular obstacle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,7 +47,39 @@ pub struct Obstacle {
     pub radius: f64,
 }
 
-/// A ship sailing a lane.
+/// How a target ship behaves towards the ASV under the COLREGs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Conduct {
+    /// It keeps its lane or crossing whatever the ASV does (or avoids with its APF method).
+    #[default]
+    IgnoresRules,
+    /// It gives way where the rules make it the give-way vessel, and stands on otherwise.
+    KeepsRules,
+}
+
+/// A target ship's part in the encounter with the ASV it is in now.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Role {
+    /// Holding its lane or crossing.
+    StandOn,
+    /// Giving way by sailing at this lateral offset (m, river frame, positive to the left looking
+    /// downstream) until past and clear; `to_left` is the side it shifts to.
+    ShiftLane { offset: f64, to_left: bool },
+    /// Giving way by steering for a point astern of the ASV until it has crossed the ASV's track,
+    /// which it had on the side `left_of_track` (left looking along the ASV's course) at the start.
+    PassAstern { left_of_track: bool },
+}
+
+/// The encounter a target that keeps the rules is in: its role and the closest approach so far.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Engagement {
+    pub role: Role,
+    /// Smallest gap between the hulls since the encounter began, m.
+    pub min_gap: f64,
+}
+
+/// A target ship.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TargetShip {
     pub vessel: Vessel,
@@ -26,8 +87,149 @@ pub struct TargetShip {
     pub lane_offset: f64,
     /// Whether it sails downstream (towards increasing station).
     pub downstream: bool,
+    /// A ferry's landing: it steers straight for it instead of following a lane, and moors there.
+    pub landing: Option<Vec2>,
     /// How it avoids others; `Method::Balance` keeps its lane and ignores them.
     pub avoidance: Method,
-    /// False once it has left the reach, run aground or hit an obstacle: it then stays put.
+    /// Whether it keeps the rules towards the ASV.
+    pub conduct: Conduct,
+    /// The encounter with the ASV it is in now, if it keeps the rules.
+    pub engagement: Option<Engagement>,
+    /// False once it has left the reach, run aground, hit an obstacle or moored: it then stays put.
     pub active: bool,
+    /// It has left the reach: it is no longer there to meet, see or hit.
+    pub gone: bool,
+}
+
+/// The lane offset (positive to the ship's own port) at which balance control holds a vessel at
+/// river offset `offset` in the frame `f`: balance control centres on the middle between the
+/// banks, which lies `(half_left − half_right)/2` left of the centreline.
+pub fn lane_for_offset(offset: f64, f: &Frame, downstream: bool) -> f64 {
+    let sense = if downstream { 1.0 } else { -1.0 };
+    sense * (offset - (f.half_left - f.half_right) / 2.0)
+}
+
+impl TargetShip {
+    /// Updates the encounter with the ASV of a target that keeps the rules: ends it once past and
+    /// clear, begins one when the two would meet soon, and follows the ASV in a lane shift.
+    /// `me` and `asv` are the two as the COLREGs analysis sees them, with river frames.
+    pub fn update_engagement(&mut self, me: &Seen, asv: &Seen) {
+        let gap = (asv.position - me.position).length() - me.radius - asv.radius;
+        if let Some(e) = &mut self.engagement {
+            e.min_gap = e.min_gap.min(gap);
+            let passed = gap > e.min_gap + PASSED_MARGIN;
+            let over = match e.role {
+                Role::StandOn => passed,
+                Role::ShiftLane { .. } => passed && gap >= 2.0 * GIVE_WAY_CLEARANCE,
+                Role::PassAstern { left_of_track } => passed || left_of(asv, me.position) != left_of_track,
+            };
+            if over {
+                self.engagement = None;
+            }
+        }
+        if self.engagement.is_none() && colreg::meeting_soon(me, asv) {
+            self.engagement = Some(Engagement {
+                role: self.role_towards(me, asv),
+                min_gap: gap,
+            });
+        }
+        if let (Some(e), Some(fm), Some(fa)) = (&mut self.engagement, me.frame, asv.frame)
+            && let Role::ShiftLane { offset, to_left } = &mut e.role
+        {
+            let want = shift_target(&fm, &fa, me.radius, asv.radius, *to_left);
+            // Only ever further out: the ASV moving towards the shift pushes it, never pulls it.
+            *offset = if *to_left { offset.max(want) } else { offset.min(want) };
+        }
+    }
+
+    /// The role the rules give this ship in a new encounter with the ASV.
+    fn role_towards(&self, me: &Seen, asv: &Seen) -> Role {
+        let asv_on_starboard = colreg::relative_bearing(me.position, me.heading, asv.position) < 0.0;
+        let (Some(fm), Some(fa)) = (me.frame, asv.frame) else {
+            return Role::StandOn;
+        };
+        let shift = |to_left: bool| {
+            let want = shift_target(&fm, &fa, me.radius, asv.radius, to_left);
+            // Never towards the ASV: a ship already further out stays where it is.
+            let offset = if to_left {
+                want.max(fm.offset)
+            } else {
+                want.min(fm.offset)
+            };
+            Role::ShiftLane { offset, to_left }
+        };
+        let kind = if self.landing.is_some() {
+            Encounter::Crossing
+        } else {
+            colreg::classify_in_river(me, asv).unwrap_or(Encounter::Static)
+        };
+        match kind {
+            Encounter::HeadOn => {
+                // Its starboard is the river's left when it sails upstream.
+                shift(!self.downstream)
+            }
+            Encounter::Overtaking => shift(fa.half_left - fa.offset >= fa.offset + fa.half_right),
+            Encounter::Crossing if asv_on_starboard => Role::PassAstern {
+                left_of_track: left_of(asv, me.position),
+            },
+            _ => Role::StandOn,
+        }
+    }
+
+    /// The heading this ship steers for when it does not avoid with an APF method, or `None`
+    /// when balance control along its lane ([`TargetShip::lane_now`]) steers it.
+    pub fn steering(&self, asv: &Seen) -> Option<f64> {
+        let here = self.vessel.state.position();
+        if let Some(Engagement {
+            role: Role::PassAstern { .. },
+            ..
+        }) = self.engagement
+        {
+            let aim = asv.position - course_of(asv) * (asv.radius + self.vessel.radius + GIVE_WAY_CLEARANCE);
+            return Some(heading_toward(self.vessel.state.psi, here, aim));
+        }
+        self.landing.map(|l| heading_toward(self.vessel.state.psi, here, l))
+    }
+
+    /// The lane offset balance control steers for now (its own sense).
+    pub fn lane_now(&self, f: &Frame) -> f64 {
+        match self.engagement {
+            Some(Engagement {
+                role: Role::ShiftLane { offset, .. },
+                ..
+            }) => lane_for_offset(offset, f, self.downstream),
+            _ => self.lane_offset,
+        }
+    }
+}
+
+/// The unit course over ground of `v` (its heading when it barely moves).
+fn course_of(v: &Seen) -> Vec2 {
+    if v.velocity.length() > colreg::STATIC_SPEED {
+        v.velocity.normalize_or_zero()
+    } else {
+        unit(v.heading)
+    }
+}
+
+/// Whether `q` lies left of the track of `v` (looking along its course over ground).
+fn left_of(v: &Seen, q: Vec2) -> bool {
+    crate::geom::cross(course_of(v), q - v.position) > 0.0
+}
+
+/// The heading from `from` to `to`, unwrapped to lie within π of `psi` (headings accumulate turns).
+fn heading_toward(psi: f64, from: Vec2, to: Vec2) -> f64 {
+    psi + crate::geom::wrap_angle(heading_of(to - from) - psi)
+}
+
+/// The river offset a give-way ship at frame `fm` shifts to, to pass the ASV at `fa` with
+/// [`GIVE_WAY_CLEARANCE`] between the hulls, on its left when `to_left`, stopping
+/// [`BANK_MARGIN`] short of the bank.
+fn shift_target(fm: &Frame, fa: &Frame, own_radius: f64, asv_radius: f64, to_left: bool) -> f64 {
+    let need = own_radius + asv_radius + GIVE_WAY_CLEARANCE;
+    if to_left {
+        (fa.offset + need).min(fm.half_left - own_radius - BANK_MARGIN)
+    } else {
+        (fa.offset - need).max(-fm.half_right + own_radius + BANK_MARGIN)
+    }
 }

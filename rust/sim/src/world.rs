@@ -3,7 +3,9 @@
 //!
 //! [`World::step`] takes the ASV's commanded heading, holds it for `control_dt` seconds and
 //! integrates every vessel in physics steps of `dt` (RK4). At the start of each control period the
-//! target ships choose their own headings (balance control along their lanes, or an APF method).
+//! target ships choose their own headings (balance control along their lanes, a ferry's course
+//! for its landing, the give-way manoeuvres of a ship that keeps the rules, or an APF method;
+//! see [`crate::traffic`]).
 //! After every physics step the world checks, in this order: ASV grounding, ASV collision with an
 //! obstacle or a target ship, target ships hitting obstacles or the banks, the ASV reaching the
 //! end of the reach; then, after the control period, the time limit. The first ending found ends
@@ -15,7 +17,7 @@ use crate::geom::Vec2;
 use crate::planner::{ApfParams, Decision, Method, ObstacleView, OwnShip, in_dynamic_influence, plan};
 use crate::river::{Current, Cursor, Frame, Probe, River};
 use crate::sensors::{BankSensor, measure_banks};
-use crate::traffic::{Obstacle, TargetShip};
+use crate::traffic::{Conduct, LANDING_RADIUS, Obstacle, TargetShip};
 use crate::vessel::{Vessel, VesselState};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -192,13 +194,18 @@ pub struct Event {
 pub enum EventKind {
     AsvGrounding,
     AsvCollision(Thing),
-    TargetCollision { target: usize, obstacle: usize },
+    TargetCollision {
+        target: usize,
+        obstacle: usize,
+    },
     TargetGrounding(usize),
     TargetLeftReach(usize),
+    /// A ferry reached its landing.
+    TargetMoored(usize),
 }
 
 /// As a record: `time_s`, `kind` (`asv-grounding`, `asv-collision`, `target-collision`,
-/// `target-grounding`, `target-left-reach`) and the things involved (`with`, `target`, `obstacle`).
+/// `target-grounding`, `target-left-reach`, `target-moored`) and the things involved (`with`, `target`, `obstacle`).
 impl Serialize for Event {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         use serde::ser::SerializeMap;
@@ -221,6 +228,10 @@ impl Serialize for Event {
             }
             EventKind::TargetLeftReach(i) => {
                 m.serialize_entry("kind", "target-left-reach")?;
+                m.serialize_entry("target", &i)?;
+            }
+            EventKind::TargetMoored(i) => {
+                m.serialize_entry("kind", "target-moored")?;
                 m.serialize_entry("target", &i)?;
             }
         }
@@ -408,7 +419,13 @@ impl World {
         }
     }
 
-    /// Everything the ASV may collide with, as the planners see it: obstacles, then targets.
+    /// The target ships still on the reach, with their indices.
+    pub fn present_targets(&self) -> impl Iterator<Item = (usize, &TargetShip)> {
+        self.targets.iter().enumerate().filter(|(_, t)| !t.gone)
+    }
+
+    /// Everything the ASV may collide with, as the planners see it: obstacles, then the target
+    /// ships still on the reach.
     pub fn obstacle_views(&self) -> Vec<ObstacleView> {
         let mut v = Vec::with_capacity(self.obstacles.len() + self.targets.len());
         self.obstacle_views_into(&mut v);
@@ -423,11 +440,15 @@ impl World {
             velocity: Vec2::ZERO,
             radius: o.radius,
         }));
-        v.extend(self.targets.iter().enumerate().map(|(i, t)| ObstacleView {
+        v.extend(self.present_targets().map(|(i, t)| self.target_view(i, t)));
+    }
+
+    fn target_view(&self, i: usize, t: &TargetShip) -> ObstacleView {
+        ObstacleView {
             position: t.vessel.state.position(),
             velocity: self.target_velocity(i),
             radius: t.vessel.radius,
-        }));
+        }
     }
 
     /// Vessel `k` (0 the ASV, `i + 1` target `i`) as a planner sees itself.
@@ -504,22 +525,71 @@ impl World {
         }
     }
 
+    /// The ASV as the COLREGs analysis sees it now.
+    fn asv_seen(&self) -> Seen {
+        Seen {
+            position: self.asv.state.position(),
+            velocity: self.asv_velocity(),
+            heading: self.asv.state.psi,
+            radius: self.asv.radius,
+            frame: self.on_reach(self.probes[0].frame),
+        }
+    }
+
+    /// Target ship `i` as the COLREGs analysis sees it now.
+    fn target_seen(&self, i: usize) -> Seen {
+        let v = &self.targets[i].vessel;
+        Seen {
+            position: v.state.position(),
+            velocity: self.target_velocity(i),
+            heading: v.state.psi,
+            radius: v.radius,
+            frame: self.on_reach(self.probes[i + 1].frame),
+        }
+    }
+
+    /// `f` when it lies on the reach.
+    fn on_reach(&self, f: Frame) -> Option<Frame> {
+        (0.0..=self.river.length()).contains(&f.s).then_some(f)
+    }
+
     fn steer_targets(&mut self) {
         let mut views = Vec::new();
+        let asv = self.asv_seen();
         for i in 0..self.targets.len() {
-            let t = self.targets[i];
-            if !t.active {
+            if !self.targets[i].active {
                 continue;
             }
-            let own = self.own_ship(i + 1, &t.vessel, self.target_velocity(i), t.downstream, t.lane_offset);
+            if self.targets[i].conduct == Conduct::KeepsRules {
+                let me = self.target_seen(i);
+                self.targets[i].update_engagement(&me, &asv);
+            }
+            let t = self.targets[i];
+            if t.avoidance == Method::Balance
+                && let Some(heading) = t.steering(&asv)
+            {
+                self.targets[i].vessel.heading_command = heading;
+                continue;
+            }
+            let lane = t.lane_now(&self.probes[i + 1].frame);
+            let own = self.own_ship(i + 1, &t.vessel, self.target_velocity(i), t.downstream, lane);
             if t.avoidance != Method::Balance {
-                // Others as seen by this target: the ASV, the obstacles and the other targets.
-                self.obstacle_views_into(&mut views);
-                views.remove(self.obstacles.len() + i);
+                // Others as seen by this target: the obstacles, the other targets and the ASV.
+                views.clear();
+                views.extend(self.obstacles.iter().map(|o| ObstacleView {
+                    position: o.position,
+                    velocity: Vec2::ZERO,
+                    radius: o.radius,
+                }));
+                views.extend(
+                    self.present_targets()
+                        .filter(|(j, _)| *j != i)
+                        .map(|(j, o)| self.target_view(j, o)),
+                );
                 views.push(ObstacleView {
-                    position: self.asv.state.position(),
-                    velocity: self.asv_velocity(),
-                    radius: self.asv.radius,
+                    position: asv.position,
+                    velocity: asv.velocity,
+                    radius: asv.radius,
                 });
             } else {
                 views.clear();
@@ -619,7 +689,7 @@ impl World {
         }
         for i in 0..self.targets.len() {
             let t = self.targets[i].vessel;
-            if (t.state.position() - p).length() <= t.radius + self.asv.radius {
+            if !self.targets[i].gone && (t.state.position() - p).length() <= t.radius + self.asv.radius {
                 self.log(EventKind::AsvCollision(Thing::Target(i)));
                 self.finish(EndReason::Collision(Thing::Target(i)));
             }
@@ -643,8 +713,16 @@ impl World {
                 continue;
             }
             let probe = self.probes[i + 1];
-            if probe.frame.s <= 0.0 || probe.frame.s >= self.river.length() {
+            if self.targets[i]
+                .landing
+                .is_some_and(|l| (l - q).length() <= LANDING_RADIUS)
+            {
                 self.targets[i].active = false;
+                self.log(EventKind::TargetMoored(i));
+            } else if probe.frame.s <= 0.0 || probe.frame.s >= self.river.length() {
+                self.targets[i].active = false;
+                self.targets[i].gone = true;
+                self.records[self.obstacles.len() + i].gap = f64::INFINITY;
                 self.log(EventKind::TargetLeftReach(i));
             } else if Self::grounded(&t, &probe) {
                 self.targets[i].active = false;
@@ -659,15 +737,7 @@ impl World {
     }
 
     fn update_records(&mut self) {
-        let len = self.river.length();
-        let on_reach = |f: Frame| (0.0..=len).contains(&f.s).then_some(f);
-        let own = Seen {
-            position: self.asv.state.position(),
-            velocity: self.asv_velocity(),
-            heading: self.asv.state.psi,
-            radius: self.asv.radius,
-            frame: on_reach(self.probes[0].frame),
-        };
+        let own = self.asv_seen();
         let n_obs = self.obstacles.len();
         for k in 0..self.records.len() {
             let ob = if k < n_obs {
@@ -677,18 +747,13 @@ impl World {
                     velocity: Vec2::ZERO,
                     heading: 0.0,
                     radius: o.radius,
-                    frame: on_reach(self.obstacle_frames[k]),
+                    frame: self.on_reach(self.obstacle_frames[k]),
                 }
+            } else if self.targets[k - n_obs].gone {
+                // Judged on the approaches made while it was on the reach.
+                continue;
             } else {
-                let i = k - n_obs;
-                let v = &self.targets[i].vessel;
-                Seen {
-                    position: v.state.position(),
-                    velocity: self.target_velocity(i),
-                    heading: v.state.psi,
-                    radius: v.radius,
-                    frame: on_reach(self.probes[i + 1].frame),
-                }
+                self.target_seen(k - n_obs)
             };
             let view = ObstacleView {
                 position: ob.position,

@@ -233,7 +233,7 @@ fn overtaken_and_head_on_placements_need_room_and_never_panic() {
                 ..GeneratorParams::default()
             },
             targets: [2, 2],
-            encounter_weights: [0.0, 1.0, 1.0],
+            encounter_weights: [0.0, 1.0, 1.0, 1.0],
             ..RandomParams::default()
         };
         let mut task = Task::new(TaskConfig::default(), Episodes::random(p).unwrap(), 0).unwrap();

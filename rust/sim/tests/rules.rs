@@ -1,6 +1,7 @@
 //! The rule verdicts on hand-made episodes whose answers are known: a head-on collision, a
 //! starboard-to-starboard pass, a meeting in a bend, being run down from astern, the port half
-//! of the channel, a blocked starboard passage, and a U-turn.
+//! of the channel, a blocked starboard passage, a U-turn, ferries crossing from either side, and
+//! target ships that keep the rules.
 
 use asv_sim::colreg::{Encounter, Fault, classify};
 use asv_sim::env::{EncounterOutcome, Episodes, Task, TaskConfig};
@@ -279,4 +280,123 @@ fn overtaking_safely_keeps_rule_13_and_leaving_the_track_when_overtaken_breaks_r
         overtaken.verdicts.action_lead, None,
         "Rule 8 does not ask a stand-on vessel to act"
     );
+}
+
+/// A ferry at station 225 crossing from `from` (m, river offset) to the other bank at 1 m/s,
+/// `conduct` towards the rules: it reaches the centreline after 50 s, just when an ASV starting
+/// at station 100 on the centreline at 2.5 m/s gets there. The ASV keeps a lane `asv_lane`.
+fn ferry(from: f64, conduct: &str, asv_lane: f64) -> serde_json::Value {
+    serde_json::json!({
+        "river": straight(),
+        "asv": {"station": 100.0, "lane_offset": asv_lane},
+        "targets": [{"station": 225.0, "offset": from, "landing_offset": -from, "speed": 1.0,
+                     "conduct": conduct}],
+        "sim": {"max_time": 300.0},
+    })
+}
+
+#[test]
+fn a_ferry_crossing_from_starboard_gets_way_given_or_is_a_rule_15_failure() {
+    // Standing on for a ferry on the own starboard side: a collision, the ASV's fault.
+    let (world, e) = run(ferry(-50.0, "ignores-rules", 0.0), Method::Balance);
+    assert!(
+        matches!(world.end(), Some(EndReason::Collision(_))),
+        "{:?}",
+        world.end()
+    );
+    assert_eq!(e.encounter, Encounter::Crossing);
+    assert!(e.give_way, "the ferry came from starboard");
+    assert_eq!(e.verdicts.rule_15, Some(false));
+    assert_eq!(e.verdicts.fault, Some(Fault::Own));
+    // Altering to starboard, towards where the ferry came from, passes astern of it: kept.
+    let (world, e) = run(ferry(-50.0, "ignores-rules", -40.0), Method::Balance);
+    assert_eq!(world.end(), Some(EndReason::TimeLimit));
+    assert_eq!(e.encounter, Encounter::Crossing);
+    assert!(e.give_way && e.astern_at_cpa && e.min_distance >= 5.0, "{e:?}");
+    assert_eq!(e.verdicts.rule_15, Some(true));
+    assert!(e.verdicts.action_lead.is_some_and(|l| l > 10.0), "early action: {e:?}");
+    // Altering to port crosses ahead of it: broken, even without a collision.
+    let (_, e) = run(ferry(-50.0, "ignores-rules", 40.0), Method::Balance);
+    assert!(e.give_way && !e.astern_at_cpa, "{e:?}");
+    assert_eq!(e.verdicts.rule_15, Some(false));
+}
+
+#[test]
+fn a_ferry_from_port_that_keeps_the_rules_passes_astern_of_an_asv_standing_on() {
+    let (world, e) = run(ferry(50.0, "keeps-rules", 0.0), Method::Balance);
+    assert_eq!(world.end(), Some(EndReason::TimeLimit), "{:?}", world.events());
+    assert_eq!(e.encounter, Encounter::Crossing);
+    assert!(!e.give_way, "the ferry came from port: the ASV stands on");
+    assert!(e.min_distance >= 5.0, "{e:?}");
+    assert_eq!(e.verdicts.rule_15, Some(true));
+    assert_eq!(e.verdicts.action_lead, None, "a stand-on vessel is not asked to act");
+    // It went on to its landing and moored there.
+    let moored = world
+        .events()
+        .iter()
+        .any(|ev| format!("{:?}", ev.kind) == "TargetMoored(0)");
+    assert!(moored, "{:?}", world.events());
+    // The same ferry ignoring the rules runs down the ASV, which stood on: the ferry's fault.
+    let (world, e) = run(ferry(50.0, "ignores-rules", 0.0), Method::Balance);
+    assert!(
+        matches!(world.end(), Some(EndReason::Collision(_))),
+        "{:?}",
+        world.end()
+    );
+    assert_eq!(e.verdicts.rule_15, Some(true));
+    assert_eq!(e.verdicts.fault, Some(Fault::Other));
+}
+
+#[test]
+fn ships_that_keep_the_rules_give_way_when_overtaking_and_head_on() {
+    // The ship that ran the ASV down from astern, now keeping the rules, passes clear.
+    let (world, e) = run(
+        serde_json::json!({
+            "river": straight(),
+            "asv": {"station": 200.0},
+            "targets": [{"station": 20.0, "speed": 4.0, "conduct": "keeps-rules"}],
+            "sim": {"max_time": 700.0},
+        }),
+        Method::Balance,
+    );
+    assert_eq!(world.end(), Some(EndReason::EndOfReach));
+    assert_eq!(e.encounter, Encounter::Overtaken);
+    assert!(e.min_distance >= 10.0, "{e:?}");
+    assert_eq!(e.verdicts.rule_17, Some(true));
+    // It left the reach long before the ASV reached the end, where it would otherwise have
+    // waited: the pass is the one judged.
+    assert!(e.complete && e.cpa_time < 200.0, "{e:?}");
+    // The head-on ship of the collision test, now keeping the rules, alters to its starboard:
+    // they pass port to port though the ASV only holds its track.
+    let (world, e) = run(
+        serde_json::json!({
+            "river": straight(),
+            "asv": {"station": 100.0},
+            "targets": [{"station": 700.0, "direction": "upstream", "speed": 1.5,
+                         "conduct": "keeps-rules"}],
+            "sim": {"max_time": 400.0},
+        }),
+        Method::Balance,
+    );
+    assert_eq!(world.end(), Some(EndReason::TimeLimit));
+    assert_eq!(e.encounter, Encounter::HeadOn);
+    assert!(e.min_distance >= 10.0, "{e:?}");
+    assert_eq!(e.verdicts.rule_14, Some(true));
+    // A ship the ASV overtakes stands on: it keeps its lane.
+    let spec = serde_json::json!({
+        "river": straight(),
+        "asv": {"station": 100.0},
+        "targets": [{"station": 250.0, "speed": 0.7, "offset": -3.0, "lane_offset": -3.0,
+                     "conduct": "keeps-rules"}],
+        "sim": {"max_time": 400.0},
+    });
+    let mut world = scenario(spec).build().unwrap();
+    let mut widest: f64 = 0.0;
+    while world.end().is_none() {
+        let cmd = world.expert(Method::ColregApf).heading_command;
+        world.step(cmd).unwrap();
+        let p = world.targets()[0].vessel.state.position();
+        widest = widest.max((world.river().frame(p).offset + 3.0).abs());
+    }
+    assert!(widest < 1.0, "the stand-on ship left its lane by {widest} m");
 }

@@ -31,10 +31,10 @@ use crate::planner::{ApfParams, Method};
 use crate::river::{Current, GeneratorParams, River, kerian_reach};
 
 mod random;
-use crate::traffic::{Obstacle, TargetShip};
+use crate::traffic::{Conduct, Obstacle, TargetShip};
 use crate::vessel::{Autopilot, Model, ModelKind, Vessel};
 use crate::world::{SimParams, World};
-pub use random::RandomParams;
+pub use random::{RandomParams, Split};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -205,12 +205,44 @@ pub struct TargetSpec {
     /// Initial heading, degrees; default: along the river in its direction of travel.
     #[serde(default)]
     pub heading_deg: Option<f64>,
-    /// How it avoids others: "balance" (no avoidance, default) or an APF method.
+    /// How it avoids others: "balance" (no avoidance, default) or an APF method, with which it
+    /// avoids everything without regard to the rules.
     #[serde(default = "default_avoidance")]
     pub avoidance: Method,
+    /// Its conduct towards the ASV: "ignores-rules" (default: it holds its lane or crossing) or
+    /// "keeps-rules" (it gives way where the COLREGs make it the give-way vessel and stands on
+    /// otherwise; see `traffic`). A ship that keeps the rules steers itself: `avoidance` must be
+    /// "balance".
+    #[serde(default)]
+    pub conduct: Conduct,
+    /// Makes it a ferry: instead of a lane, it steers straight for a landing at its starting
+    /// station, this far from the centreline (m, positive to the left looking downstream), and
+    /// moors there. Its heading defaults to the landing's bearing.
+    #[serde(default)]
+    pub landing_offset: Option<f64>,
     /// Dynamics model.
     #[serde(default = "default_model")]
     pub model: ModelKind,
+}
+
+impl Default for TargetSpec {
+    /// An ASV-sized ship on the centreline, sailing downstream at rest, that ignores the rules.
+    fn default() -> Self {
+        TargetSpec {
+            position: None,
+            station: None,
+            offset: 0.0,
+            direction: Direction::Downstream,
+            speed: 0.0,
+            lane_offset: 0.0,
+            radius: default_radius(),
+            heading_deg: None,
+            avoidance: default_avoidance(),
+            conduct: Conduct::IgnoresRules,
+            landing_offset: None,
+            model: default_model(),
+        }
+    }
 }
 
 fn default_radius() -> f64 {
@@ -332,15 +364,9 @@ impl Scenario {
         s.obstacles = vec![Self::paper_obstacle()];
         s.targets = vec![TargetSpec {
             position: Some([200.0, -240.0]),
-            station: None,
-            offset: 0.0,
-            direction: Direction::Downstream,
             speed: 0.7,
             lane_offset: -3.0,
-            radius: 2.0,
-            heading_deg: None,
-            avoidance: Method::Balance,
-            model: ModelKind::Nomoto,
+            ..TargetSpec::default()
         }];
         s
     }
@@ -353,15 +379,9 @@ impl Scenario {
         s.obstacles = vec![Self::paper_obstacle()];
         s.targets = vec![TargetSpec {
             position: Some([1000.0, -130.0]),
-            station: None,
-            offset: 0.0,
             direction: Direction::Upstream,
             speed: 1.5,
-            lane_offset: 0.0,
-            radius: 2.0,
-            heading_deg: None,
-            avoidance: Method::Balance,
-            model: ModelKind::Nomoto,
+            ..TargetSpec::default()
         }];
         s
     }
@@ -392,6 +412,16 @@ impl Scenario {
             within(&format!("targets[{i}].speed"), t.speed, 0.0, MAX_SPEED)?;
             within(&format!("targets[{i}].radius"), t.radius, 1e-3, 1e3)?;
             within(&format!("targets[{i}].lane_offset"), t.lane_offset, -1e4, 1e4)?;
+            if let Some(o) = t.landing_offset {
+                within(&format!("targets[{i}].landing_offset"), o, -1e4, 1e4)?;
+            }
+            if t.conduct == Conduct::KeepsRules && t.avoidance != Method::Balance {
+                return Err(Error::invalid(
+                    format!("targets[{i}].avoidance"),
+                    t.avoidance.name(),
+                    "must be \"balance\" for a ship that keeps the rules (it makes its own manoeuvres)",
+                ));
+            }
             if let Some(h) = t.heading_deg {
                 within(&format!("targets[{i}].heading_deg"), h, -1e4, 1e4)?;
             }
@@ -460,16 +490,29 @@ impl Scenario {
                     "overlaps the ASV at the start",
                 ));
             }
-            let psi = t
-                .heading_deg
-                .map(deg)
-                .unwrap_or_else(|| heading_along(&river, q, t.direction));
+            let landing = match t.landing_offset {
+                Some(o) => {
+                    let l = river.point_at(river.frame(q).s, o);
+                    check_in_water(&format!("{field}.landing_offset"), &river, l, t.radius)?;
+                    Some(l)
+                }
+                None => None,
+            };
+            let psi = match (t.heading_deg, landing) {
+                (Some(h), _) => deg(h),
+                (None, Some(l)) => crate::geom::heading_of(l - q),
+                (None, None) => heading_along(&river, q, t.direction),
+            };
             targets.push(TargetShip {
                 vessel: Vessel::new(Model::of_kind(t.model), q, psi, t.speed, t.radius)?,
                 lane_offset: t.lane_offset,
                 downstream: t.direction == Direction::Downstream,
+                landing,
                 avoidance: t.avoidance,
+                conduct: t.conduct,
+                engagement: None,
                 active: true,
+                gone: false,
             });
         }
         World::new(

@@ -1,6 +1,6 @@
 //! The seeded `random` scenario family: a river from a pool of procedural rivers, a random number
-//! of static obstacles and target ships in overtaking, head-on and overtaken geometry, and a
-//! random current.
+//! of static obstacles and target ships in overtaking, head-on, overtaken and crossing geometry
+//! (a ferry crossing bank to bank), some of them keeping the rules, and a random current.
 //!
 //! Every placement leaves a passage to starboard: the gap between each obstacle (or target ship
 //! lane) and the bank on the ASV's starboard side is at least `starboard_clearance`, because the
@@ -9,8 +9,8 @@
 
 use super::{AsvSpec, Direction, ObstacleSpec, RiverSpec, Scenario, TargetSpec};
 use crate::error::{Error, MAX_SPEED, Result, within};
-use crate::planner::Method;
 use crate::river::{Current, GeneratorParams, River};
+use crate::traffic::Conduct;
 use crate::vessel::ModelKind;
 use crate::world::{MAX_TIME, SimParams};
 use rand::{Rng, RngExt};
@@ -72,8 +72,13 @@ pub struct RandomParams {
     pub static_obstacles: [usize; 2],
     /// Smallest and largest number of target ships.
     pub targets: [usize; 2],
-    /// Relative weights of overtaking, head-on and overtaken target ships.
-    pub encounter_weights: [f64; 3],
+    /// Relative weights of overtaking, head-on, overtaken and crossing target ships. A crossing
+    /// target is a ferry from one bank to the other, ahead of the ASV, timed to reach the ASV's
+    /// track within 20 % of when the ASV gets there.
+    pub encounter_weights: [f64; 4],
+    /// Chance that each target ship keeps the rules (gives way where the COLREGs say so and
+    /// stands on otherwise) rather than ignoring them.
+    pub rule_keeping: f64,
     /// Largest mid-channel current, m/s; each episode draws uniformly in [0, this].
     pub max_current: f64,
     /// Smallest and largest static obstacle radius, m.
@@ -106,7 +111,8 @@ impl Default for RandomParams {
             fixed_river: None,
             static_obstacles: [0, 3],
             targets: [0, 2],
-            encounter_weights: [1.0, 1.0, 1.0],
+            encounter_weights: [1.0, 1.0, 1.0, 1.0],
+            rule_keeping: 0.5,
             max_current: 0.5,
             obstacle_radius: [2.0, 6.0],
             starboard_clearance: 25.0,
@@ -179,6 +185,7 @@ impl RandomParams {
                 "needs a positive weight",
             ));
         }
+        within(&f("rule_keeping"), self.rule_keeping, 0.0, 1.0)?;
         within(&f("max_current"), self.max_current, 0.0, MAX_SPEED)?;
         within(&f("obstacle_radius[0]"), self.obstacle_radius[0], 1e-3, 1e3)?;
         if !(self.obstacle_radius[1].is_finite()
@@ -297,15 +304,39 @@ impl RandomParams {
         let n_targets = rng.random_range(self.targets[0]..=self.targets[1]);
         let total: f64 = self.encounter_weights.iter().sum();
         for _ in 0..n_targets {
-            let pick = rng.random::<f64>() * total;
-            let kind = if pick < self.encounter_weights[0] {
-                0
-            } else if pick < self.encounter_weights[0] + self.encounter_weights[1] {
-                1
+            let mut pick = rng.random::<f64>() * total;
+            let kind = self
+                .encounter_weights
+                .iter()
+                .position(|w| {
+                    pick -= w;
+                    pick < 0.0
+                })
+                .unwrap_or(3);
+            let conduct = if rng.random::<f64>() < self.rule_keeping {
+                Conduct::KeepsRules
             } else {
-                2
+                Conduct::IgnoresRules
+            };
+            let spaced = |targets: &[TargetSpec], station: f64| {
+                targets
+                    .iter()
+                    .all(|t| (t.station.unwrap_or(0.0) - station).abs() >= 30.0)
+                    && obstacles
+                        .iter()
+                        .all(|o| (o.station.unwrap_or(0.0) - station).abs() >= 30.0)
             };
             for _try in 0..20 {
+                if kind == 3 {
+                    let Some(ferry) = self.draw_ferry(&river, rng) else {
+                        continue;
+                    };
+                    if spaced(&targets, ferry.station.unwrap_or(0.0)) {
+                        targets.push(TargetSpec { conduct, ..ferry });
+                        break;
+                    }
+                    continue;
+                }
                 let (station, direction, speed) = match kind {
                     0 => (uniform(rng, s0 + 80.0, s0 + 300.0), Direction::Downstream, 0.4..1.5),
                     1 => (uniform(rng, s0 + 350.0, len - 50.0), Direction::Upstream, 0.8..2.0),
@@ -330,29 +361,17 @@ impl RandomParams {
                 let narrowest = (0..=8)
                     .map(|i| river.half_widths_at(a + (b - a) * i as f64 / 8.0).1)
                     .fold(f64::INFINITY, f64::min);
-                if river_offset - 2.0 + narrowest < clear {
-                    continue;
-                }
-                if targets
-                    .iter()
-                    .any(|t| (t.station.unwrap_or(0.0) - station).abs() < 30.0)
-                    || obstacles
-                        .iter()
-                        .any(|o| (o.station.unwrap_or(0.0) - station).abs() < 30.0)
-                {
+                if river_offset - 2.0 + narrowest < clear || !spaced(&targets, station) {
                     continue;
                 }
                 targets.push(TargetSpec {
-                    position: None,
                     station: Some(station),
                     offset: river_offset,
                     direction,
                     speed,
                     lane_offset: lane,
-                    radius: 2.0,
-                    heading_deg: None,
-                    avoidance: Method::Balance,
-                    model: ModelKind::Nomoto,
+                    conduct,
+                    ..TargetSpec::default()
                 });
                 break;
             }
@@ -378,4 +397,47 @@ impl RandomParams {
         };
         Ok((k, scenario))
     }
+
+    /// A ferry ahead of the ASV, from a point [`FERRY_BANK_MARGIN`] off one bank to the same off
+    /// the other, at 0.6–1.2 m/s, timed to reach the ASV's track (the centreline) when the ASV,
+    /// at its speed through the water, gets to the ferry's station, within 20 %; `None` when the
+    /// draw does not fit the river.
+    fn draw_ferry<R: Rng>(&self, river: &River, rng: &mut R) -> Option<TargetSpec> {
+        let from_left = rng.random::<bool>();
+        let speed = rng.random_range(0.6..1.2);
+        let lateness = rng.random_range(0.8..1.25);
+        // The station from the crossing time, which depends on the width there: two passes.
+        let mut station = self.asv_station + 150.0;
+        let mut offsets = (0.0, 0.0);
+        for _ in 0..2 {
+            let (hl, hr) = river.half_widths_at(station.min(river.length()));
+            let (start, landing) = if from_left {
+                (hl - FERRY_BANK_MARGIN, -(hr - FERRY_BANK_MARGIN))
+            } else {
+                (-(hr - FERRY_BANK_MARGIN), hl - FERRY_BANK_MARGIN)
+            };
+            offsets = (start, landing);
+            let to_track = start.abs() / speed;
+            station = self.asv_station + self.asv_speed * to_track * lateness;
+        }
+        let (start, landing) = offsets;
+        let in_water =
+            |offset: f64| super::check_in_water("ferry", river, river.point_at(station, offset), 2.0 + 1.0).is_ok();
+        let fits = station <= river.length() - 100.0
+            && station >= self.asv_station + 60.0
+            && start.signum() != landing.signum()
+            && start.abs() > 2.0 * FERRY_BANK_MARGIN
+            && in_water(start)
+            && in_water(landing);
+        fits.then(|| TargetSpec {
+            station: Some(station),
+            offset: start,
+            speed,
+            landing_offset: Some(landing),
+            ..TargetSpec::default()
+        })
+    }
 }
+
+/// How far from the banks a ferry of the random family starts and lands, m.
+const FERRY_BANK_MARGIN: f64 = 12.0;

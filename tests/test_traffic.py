@@ -1,0 +1,68 @@
+"""Traffic in the benchmark suites: every family says which traffic it has, ferries cross, and
+target ships that keep the rules give way where the rules make them the give-way vessel."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any
+
+import pytest
+
+from asv_gym import evaluate, policies, suites
+
+
+def family(name: str) -> suites.Family:
+    return next(f for f in suites.get_suite("standard").families if f.name == name)
+
+
+def test_every_family_says_its_traffic() -> None:
+    for suite_id in ("standard", "quick"):
+        for f in suites.get_suite(suite_id).families:
+            assert f.traffic, f.name
+    assert family("static").traffic == "1-3 static obstacles"
+    assert family("crossing").traffic == "1 target ship (crossing), ignoring the rules"
+    assert family("crossing+yielding").traffic == "1 target ship (crossing), keeping the rules"
+    assert "50% keeping the rules" in family("mixed").traffic
+
+
+def run(name: str, policy: str, episodes: int) -> list[dict[str, Any]]:
+    suite = suites.get_suite("standard")
+    sub = replace(suite, families=(family(name),))
+    (result,) = evaluate.run_suite([policies.make_policy(policy)], sub, episodes=episodes, progress=False)
+    return result.episodes
+
+
+@pytest.mark.parametrize("conduct", ["crossing", "crossing+yielding"])
+def test_ferries_cross_from_either_bank_and_are_judged_under_rule_15(conduct: str) -> None:
+    episodes = run(conduct, "balance", 16)
+    crossings = [e for ep in episodes for e in ep["encounters"] if e["complete"]]
+    assert len(crossings) >= 12
+    assert all(e["encounter"] == "crossing" and e["rule_15"] is not None for e in crossings)
+    sides = {e["give_way"] for e in crossings}
+    assert sides == {True, False}, "ferries from both banks"
+
+
+def test_a_ferry_that_keeps_the_rules_gives_way_to_an_asv_standing_on() -> None:
+    # Balance control ignores the ferry: it stands on whichever side the ferry comes from.
+    stood_on = [
+        e
+        for ep in run("crossing+yielding", "balance", 16)
+        for e in ep["encounters"]
+        if e["complete"] and e["give_way"] is False
+    ]
+    assert stood_on
+    assert all(e["min_distance_m"] >= 5.0 and e["rule_15"] for e in stood_on)
+    # Ferries that ignore the rules run it down, and that is their fault.
+    rammed = [
+        e
+        for ep in run("crossing", "balance", 16)
+        for e in ep["encounters"]
+        if e["give_way"] is False and e["min_distance_m"] <= 0.0
+    ]
+    assert rammed and all(e["fault"] == "other" for e in rammed)
+
+
+def test_an_overtaker_that_keeps_the_rules_passes_clear() -> None:
+    overtaken = [e for ep in run("overtaken+yielding", "balance", 12) for e in ep["encounters"]]
+    assert len(overtaken) == 12
+    assert all(e["complete"] and e["min_distance_m"] >= 10.0 and e["rule_17"] for e in overtaken)
