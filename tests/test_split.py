@@ -4,11 +4,12 @@ intervals treat the episodes on one river as one cluster."""
 from __future__ import annotations
 
 import hashlib
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from asv_gym import River, RiverEnv, evaluate, suites
+from asv_gym import River, RiverEnv, evaluate, policies, suites
 from asv_gym.vector import RiverVectorEnv
 
 TEST_SEED_BASE = 2**62
@@ -109,3 +110,29 @@ def test_intervals_widen_when_outcomes_cluster_by_river() -> None:
     assert isinstance(rms, evaluate.Interval) and isinstance(rms_iid, evaluate.Interval)
     assert rms.lo is not None and rms.hi is not None and rms_iid.lo is not None and rms_iid.hi is not None
     assert rms.hi - rms.lo > 1.5 * (rms_iid.hi - rms_iid.lo)
+
+
+def test_pooled_clusters_keep_fixed_and_generated_rivers_apart() -> None:
+    standard = suites.get_suite("standard")
+    fam = {f.name: f for f in standard.families}
+    seed = TEST_SEED_BASE + 3
+    labels = {
+        "kerian": evaluate.river_label(fam["kerian"], None),
+        "geojson": evaluate.river_label(fam["geojson"], None),
+        "mixed": evaluate.river_label(fam["mixed"], seed),
+        "narrow": evaluate.river_label(fam["narrow"], seed),
+    }
+    # Two fixed rivers, and one seed under two generator settings: four rivers.
+    assert len(set(labels.values())) == 4, labels
+    # One seed under the same settings in two families is one river.
+    assert evaluate.river_label(fam["mixed+current"], seed) == labels["mixed"]
+    # Pooled over families, every episode's cluster is its family's river label.
+    sub = replace(standard, families=(fam["kerian"], fam["geojson"], fam["mixed"], fam["narrow"]))
+    results = evaluate.run_suite([policies.make_policy("balance")], sub, episodes=2, progress=False)
+    (pool,) = evaluate.pooled(results)
+    clusters = pool.data()["collision_rate"]["clusters"]
+    expected = [
+        evaluate.river_label(fam[r.family], ep.get("river_seed")) for r in results for ep in r.episodes
+    ]
+    assert clusters == expected
+    assert clusters.count(labels["kerian"]) == 2 and clusters.count(labels["geojson"]) == 2

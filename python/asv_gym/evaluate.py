@@ -440,7 +440,8 @@ def pooled(results: Sequence[FamilyResult], apart: Sequence[str] = ("tight",)) -
 def to_json(suite: Suite, results: Sequence[FamilyResult]) -> dict[str, Any]:
     """The results as one JSON object: per policy and family (``results``) and per policy with
     the families pooled (``pooled``), every metric with its interval, and under ``data`` what
-    each metric was computed from (what ``--baseline`` compares against)."""
+    each metric was computed from (what ``--baseline`` compares against); ``families`` says
+    which traffic each family has."""
 
     def row(r: FamilyResult) -> dict[str, Any]:
         summary = {k: (v.as_dict() if isinstance(v, Interval) else v) for k, v in r.summary().items()}
@@ -449,6 +450,7 @@ def to_json(suite: Suite, results: Sequence[FamilyResult]) -> dict[str, Any]:
     return {
         "suite": suite.id,
         "suite_version": suite.version,
+        "families": {f.name: {"traffic": f.traffic, "episodes": f.episodes} for f in suite.families},
         "results": [row(r) for r in results],
         "pooled": [row(r) for r in pooled(results)],
     }

@@ -400,3 +400,47 @@ fn ships_that_keep_the_rules_give_way_when_overtaking_and_head_on() {
     }
     assert!(widest < 1.0, "the stand-on ship left its lane by {widest} m");
 }
+
+#[test]
+fn rule_9_leaves_out_the_steps_spent_evading() {
+    // The ASV sails 20 m to port for its first 600 m, then 20 m to starboard, and passes an
+    // obstacle 7 m clear on the way. Rule 9 is the starboard share of the steps with nothing
+    // within d_m, recounted here from its definition.
+    let run = |obstacles: serde_json::Value| {
+        let spec = scenario(serde_json::json!({
+            "river": straight(),
+            "asv": {"station": 100.0, "offset": 20.0},
+            "obstacles": obstacles,
+        }));
+        let mut task = Task::new(TaskConfig::default(), Episodes::fixed(spec).unwrap(), 0).unwrap();
+        let max_turn = TaskConfig::default().max_turn_deg.to_radians();
+        let (mut free, mut starboard, mut evading) = (0, 0, 0);
+        for _ in 0..400 {
+            if task.done() {
+                break;
+            }
+            let f = task.world().asv_probe().frame;
+            let lane = if f.s < 700.0 { 20.0 } else { -20.0 };
+            let want = f.tangent_heading + (0.05 * (lane - f.offset)).atan();
+            let psi = task.world().asv().state.psi;
+            task.step((asv_sim::geom::wrap_angle(want - psi) / max_turn).clamp(-1.0, 1.0))
+                .unwrap();
+            let w = task.world();
+            if w.evading() {
+                evading += 1;
+            } else {
+                free += 1;
+                starboard += usize::from(w.asv_probe().frame.offset < 0.0);
+            }
+        }
+        let rule_9 = task.metrics().rule_9.unwrap();
+        assert!((rule_9 - starboard as f64 / free as f64).abs() < 1e-12, "{rule_9}");
+        (rule_9, evading)
+    };
+    let (clear, none) = run(serde_json::json!([]));
+    let (past, evading) = run(serde_json::json!([{"station": 400.0, "offset": -5.0, "radius": 5.0}]));
+    assert_eq!(none, 0);
+    assert!(evading >= 10, "{evading} steps within d_m");
+    // Leaving out port-half steps near the obstacle raises the starboard share.
+    assert!(past > clear + 0.02, "{past} against {clear}");
+}
