@@ -280,8 +280,11 @@ pub struct World {
     currents: Vec<Vec2>,
     /// Where each vessel (ASV first) is on the river, tracked across physics steps.
     cursors: Vec<Cursor>,
-    /// Frame and nearest bank points of each vessel (ASV first) at the last physics step.
+    /// Frame of each vessel (ASV first) at the last physics step, and its nearest bank points
+    /// at the end of the last control period (see [`World::probe_vessels`]).
     probes: Vec<Probe>,
+    /// Where each vessel's banks were last probed, and its distance to the nearer bank there.
+    bank_clearance: Vec<(Vec2, f64)>,
     time: f64,
     control_steps: u64,
     end: Option<EndReason>,
@@ -313,6 +316,7 @@ impl World {
             currents: vec![Vec2::ZERO; 1 + targets.len()],
             cursors: vec![Cursor::default(); 1 + targets.len()],
             probes: Vec::with_capacity(1 + targets.len()),
+            bank_clearance: Vec::with_capacity(1 + targets.len()),
             river,
             current,
             sim,
@@ -337,7 +341,7 @@ impl World {
             let r = w.obstacles[k].radius;
             w.records[k].starboard_blocked = f.offset - r + f.half_right < need;
         }
-        w.probe_vessels();
+        w.probe_vessels(true);
         w.sample_currents();
         if sim.record {
             w.trajectory = Some(Trajectory {
@@ -502,9 +506,14 @@ impl World {
         }
         self.asv.heading_command = heading_command;
         self.steer_targets();
-        for _ in 0..self.sim.substeps() {
-            self.physics_step();
+        let n = self.sim.substeps();
+        for k in 0..n {
+            self.physics_step(k + 1 == n);
             if self.end.is_some() {
+                if k + 1 < n {
+                    // The period ends early: its probes still need their bank points.
+                    self.probe_vessels(true);
+                }
                 break;
             }
         }
@@ -599,22 +608,37 @@ impl World {
         }
     }
 
-    /// Probes every vessel's place on the river (stopped targets keep their last probe).
-    fn probe_vessels(&mut self) {
-        let river = &self.river;
+    /// Probes every vessel's place on the river (stopped targets keep their last probe). The
+    /// frame is probed every physics step; the bank points when `banks` is set (the last
+    /// physics step of a control period, whose probes the planners and observations read) and
+    /// otherwise only when the vessel may be touching a bank: the distance to a bank shrinks
+    /// by at most the distance travelled, so a vessel that has moved less than its clearance at
+    /// the last bank probe cannot have reached one, and the grounding check is unchanged.
+    fn probe_vessels(&mut self, banks: bool) {
         let first = self.probes.is_empty();
-        let asv = river.probe(self.asv.state.position(), &mut self.cursors[0]);
-        if first {
-            self.probes.push(asv);
-        } else {
-            self.probes[0] = asv;
-        }
-        for (i, t) in self.targets.iter().enumerate() {
+        for k in 0..=self.targets.len() {
+            let (p, radius) = if k == 0 {
+                (self.asv.state.position(), self.asv.radius)
+            } else {
+                let t = &self.targets[k - 1];
+                if !first && !t.active {
+                    continue;
+                }
+                (t.vessel.state.position(), t.vessel.radius)
+            };
             if first {
-                self.probes
-                    .push(river.probe(t.vessel.state.position(), &mut self.cursors[i + 1]));
-            } else if t.active {
-                self.probes[i + 1] = river.probe(t.vessel.state.position(), &mut self.cursors[i + 1]);
+                let probe = self.river.probe(p, &mut self.cursors[k]);
+                self.bank_clearance.push((p, clearance(&probe)));
+                self.probes.push(probe);
+                continue;
+            }
+            let (at, clear) = self.bank_clearance[k];
+            if banks || (p - at).length() >= clear - radius {
+                let probe = self.river.probe(p, &mut self.cursors[k]);
+                self.bank_clearance[k] = (p, clearance(&probe));
+                self.probes[k] = probe;
+            } else {
+                self.probes[k].frame = self.river.probe_frame(p, &mut self.cursors[k]);
             }
         }
     }
@@ -633,12 +657,13 @@ impl World {
         }
     }
 
-    /// Frame and nearest bank points of the ASV at the last physics step.
+    /// Frame and nearest bank points of the ASV at the end of the last control period.
     pub fn asv_probe(&self) -> &Probe {
         &self.probes[0]
     }
 
-    fn physics_step(&mut self) {
+    /// One physics step; `last` marks the last of a control period.
+    fn physics_step(&mut self, last: bool) {
         let dt = self.sim.dt;
         self.asv.step(dt, self.currents[0]);
         for (i, t) in self.targets.iter_mut().enumerate() {
@@ -647,7 +672,7 @@ impl World {
             }
         }
         self.time += dt;
-        self.probe_vessels();
+        self.probe_vessels(last);
         self.sample_currents();
         self.check_events();
         self.update_records();
@@ -781,4 +806,11 @@ impl World {
             tr.targets[k].push(t.vessel.state.position());
         }
     }
+}
+
+/// Distance from a probed point to the nearer of its bank points, m.
+fn clearance(probe: &Probe) -> f64 {
+    (probe.left - probe.position)
+        .length()
+        .min((probe.right - probe.position).length())
 }

@@ -635,6 +635,14 @@ impl River {
         }
     }
 
+    /// The frame of `p` alone (no bank points), by the same local search as [`River::probe`]
+    /// from `cursor`, which must be valid (set by a [`River::probe`] nearby).
+    pub fn probe_frame(&self, p: Vec2, cursor: &mut Cursor) -> Frame {
+        debug_assert!(cursor.valid, "probe_frame needs a cursor set by probe");
+        let (seg, t, q) = nearest_segment(&self.centre, p, &mut cursor.centre);
+        self.frame_from_projection(p, seg, t, q)
+    }
+
     /// [`River::probe`] without a cursor: global queries, for one-off use.
     pub fn probe_global(&self, p: Vec2) -> Probe {
         self.probe(p, &mut Cursor::default())
