@@ -6,7 +6,8 @@
 //! [`DECISION_HORIZON`] (the along-channel gap over the along-channel closing speed) with their
 //! tracks laterally overlapping (the lateral gap between the hulls at most [`OVERLAP`]); for a
 //! crossing, within the horizon and [`OVERLAP`] at their river-frame closest approach
-//! ([`meeting_soon`]). Target ships that keep the rules use the same test. The type is fixed then, so it is decided early (by time to the meeting, not at the planner's
+//! ([`meeting_soon`]). Target ships that keep the rules use the same test. The type is fixed
+//! then, so it is decided early (by time to the meeting, not at the planner's
 //! range) and stays stable through a bend.
 //!
 //! **Types in the river frame** (both vessels on the reach; `u` is the along-channel and `c` the
@@ -46,6 +47,10 @@ pub const STAND_ON_TOLERANCE: f64 = 5.0;
 pub const ACTION_THRESHOLD: f64 = STAND_ON_TOLERANCE;
 /// Growth of the gap past its minimum after which the CPA counts as passed, m.
 pub const PASSED_MARGIN: f64 = 5.0;
+/// Time within which the two, holding their present courses and speeds, would come closer than
+/// the safety gap `d_0`, from which an encounter is in extremis, s: from then on the stand-on
+/// vessel must act too (Rule 17(b)), so its departures no longer count against standing on.
+pub const EXTREMIS_TIME: f64 = 15.0;
 
 /// One vessel or obstacle as the encounter analysis sees it at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,6 +70,15 @@ impl Seen {
     fn channel_velocity(&self, f: &Frame) -> (f64, f64) {
         let t = unit(f.tangent_heading);
         (self.velocity.dot(t), cross(t, self.velocity))
+    }
+}
+
+/// The unit course over ground of `v` (its heading when it barely moves).
+pub fn course_of(v: &Seen) -> Vec2 {
+    if v.velocity.length() > STATIC_SPEED {
+        v.velocity.normalize_or_zero()
+    } else {
+        unit(v.heading)
     }
 }
 
@@ -105,8 +119,8 @@ pub fn classify_in_river(own: &Seen, ob: &Seen) -> Option<Encounter> {
 /// Whether, in the river frame, `own` and `ob` would meet within [`DECISION_HORIZON`] with
 /// overlapping tracks. Along the channel: the along-channel gap closes within the horizon and
 /// the lateral gap between the hulls is at most [`OVERLAP`]. Where either moves more across the
-/// channel than along it (a crossing): their stations and offsets, moving straight at their
-/// channel velocities, come within [`OVERLAP`] of each other within the horizon.
+/// channel than along it (a crossing), also: their stations and offsets, moving straight at
+/// their channel velocities, come within [`OVERLAP`] of each other within the horizon.
 pub fn meeting_soon(own: &Seen, ob: &Seen) -> bool {
     let (Some(fo), Some(ft)) = (own.frame, ob.frame) else {
         return false;
@@ -115,20 +129,23 @@ pub fn meeting_soon(own: &Seen, ob: &Seen) -> bool {
     let (u_ob, c_ob) = ob.channel_velocity(&ft);
     let gap = ft.s - fo.s;
     let radii = own.radius + ob.radius;
-    if c_own.abs() > u_own.abs() || c_ob.abs() > u_ob.abs() {
-        let d = Vec2::new(gap, ft.offset - fo.offset);
-        let v = Vec2::new(u_ob - u_own, c_ob - c_own);
-        let vv = v.length_squared();
-        if vv < 1e-6 {
-            return false;
-        }
-        let t = -d.dot(v) / vv;
-        return t > 0.0 && t <= DECISION_HORIZON && (d + v * t).length() - radii <= OVERLAP;
-    }
     // Along-channel closing speed: positive when the along-channel gap shrinks.
     let closing = (u_own - u_ob) * gap.signum();
     let lateral = (ft.offset - fo.offset).abs() - radii;
-    closing > 1e-3 && gap.abs() / closing <= DECISION_HORIZON && lateral <= OVERLAP
+    if closing > 1e-3 && gap.abs() / closing <= DECISION_HORIZON && lateral <= OVERLAP {
+        return true;
+    }
+    if c_own.abs() <= u_own.abs() && c_ob.abs() <= u_ob.abs() {
+        return false;
+    }
+    let d = Vec2::new(gap, ft.offset - fo.offset);
+    let v = Vec2::new(u_ob - u_own, c_ob - c_own);
+    let vv = v.length_squared();
+    if vv < 1e-6 {
+        return false;
+    }
+    let t = -d.dot(v) / vv;
+    t > 0.0 && t <= DECISION_HORIZON && (d + v * t).length() - radii <= OVERLAP
 }
 
 /// Speed below which an obstacle counts as static, m/s.
@@ -217,6 +234,11 @@ pub struct EncounterRecord {
     pub track_offset: f64,
     /// Largest departure from that track up to the CPA, m.
     pub departure_at_cpa: f64,
+    /// Largest departure from that track up to the moment the encounter was first in extremis
+    /// (see [`EXTREMIS_TIME`]), m.
+    pub departure_at_extremis: Option<f64>,
+    /// The safety gap `d_0` between the hulls, m (the planner's; for the extremis test).
+    pub safe_gap: f64,
     /// Largest departure from that track so far, m.
     departure: f64,
     /// First time after the decision that the ASV departed [`ACTION_THRESHOLD`] from its track.
@@ -254,6 +276,8 @@ impl Default for EncounterRecord {
             decided_at: None,
             track_offset: 0.0,
             departure_at_cpa: 0.0,
+            departure_at_extremis: None,
+            safe_gap: crate::planner::ApfParams::default().d_0,
             departure: 0.0,
             action_at: None,
             give_way: false,
@@ -272,6 +296,14 @@ impl Default for EncounterRecord {
 }
 
 impl EncounterRecord {
+    /// A record with nothing seen yet, judged with the safety gap `d_0`.
+    pub fn new(d_0: f64) -> Self {
+        EncounterRecord {
+            safe_gap: d_0,
+            ..EncounterRecord::default()
+        }
+    }
+
     /// Updates the record with the state at time `t`; `in_influence` tells whether the
     /// planner's field acts on the ASV from this obstacle now.
     pub fn update(&mut self, t: f64, own: &Seen, ob: &Seen, in_influence: bool) {
@@ -306,6 +338,9 @@ impl EncounterRecord {
         };
         let gap = (ob.position - own.position).length() - own.radius - ob.radius;
         self.gap = gap;
+        if self.departure_at_extremis.is_none() && self.decided_at.is_some() && self.in_extremis(own, ob) {
+            self.departure_at_extremis = Some(self.departure);
+        }
         if gap > self.min_distance + PASSED_MARGIN {
             self.passed_cpa = true;
         }
@@ -316,14 +351,16 @@ impl EncounterRecord {
             self.evaded_to = side_of(ob.position - own.position);
             self.cpa_encounter = classify(own.position, own.velocity, ob.position, ob.velocity);
             self.departure_at_cpa = self.departure;
-            // Astern along the other's course over ground (its heading when it barely moves).
-            let course = if ob.velocity.length() > STATIC_SPEED {
-                ob.velocity.normalize_or_zero()
-            } else {
-                unit(ob.heading)
-            };
-            self.astern_at_cpa = (own.position - ob.position).dot(course) < 0.0;
+            // Astern along the other's course over ground.
+            self.astern_at_cpa = (own.position - ob.position).dot(course_of(ob)) < 0.0;
         }
+    }
+
+    /// The other vessel has left the reach: nothing is near any more. An encounter it left
+    /// before its CPA stays incomplete and is not judged.
+    pub fn left_reach(&mut self) {
+        self.gap = f64::INFINITY;
+        self.in_influence = false;
     }
 
     /// The encounter type: at the decision, or at the CPA when it was never decided.
@@ -336,9 +373,26 @@ impl EncounterRecord {
         self.min_distance >= d_0
     }
 
-    /// Whether the ASV kept its track (within [`STAND_ON_TOLERANCE`]) up to the CPA.
+    /// Whether the two, on their present courses and speeds, would come closer than the safety
+    /// gap within [`EXTREMIS_TIME`].
+    fn in_extremis(&self, own: &Seen, ob: &Seen) -> bool {
+        let d = ob.position - own.position;
+        let v = ob.velocity - own.velocity;
+        let vv = v.length_squared();
+        let t = if vv > 0.0 {
+            (-d.dot(v) / vv).clamp(0.0, EXTREMIS_TIME)
+        } else {
+            0.0
+        };
+        (d + v * t).length() - own.radius - ob.radius < self.safe_gap
+    }
+
+    /// Whether the ASV kept its track (within [`STAND_ON_TOLERANCE`]) up to the CPA, or up to the
+    /// moment the encounter was in extremis if that came first (Rule 17(b) then asks it to act).
     pub fn stood_on(&self) -> bool {
-        self.departure_at_cpa <= STAND_ON_TOLERANCE
+        self.departure_at_cpa
+            .min(self.departure_at_extremis.unwrap_or(f64::INFINITY))
+            <= STAND_ON_TOLERANCE
     }
 
     /// Whether the encounter is over and can be judged: decided, and its CPA passed or a
@@ -354,18 +408,19 @@ impl EncounterRecord {
         let kind = self.encounter_type();
         let decided = self.complete();
         let when = |k: Encounter, v: bool| (decided && kind == k).then_some(v);
-        // The give-way vessel passes astern, safely; the stand-on vessel holds its track (a
-        // collision it stood on for is the other's fault, as when overtaken).
-        let crossing_kept = if self.give_way {
-            safe && self.astern_at_cpa
-        } else {
-            self.stood_on()
-        };
+        // The give-way vessel passes astern; the stand-on vessel holds its track until in
+        // extremis; safely either way (a collision it stood on for is the other's fault).
+        let crossing_kept = safe
+            && if self.give_way {
+                self.astern_at_cpa
+            } else {
+                self.stood_on()
+            };
         let stand_on = kind == Encounter::Overtaken || kind == Encounter::Crossing && !self.give_way;
         Verdicts {
             rule_14: when(Encounter::HeadOn, safe && self.evaded_to == Side::Starboard),
             rule_13: when(Encounter::Overtaking, safe),
-            rule_17: when(Encounter::Overtaken, self.stood_on()),
+            rule_17: when(Encounter::Overtaken, safe && self.stood_on()),
             rule_15: when(Encounter::Crossing, crossing_kept),
             rule_2b: (decided && kind == Encounter::Static && self.starboard_blocked).then_some(safe),
             fault: (self.min_distance <= 0.0).then(|| {
@@ -394,10 +449,11 @@ pub struct Verdicts {
     pub rule_14: Option<bool>,
     /// Overtaking: kept clear (safe passage); the side is free.
     pub rule_13: Option<bool>,
-    /// Being overtaken: stood on (kept the track within 5 m up to the CPA).
+    /// Being overtaken: stood on (kept the track within 5 m up to the CPA, or until in
+    /// extremis), safely.
     pub rule_17: Option<bool>,
-    /// Crossing: gave way by passing astern of a target on the own starboard side, safely, or
-    /// stood on (kept the track within 5 m up to the CPA) for one on the port side.
+    /// Crossing: gave way by passing astern of a target on the own starboard side, or stood on
+    /// for one on the port side; safely either way.
     pub rule_15: Option<bool>,
     /// A static obstacle with the starboard passage blocked: passed safely, on either side.
     pub rule_2b: Option<bool>,

@@ -25,7 +25,7 @@
 //!   vessel; lane shifts stop [`BANK_MARGIN`] short of the banks.
 
 use crate::colreg::{self, Encounter, PASSED_MARGIN, Seen};
-use crate::geom::{Vec2, heading_of, unit};
+use crate::geom::{Vec2, heading_of};
 use crate::planner::Method;
 use crate::river::Frame;
 use crate::vessel::Vessel;
@@ -111,20 +111,24 @@ pub fn lane_for_offset(offset: f64, f: &Frame, downstream: bool) -> f64 {
 
 impl TargetShip {
     /// Updates the encounter with the ASV of a target that keeps the rules: ends it once past and
-    /// clear, begins one when the two would meet soon, and follows the ASV in a lane shift.
-    /// `me` and `asv` are the two as the COLREGs analysis sees them, with river frames.
+    /// clear, begins one when the two would meet soon (never in the call that ended one), and
+    /// follows the ASV in a lane shift. `me` and `asv` are the two as the COLREGs analysis sees
+    /// them, with river frames.
     pub fn update_engagement(&mut self, me: &Seen, asv: &Seen) {
         let gap = (asv.position - me.position).length() - me.radius - asv.radius;
         if let Some(e) = &mut self.engagement {
             e.min_gap = e.min_gap.min(gap);
             let passed = gap > e.min_gap + PASSED_MARGIN;
+            let astern = (me.position - asv.position).dot(colreg::course_of(asv)) < 0.0;
             let over = match e.role {
                 Role::StandOn => passed,
-                Role::ShiftLane { .. } => passed && gap >= 2.0 * GIVE_WAY_CLEARANCE,
-                Role::PassAstern { left_of_track } => passed || left_of(asv, me.position) != left_of_track,
+                // Back to its lane only when clear ahead or astern along the channel.
+                Role::ShiftLane { .. } => passed && along_gap(me, asv) >= 2.0 * GIVE_WAY_CLEARANCE,
+                Role::PassAstern { left_of_track } => passed || astern && left_of(asv, me.position) != left_of_track,
             };
             if over {
                 self.engagement = None;
+                return;
             }
         }
         if self.engagement.is_none() && colreg::meeting_soon(me, asv) {
@@ -137,17 +141,29 @@ impl TargetShip {
             && let Role::ShiftLane { offset, to_left } = &mut e.role
         {
             let want = shift_target(&fm, &fa, me.radius, asv.radius, *to_left);
-            // Only ever further out: the ASV moving towards the shift pushes it, never pulls it.
-            *offset = if *to_left { offset.max(want) } else { offset.min(want) };
+            // Further out as the ASV moves towards the shift (never back towards it), but never
+            // nearer a bank than the margin where the river narrows.
+            let cap = bank_cap(&fm, me.radius, *to_left);
+            *offset = if *to_left {
+                offset.max(want).min(cap)
+            } else {
+                offset.min(want).max(cap)
+            };
         }
     }
 
     /// The role the rules give this ship in a new encounter with the ASV.
     fn role_towards(&self, me: &Seen, asv: &Seen) -> Role {
-        let asv_on_starboard = colreg::relative_bearing(me.position, me.heading, asv.position) < 0.0;
         let (Some(fm), Some(fa)) = (me.frame, asv.frame) else {
             return Role::StandOn;
         };
+        if self.landing.is_some() {
+            return self.ferry_role(me, asv);
+        }
+        let need = me.radius + asv.radius + GIVE_WAY_CLEARANCE;
+        let left_now = fm.offset > fa.offset;
+        // A shift to `to_left` that gets `need` clear of the ASV's track within the bank margin.
+        let fits = |to_left: bool| (shift_target(&fm, &fa, me.radius, asv.radius, to_left) - fa.offset).abs() >= need;
         let shift = |to_left: bool| {
             let want = shift_target(&fm, &fa, me.radius, asv.radius, to_left);
             // Never towards the ASV: a ship already further out stays where it is.
@@ -158,22 +174,58 @@ impl TargetShip {
             };
             Role::ShiftLane { offset, to_left }
         };
-        let kind = if self.landing.is_some() {
-            Encounter::Crossing
-        } else {
-            colreg::classify_in_river(me, asv).unwrap_or(Encounter::Static)
-        };
-        match kind {
-            Encounter::HeadOn => {
-                // Its starboard is the river's left when it sails upstream.
-                shift(!self.downstream)
+        let clear_now = (fm.offset - fa.offset).abs() >= need;
+        match colreg::classify_in_river(me, asv) {
+            Some(Encounter::HeadOn) => {
+                // Its starboard is the river's left when it sails upstream. Already clear on the
+                // other side, there is no risk of collision to give way to: it keeps that side
+                // (never crossing ahead of the ASV) and the clearance; where its starboard side
+                // has no room for the clearance, it passes on the side that has.
+                let starboard = !self.downstream;
+                if clear_now || !fits(starboard) && fits(!starboard) {
+                    shift(if clear_now { left_now } else { !starboard })
+                } else {
+                    shift(starboard)
+                }
             }
-            Encounter::Overtaking => shift(fa.half_left - fa.offset >= fa.offset + fa.half_right),
-            Encounter::Crossing if asv_on_starboard => Role::PassAstern {
+            Some(Encounter::Overtaking) => {
+                // On the side it is on, where that has room; else on the side with more water.
+                if clear_now || fits(left_now) {
+                    shift(left_now)
+                } else if fits(!left_now) {
+                    shift(!left_now)
+                } else {
+                    shift(fa.half_left - fa.offset >= fa.offset + fa.half_right)
+                }
+            }
+            Some(Encounter::Crossing) if self.crossing_ahead_from_port(me, asv) => Role::PassAstern {
                 left_of_track: left_of(asv, me.position),
             },
             _ => Role::StandOn,
         }
+    }
+
+    /// A ferry gives way (Rule 15) while the ASV is on its starboard side and it has still to
+    /// cross the ASV's track ahead of it; otherwise it stands on (a ship that has crossed, or
+    /// one the ASV comes up on from abaft its beam, is not the give-way vessel of a crossing).
+    fn ferry_role(&self, me: &Seen, asv: &Seen) -> Role {
+        if self.crossing_ahead_from_port(me, asv) {
+            Role::PassAstern {
+                left_of_track: left_of(asv, me.position),
+            }
+        } else {
+            Role::StandOn
+        }
+    }
+
+    /// Whether this ship has the ASV on its starboard side, forward of its beam by the 22.5° of
+    /// Rule 13, and is ahead of the ASV heading for its track, not yet across it.
+    fn crossing_ahead_from_port(&self, me: &Seen, asv: &Seen) -> bool {
+        let bearing = colreg::relative_bearing(me.position, me.heading, asv.position);
+        let ahead = (me.position - asv.position).dot(colreg::course_of(asv)) > 0.0;
+        let side = crate::geom::cross(colreg::course_of(asv), me.position - asv.position);
+        let towards_track = side * crate::geom::cross(colreg::course_of(asv), me.velocity) < 0.0;
+        bearing < 0.0 && bearing.abs() <= colreg::ABAFT_BEAM && ahead && towards_track
     }
 
     /// The heading this ship steers for when it does not avoid with an APF method, or `None`
@@ -185,7 +237,7 @@ impl TargetShip {
             ..
         }) = self.engagement
         {
-            let aim = asv.position - course_of(asv) * (asv.radius + self.vessel.radius + GIVE_WAY_CLEARANCE);
+            let aim = asv.position - colreg::course_of(asv) * (asv.radius + self.vessel.radius + GIVE_WAY_CLEARANCE);
             return Some(heading_toward(self.vessel.state.psi, here, aim));
         }
         self.landing.map(|l| heading_toward(self.vessel.state.psi, here, l))
@@ -203,18 +255,27 @@ impl TargetShip {
     }
 }
 
-/// The unit course over ground of `v` (its heading when it barely moves).
-fn course_of(v: &Seen) -> Vec2 {
-    if v.velocity.length() > colreg::STATIC_SPEED {
-        v.velocity.normalize_or_zero()
-    } else {
-        unit(v.heading)
+/// Whether `q` lies left of the track of `v` (looking along its course over ground).
+fn left_of(v: &Seen, q: Vec2) -> bool {
+    crate::geom::cross(colreg::course_of(v), q - v.position) > 0.0
+}
+
+/// The along-channel gap between the hulls of `me` and `asv`, m (infinite off the reach).
+fn along_gap(me: &Seen, asv: &Seen) -> f64 {
+    match (me.frame, asv.frame) {
+        (Some(fm), Some(fa)) => (fm.s - fa.s).abs() - me.radius - asv.radius,
+        _ => f64::INFINITY,
     }
 }
 
-/// Whether `q` lies left of the track of `v` (looking along its course over ground).
-fn left_of(v: &Seen, q: Vec2) -> bool {
-    crate::geom::cross(course_of(v), q - v.position) > 0.0
+/// The furthest river offset a ship of `radius` at frame `f` shifts to on its left when
+/// `to_left` (else on its right): [`BANK_MARGIN`] short of the bank.
+fn bank_cap(f: &Frame, radius: f64, to_left: bool) -> f64 {
+    if to_left {
+        f.half_left - radius - BANK_MARGIN
+    } else {
+        -f.half_right + radius + BANK_MARGIN
+    }
 }
 
 /// The heading from `from` to `to`, unwrapped to lie within π of `psi` (headings accumulate turns).
@@ -227,9 +288,10 @@ fn heading_toward(psi: f64, from: Vec2, to: Vec2) -> f64 {
 /// [`BANK_MARGIN`] short of the bank.
 fn shift_target(fm: &Frame, fa: &Frame, own_radius: f64, asv_radius: f64, to_left: bool) -> f64 {
     let need = own_radius + asv_radius + GIVE_WAY_CLEARANCE;
+    let cap = bank_cap(fm, own_radius, to_left);
     if to_left {
-        (fa.offset + need).min(fm.half_left - own_radius - BANK_MARGIN)
+        (fa.offset + need).min(cap)
     } else {
-        (fa.offset - need).max(-fm.half_right + own_radius + BANK_MARGIN)
+        (fa.offset - need).max(cap)
     }
 }

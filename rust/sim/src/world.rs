@@ -329,7 +329,7 @@ impl World {
             control_steps: 0,
             end: None,
             events: Vec::new(),
-            records: vec![EncounterRecord::default(); n_things],
+            records: vec![EncounterRecord::new(planner.d_0); n_things],
             obstacle_frames: Vec::new(),
             trajectory: None,
         };
@@ -747,7 +747,7 @@ impl World {
             } else if probe.frame.s <= 0.0 || probe.frame.s >= self.river.length() {
                 self.targets[i].active = false;
                 self.targets[i].gone = true;
-                self.records[self.obstacles.len() + i].gap = f64::INFINITY;
+                self.records[self.obstacles.len() + i].left_reach();
                 self.log(EventKind::TargetLeftReach(i));
             } else if Self::grounded(&t, &probe) {
                 self.targets[i].active = false;

@@ -3,9 +3,10 @@
 //! of the channel, a blocked starboard passage, a U-turn, ferries crossing from either side, and
 //! target ships that keep the rules.
 
-use asv_sim::colreg::{Encounter, Fault, classify};
+use asv_sim::colreg::{Encounter, Fault, Side, classify};
 use asv_sim::env::{EncounterOutcome, Episodes, Task, TaskConfig};
 use asv_sim::planner::Method;
+use asv_sim::river::Frame;
 use asv_sim::scenario::{RandomParams, Scenario};
 use asv_sim::world::{EndReason, World};
 
@@ -127,8 +128,10 @@ fn run_down_from_astern_by_a_ship_that_does_not_yield_is_the_other_vessels_fault
     );
     assert!(matches!(world.end(), Some(EndReason::Collision(_))));
     assert_eq!(e.encounter, Encounter::Overtaken);
-    assert_eq!(e.verdicts.rule_17, Some(true), "the ASV kept its track");
+    // The ASV kept its track, so the collision is the overtaker's fault; but Rule 17(b) asked it
+    // to act once in extremis, and a collision never keeps a rule.
     assert_eq!(e.verdicts.fault, Some(Fault::Other));
+    assert_eq!(e.verdicts.rule_17, Some(false));
 }
 
 fn rule_9_of(lane: f64) -> f64 {
@@ -263,9 +266,23 @@ fn overtaking_safely_keeps_rule_13_and_leaving_the_track_when_overtaken_breaks_r
     assert!(overtaking.complete);
     assert_eq!(overtaking.verdicts.rule_13, Some(overtaking.min_distance >= 5.0));
     assert_eq!(overtaking.verdicts.rule_13, Some(true));
-    // The APF rule turns away from a faster ship closing from astern on its track: it does not
-    // stand on.
+    // Leaving the track early for an overtaker that passes clear breaks Rule 17; the APF rule's
+    // turn away from one closing on its track comes in extremis, which Rule 17(b) allows.
+    let overtaker = serde_json::json!([{"station": 100.0, "speed": 4.0, "offset": 2.0,
+                                        "lane_offset": 2.0, "conduct": "keeps-rules"}]);
     let (_, overtaken) = run(
+        serde_json::json!({
+            "river": straight(),
+            "asv": {"station": 300.0, "lane_offset": -20.0},
+            "targets": overtaker,
+            "sim": {"max_time": 300.0},
+        }),
+        Method::Balance,
+    );
+    assert_eq!(overtaken.encounter, Encounter::Overtaken);
+    assert!(overtaken.min_distance >= 5.0, "{overtaken:?}");
+    assert_eq!(overtaken.verdicts.rule_17, Some(false));
+    let (_, late) = run(
         serde_json::json!({
             "river": straight(),
             "asv": {"station": 300.0},
@@ -274,8 +291,8 @@ fn overtaking_safely_keeps_rule_13_and_leaving_the_track_when_overtaken_breaks_r
         }),
         Method::ColregApf,
     );
-    assert_eq!(overtaken.encounter, Encounter::Overtaken);
-    assert_eq!(overtaken.verdicts.rule_17, Some(false));
+    assert_eq!(late.encounter, Encounter::Overtaken);
+    assert_eq!(late.verdicts.rule_17, Some(late.min_distance >= 5.0), "{late:?}");
     assert_eq!(
         overtaken.verdicts.action_lead, None,
         "Rule 8 does not ask a stand-on vessel to act"
@@ -327,7 +344,10 @@ fn a_ferry_from_port_that_keeps_the_rules_passes_astern_of_an_asv_standing_on() 
     assert_eq!(world.end(), Some(EndReason::TimeLimit), "{:?}", world.events());
     assert_eq!(e.encounter, Encounter::Crossing);
     assert!(!e.give_way, "the ferry came from port: the ASV stands on");
-    assert!(e.min_distance >= 5.0, "{e:?}");
+    assert!(
+        !e.astern_at_cpa && e.min_distance >= 10.0,
+        "the ferry passed astern: {e:?}"
+    );
     assert_eq!(e.verdicts.rule_15, Some(true));
     assert_eq!(e.verdicts.action_lead, None, "a stand-on vessel is not asked to act");
     // It went on to its landing and moored there.
@@ -343,7 +363,8 @@ fn a_ferry_from_port_that_keeps_the_rules_passes_astern_of_an_asv_standing_on() 
         "{:?}",
         world.end()
     );
-    assert_eq!(e.verdicts.rule_15, Some(true));
+    // A collision never keeps a rule, though the ASV stood on (Rule 17(b) asked it to act).
+    assert_eq!(e.verdicts.rule_15, Some(false));
     assert_eq!(e.verdicts.fault, Some(Fault::Other));
 }
 
@@ -443,4 +464,79 @@ fn rule_9_leaves_out_the_steps_spent_evading() {
     assert!(evading >= 10, "{evading} steps within d_m");
     // Leaving out port-half steps near the obstacle raises the starboard share.
     assert!(past > clear + 0.02, "{past} against {clear}");
+}
+
+/// The track of target 0 over an episode of `spec` steered by balance control, as river frames
+/// of both vessels at each control step; and the outcome.
+fn tracks(spec: serde_json::Value) -> (Vec<(Frame, Frame)>, EncounterOutcome) {
+    let mut world = scenario(spec).build().unwrap();
+    let mut track = Vec::new();
+    while world.end().is_none() {
+        let cmd = world.expert(Method::Balance).heading_command;
+        world.step(cmd).unwrap();
+        let t = world.river().frame(world.targets()[0].vessel.state.position());
+        track.push((world.asv_probe().frame, t));
+    }
+    let d_0 = world.planner_params().d_0;
+    let (thing, rec) = world.encounters()[0];
+    (track, EncounterOutcome::new(thing, &rec, d_0))
+}
+
+#[test]
+fn a_ship_that_keeps_the_rules_never_crosses_ahead_of_the_asv() {
+    // Already clear starboard to starboard (the ASV in its port half): it keeps that side.
+    let (track, e) = tracks(serde_json::json!({
+        "river": straight(),
+        "asv": {"station": 100.0, "offset": 20.0, "lane_offset": 20.0},
+        "targets": [{"station": 700.0, "offset": -5.0, "lane_offset": 5.0, "direction": "upstream",
+                     "speed": 1.5, "conduct": "keeps-rules"}],
+        "sim": {"max_time": 400.0},
+    }));
+    assert!(e.complete && e.min_distance >= 15.0, "{e:?}");
+    assert_eq!(e.encounter, Encounter::HeadOn);
+    assert!(
+        track.iter().all(|(a, t)| t.offset < a.offset),
+        "it crossed the ASV's track"
+    );
+    // A channel too narrow for the clearance to its starboard: it passes on the side that has it.
+    let (_, e) = tracks(serde_json::json!({
+        "river": {"kind": "generated", "seed": 4, "length": 1500.0, "width_min": 60.0,
+                  "width_max": 62.0, "max_curvature": 0.0002},
+        "asv": {"station": 100.0, "offset": 5.0, "lane_offset": 5.0},
+        "targets": [{"station": 700.0, "offset": 5.0, "lane_offset": -5.0, "direction": "upstream",
+                     "speed": 1.5, "conduct": "keeps-rules"}],
+        "sim": {"max_time": 400.0},
+    }));
+    assert!(e.complete && e.min_distance >= 10.0, "{e:?}");
+    assert_eq!(
+        e.evaded_to,
+        Side::Port,
+        "starboard to starboard, where only that side has room"
+    );
+    // A ferry from port already across the ASV's track, heading away from it: it stands on
+    // instead of turning back across the ASV's bow to pass astern.
+    let (track, e) = tracks(serde_json::json!({
+        "river": straight(),
+        "asv": {"station": 100.0},
+        "targets": [{"station": 180.0, "offset": -3.0, "landing_offset": -50.0, "speed": 1.0,
+                     "conduct": "keeps-rules"}],
+        "sim": {"max_time": 200.0},
+    }));
+    assert!(e.min_distance >= 5.0, "{e:?}");
+    assert!(
+        track.iter().all(|(_, t)| t.offset < -2.0),
+        "it turned back towards the track"
+    );
+}
+
+#[test]
+fn a_ferry_from_starboard_that_keeps_the_rules_stands_on() {
+    // The ASV gives way by passing astern; the ferry holds its crossing line.
+    let (track, e) = tracks(ferry(-50.0, "keeps-rules", -40.0));
+    assert!(e.give_way && e.astern_at_cpa, "{e:?}");
+    assert_eq!(e.verdicts.rule_15, Some(true));
+    assert!(
+        track.iter().all(|(_, t)| (t.s - 225.0).abs() < 1.0),
+        "the ferry left its line"
+    );
 }

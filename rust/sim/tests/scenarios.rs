@@ -42,6 +42,22 @@ fn bad_scenarios_name_the_field() {
         ("[[targets]]\nstation = 5000.0\nspeed = 1.0", "targets[0].station"),
         ("[[targets]]\nstation = 500.0\nspeed = inf", "targets[0].speed"),
         (
+            "[[targets]]\nstation = 500.0\nspeed = 1.0\nlanding_offset = 20.0\navoidance = \"gecui-apf\"",
+            "targets[0].avoidance",
+        ),
+        (
+            "[[targets]]\nstation = 500.0\nspeed = 1.0\nconduct = \"keeps-rules\"\navoidance = \"colreg-apf\"",
+            "targets[0].avoidance",
+        ),
+        (
+            "[[targets]]\nstation = 500.0\nspeed = 1.0\nlanding_offset = 5000.0",
+            "targets[0].landing_offset",
+        ),
+        (
+            "[[targets]]\nstation = 500.0\nspeed = 1.0\nconduct = \"polite\"",
+            "polite",
+        ),
+        (
             "[river]\nkind = \"csv\"\npath = \"/nonexistent/banks.csv\"",
             "/nonexistent/banks.csv",
         ),

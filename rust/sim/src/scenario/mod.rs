@@ -415,6 +415,13 @@ impl Scenario {
             if let Some(o) = t.landing_offset {
                 within(&format!("targets[{i}].landing_offset"), o, -1e4, 1e4)?;
             }
+            if t.landing_offset.is_some() && t.avoidance != Method::Balance {
+                return Err(Error::invalid(
+                    format!("targets[{i}].avoidance"),
+                    t.avoidance.name(),
+                    "must be \"balance\" for a ferry (it steers for its landing)",
+                ));
+            }
             if t.conduct == Conduct::KeepsRules && t.avoidance != Method::Balance {
                 return Err(Error::invalid(
                     format!("targets[{i}].avoidance"),

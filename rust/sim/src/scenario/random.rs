@@ -74,7 +74,7 @@ pub struct RandomParams {
     pub targets: [usize; 2],
     /// Relative weights of overtaking, head-on, overtaken and crossing target ships. A crossing
     /// target is a ferry from one bank to the other, ahead of the ASV, timed to reach the ASV's
-    /// track within 20 % of when the ASV gets there.
+    /// track about when the ASV gets there (0.8 to 1.25 times the ferry's time).
     pub encounter_weights: [f64; 4],
     /// Chance that each target ship keeps the rules (gives way where the COLREGs say so and
     /// stands on otherwise) rather than ignoring them.
@@ -399,27 +399,26 @@ impl RandomParams {
     }
 
     /// A ferry ahead of the ASV, from a point [`FERRY_BANK_MARGIN`] off one bank to the same off
-    /// the other, at 0.6–1.2 m/s, timed to reach the ASV's track (the centreline) when the ASV,
-    /// at its speed through the water, gets to the ferry's station, within 20 %; `None` when the
-    /// draw does not fit the river.
+    /// the other, at 0.6–1.2 m/s, timed so that the ASV, at its speed through the water, gets to
+    /// the ferry's station 0.8 to 1.25 times as late as the ferry reaches the ASV's track (the
+    /// centreline); `None` when the draw does not fit the river.
     fn draw_ferry<R: Rng>(&self, river: &River, rng: &mut R) -> Option<TargetSpec> {
         let from_left = rng.random::<bool>();
         let speed = rng.random_range(0.6..1.2);
         let lateness = rng.random_range(0.8..1.25);
-        // The station from the crossing time, which depends on the width there: two passes.
-        let mut station = self.asv_station + 150.0;
-        let mut offsets = (0.0, 0.0);
-        for _ in 0..2 {
+        // The station from the crossing time, which depends on the width there: two passes,
+        // then the start and landing from the width at the station found.
+        let ends = |station: f64| {
             let (hl, hr) = river.half_widths_at(station.min(river.length()));
-            let (start, landing) = if from_left {
-                (hl - FERRY_BANK_MARGIN, -(hr - FERRY_BANK_MARGIN))
-            } else {
-                (-(hr - FERRY_BANK_MARGIN), hl - FERRY_BANK_MARGIN)
-            };
-            offsets = (start, landing);
-            let to_track = start.abs() / speed;
+            let (l, r) = (hl - FERRY_BANK_MARGIN, -(hr - FERRY_BANK_MARGIN));
+            if from_left { (l, r) } else { (r, l) }
+        };
+        let mut station = self.asv_station + 150.0;
+        for _ in 0..2 {
+            let to_track = ends(station).0.abs() / speed;
             station = self.asv_station + self.asv_speed * to_track * lateness;
         }
+        let offsets = ends(station);
         let (start, landing) = offsets;
         let in_water =
             |offset: f64| super::check_in_water("ferry", river, river.point_at(station, offset), 2.0 + 1.0).is_ok();
