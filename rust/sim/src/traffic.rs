@@ -140,15 +140,22 @@ impl TargetShip {
         if let (Some(e), Some(fm), Some(fa)) = (&mut self.engagement, me.frame, asv.frame)
             && let Role::ShiftLane { offset, to_left } = &mut e.role
         {
-            let want = shift_target(&fm, &fa, me.radius, asv.radius, *to_left);
-            // Further out as the ASV moves towards the shift (never back towards it), but never
-            // nearer a bank than the margin where the river narrows.
-            let cap = bank_cap(&fm, me.radius, *to_left);
-            *offset = if *to_left {
-                offset.max(want).min(cap)
+            let need = me.radius + asv.radius + GIVE_WAY_CLEARANCE;
+            if (fm.offset > fa.offset) != *to_left {
+                // Still to cross the ASV's track: it never chases the ASV across the channel.
+                // If the ASV has moved away far enough that this side is clear, it stays here.
+                if (fm.offset - fa.offset).abs() >= need {
+                    *to_left = !*to_left;
+                    *offset = fm.offset;
+                }
             } else {
-                offset.min(want).max(cap)
-            };
+                // On its side: further out as the ASV moves towards it (never back).
+                let want = shift_target(&fm, &fa, me.radius, asv.radius, *to_left);
+                *offset = if *to_left { offset.max(want) } else { offset.min(want) };
+            }
+            // Never nearer a bank than the margin, also where the river narrows.
+            let cap = bank_cap(&fm, me.radius, *to_left);
+            *offset = if *to_left { offset.min(cap) } else { offset.max(cap) };
         }
     }
 

@@ -498,6 +498,31 @@ fn a_ship_that_keeps_the_rules_never_crosses_ahead_of_the_asv() {
         track.iter().all(|(a, t)| t.offset < a.offset),
         "it crossed the ASV's track"
     );
+    // An ASV turning to port (the wrong way) once the ship has begun to shift across its track:
+    // the ship does not chase it across the channel; it stays on its side, clear.
+    let spec = serde_json::json!({
+        "river": straight(),
+        "asv": {"station": 100.0},
+        "targets": [{"station": 700.0, "offset": -5.0, "lane_offset": 5.0, "direction": "upstream",
+                     "speed": 1.5, "conduct": "keeps-rules"}],
+        "sim": {"max_time": 400.0},
+    });
+    let mut world = scenario(spec).build().unwrap();
+    let mut target_offsets = Vec::new();
+    while world.end().is_none() {
+        let f = world.asv_probe().frame;
+        let lane = if world.time() < 36.0 { 0.0 } else { 35.0 };
+        world
+            .step(f.tangent_heading + (0.05 * (lane - f.offset)).atan())
+            .unwrap();
+        target_offsets.push(world.river().frame(world.targets()[0].vessel.state.position()).offset);
+    }
+    let (thing, rec) = world.encounters()[0];
+    let e = EncounterOutcome::new(thing, &rec, world.planner_params().d_0);
+    assert_eq!(e.encounter, Encounter::HeadOn);
+    assert!(e.complete && e.min_distance >= 10.0, "{e:?}");
+    assert!(target_offsets[35] > -4.9, "it had begun its shift to starboard");
+    assert_eq!(e.evaded_to, Side::Port, "it chased the ASV across the channel");
     // A channel too narrow for the clearance to its starboard: it passes on the side that has it.
     let (_, e) = tracks(serde_json::json!({
         "river": {"kind": "generated", "seed": 4, "length": 1500.0, "width_min": 60.0,
