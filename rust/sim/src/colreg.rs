@@ -246,8 +246,6 @@ pub struct EncounterRecord {
     /// In a crossing: the target was on the ASV's starboard side at the decision, so the ASV
     /// gives way (Rule 15).
     pub give_way: bool,
-    /// In a crossing: at the CPA the ASV was astern of the target (it did not cross ahead).
-    pub astern_at_cpa: bool,
     /// For a static obstacle: too little water between it and the starboard bank for the hull
     /// plus `d_0`, so passing to port is the correct departure (Rule 2(b)). Set by the world.
     pub starboard_blocked: bool,
@@ -263,10 +261,9 @@ pub struct EncounterRecord {
     pub min_distance: f64,
     /// Time of that smallest gap, s.
     pub cpa_time: f64,
-    /// Side the ASV evaded to, judged at the CPA.
-    pub evaded_to: Side,
-    /// Encounter type as it would be classified at the CPA (used when never entered).
-    cpa_encounter: Encounter,
+    /// The two as seen at the CPA, from which the side, the open-water type and whether the ASV
+    /// was astern are judged when asked (not every physics step of an approach).
+    at_cpa: Option<(Seen, Seen)>,
 }
 
 impl Default for EncounterRecord {
@@ -281,7 +278,6 @@ impl Default for EncounterRecord {
             departure: 0.0,
             action_at: None,
             give_way: false,
-            astern_at_cpa: false,
             starboard_blocked: false,
             in_influence: false,
             gap: f64::INFINITY,
@@ -289,8 +285,7 @@ impl Default for EncounterRecord {
             entered_at: None,
             min_distance: f64::INFINITY,
             cpa_time: 0.0,
-            evaded_to: Side::Starboard,
-            cpa_encounter: Encounter::Static,
+            at_cpa: None,
         }
     }
 }
@@ -329,13 +324,6 @@ impl EncounterRecord {
                 self.action_at = Some(t);
             }
         }
-        let side_of = |rel: Vec2| {
-            if cross(unit(own.heading), rel) > 0.0 {
-                Side::Starboard
-            } else {
-                Side::Port
-            }
-        };
         let gap = (ob.position - own.position).length() - own.radius - ob.radius;
         self.gap = gap;
         if self.departure_at_extremis.is_none() && self.decided_at.is_some() && self.in_extremis(own, ob) {
@@ -348,12 +336,25 @@ impl EncounterRecord {
             self.passed_cpa = false;
             self.min_distance = gap;
             self.cpa_time = t;
-            self.evaded_to = side_of(ob.position - own.position);
-            self.cpa_encounter = classify(own.position, own.velocity, ob.position, ob.velocity);
+            self.at_cpa = Some((*own, *ob));
             self.departure_at_cpa = self.departure;
-            // Astern along the other's course over ground.
-            self.astern_at_cpa = (own.position - ob.position).dot(course_of(ob)) < 0.0;
         }
+    }
+
+    /// Side the ASV evaded to, judged at the CPA: starboard when the other lay on its port side
+    /// (starboard before any CPA).
+    pub fn evaded_to(&self) -> Side {
+        match self.at_cpa {
+            Some((own, ob)) if cross(unit(own.heading), ob.position - own.position) <= 0.0 => Side::Port,
+            _ => Side::Starboard,
+        }
+    }
+
+    /// In a crossing: at the CPA the ASV was astern of the other, along the other's course over
+    /// ground (it did not cross ahead).
+    pub fn astern_at_cpa(&self) -> bool {
+        self.at_cpa
+            .is_some_and(|(own, ob)| (own.position - ob.position).dot(course_of(&ob)) < 0.0)
     }
 
     /// The other vessel has left the reach: nothing is near any more. An encounter it left
@@ -365,7 +366,10 @@ impl EncounterRecord {
 
     /// The encounter type: at the decision, or at the CPA when it was never decided.
     pub fn encounter_type(&self) -> Encounter {
-        self.encounter.unwrap_or(self.cpa_encounter)
+        self.encounter.unwrap_or_else(|| match self.at_cpa {
+            Some((own, ob)) => classify(own.position, own.velocity, ob.position, ob.velocity),
+            None => Encounter::Static,
+        })
     }
 
     /// Passed without a collision and without a near miss: the gap never fell below `d_0`.
@@ -412,13 +416,13 @@ impl EncounterRecord {
         // extremis; safely either way (a collision it stood on for is the other's fault).
         let crossing_kept = safe
             && if self.give_way {
-                self.astern_at_cpa
+                self.astern_at_cpa()
             } else {
                 self.stood_on()
             };
         let stand_on = kind == Encounter::Overtaken || kind == Encounter::Crossing && !self.give_way;
         Verdicts {
-            rule_14: when(Encounter::HeadOn, safe && self.evaded_to == Side::Starboard),
+            rule_14: when(Encounter::HeadOn, safe && self.evaded_to() == Side::Starboard),
             rule_13: when(Encounter::Overtaking, safe),
             rule_17: when(Encounter::Overtaken, safe && self.stood_on()),
             rule_15: when(Encounter::Crossing, crossing_kept),
@@ -516,7 +520,7 @@ mod tests {
                 false,
             );
         }
-        assert_eq!(rec.evaded_to, Side::Starboard);
+        assert_eq!(rec.evaded_to(), Side::Starboard);
         assert_eq!(rec.cpa_time, 50.0);
         assert!((rec.min_distance - 4.0).abs() < 1e-12);
         assert_eq!(rec.encounter_type(), Encounter::Static);
@@ -543,6 +547,6 @@ mod tests {
         }
         assert_eq!(rec.decided_at, Some(30.0));
         assert_eq!(rec.encounter_type(), Encounter::Static);
-        assert_eq!(rec.evaded_to, Side::Port);
+        assert_eq!(rec.evaded_to(), Side::Port);
     }
 }

@@ -301,11 +301,11 @@ impl EncounterOutcome {
             decided_at: r.decided_at,
             starboard_blocked: r.starboard_blocked,
             give_way: r.give_way,
-            astern_at_cpa: r.astern_at_cpa,
+            astern_at_cpa: r.astern_at_cpa(),
             complete: r.complete(),
             verdicts: r.verdicts(d_0),
             entered_at: r.entered_at,
-            evaded_to: r.evaded_to,
+            evaded_to: r.evaded_to(),
             min_distance: r.min_distance,
             cpa_time: r.cpa_time,
         }

@@ -20,7 +20,7 @@ fn describe(w: &World) -> String {
             " {}: {:?} evaded {:?} min {:.2} m at {:.1} s;",
             thing.label(),
             r.encounter_type(),
-            r.evaded_to,
+            r.evaded_to(),
             r.min_distance,
             r.cpa_time
         );
@@ -34,7 +34,7 @@ fn side(w: &World, thing: Thing) -> Side {
         .find(|(t, _)| *t == thing)
         .unwrap()
         .1
-        .evaded_to
+        .evaded_to()
 }
 
 #[test]
@@ -48,7 +48,7 @@ fn colreg_apf_evades_everything_to_starboard() {
             "{name}: {info}"
         );
         for (_, r) in w.encounters() {
-            assert_eq!(r.evaded_to, Side::Starboard, "{name}: {info}");
+            assert_eq!(r.evaded_to(), Side::Starboard, "{name}: {info}");
             assert!(r.min_distance >= d_0, "{name}: {info}");
         }
     }
