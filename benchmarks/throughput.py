@@ -1,15 +1,16 @@
 """Throughput of asv-gym, measured in one run on one machine, reported as ratios.
 
-    python benchmarks/throughput.py [--seconds 3] [--quick]
+    python -m benchmarks.throughput [--seconds 3] [--quick]    (from the checkout)
 
 Measures env-steps per second (one env-step = one 1 s control period = ten 0.1 s physics steps)
 of:
 - the Rust batch alone: ``asv_gym._core.Batch.step`` into preallocated buffers, N = 1024;
 - ``RiverVectorEnv`` at N = 1, 64, 1024, 4096 (the Gymnasium API, default ``copy=True``);
 - ``gymnasium.vector.SyncVectorEnv`` of ``River-v0`` at N = 16;
-- a straightforward pure-NumPy single environment of the same ASV dynamics (Nomoto, RK4, PD
-  autopilot) and balance control on the same river, the baseline a user would write;
-for the default random scenario with and without rangefinder rays; then the share of wall time
+for the default random scenario with and without rangefinder rays; then the Rust batch with the
+COLREGs-APF expert steering against a vectorised NumPy implementation of the same model (every
+environment in arrays: ``benchmarks/numpy_model.py``), the baseline a competent NumPy user
+writes, at N = 1024 and 4096; then the share of wall time
 that SB3 PPO spends in the environment when training on ``RiverVecEnv(16)``. Prints Markdown.
 """
 
@@ -28,6 +29,7 @@ import asv_gym
 from asv_gym import _core
 from asv_gym.env import REWARD_DEFAULTS, TASK_DEFAULTS
 from asv_gym.vector import RiverVectorEnv
+from benchmarks import numpy_model
 
 
 def rate(step: Callable[[], object], per_call: int, seconds: float) -> float:
@@ -66,54 +68,54 @@ def sync_vector_env(n: int, rays: int, seconds: float) -> float:
     return rate(lambda: env.step(actions), n, seconds)
 
 
-class NumpyASV:
-    """The baseline a user would write: one ASV, Nomoto yaw, RK4 at 0.1 s, PD autopilot, and
-    balance control on closest-point bank distances computed with NumPy over the bank lines."""
-
-    def __init__(self, river: _core.River) -> None:
-        self.left, self.right = river.left_bank, river.right_bank
-        c = river.centreline
-        self.state = np.array([c[10, 0], c[10, 1], np.arctan2(*(c[11] - c[10])[::-1]), 0.0])  # x, y, psi, r
-        self.speed, self.k_ott, self.k_dott = 2.5, np.radians(0.3), np.radians(4.0)
-        self.r_max = np.radians(10.0)
-
-    @staticmethod
-    def nearest(bank: np.ndarray, p: np.ndarray) -> np.ndarray:
-        a, b = bank[:-1], bank[1:]
-        ab = b - a
-        t = np.clip(((p - a) * ab).sum(1) / (ab * ab).sum(1), 0.0, 1.0)
-        q = a + ab * t[:, None]
-        nearest: np.ndarray = q[np.argmin(((p - q) ** 2).sum(1))]
-        return nearest
-
-    def deriv(self, s: np.ndarray, delta: float) -> np.ndarray:
-        return np.array([self.speed * np.cos(s[2]), self.speed * np.sin(s[2]), s[3], delta - s[3]])
-
-    def step(self) -> None:
-        p = self.state[:2]
-        ql, qr = self.nearest(self.left, p), self.nearest(self.right, p)
-        ul, ur = (p - ql) / np.linalg.norm(p - ql), (p - qr) / np.linalg.norm(p - qr)
-        vel = self.speed * np.array([np.cos(self.state[2]), np.sin(self.state[2])])
-        e = np.linalg.norm(p - ql) - np.linalg.norm(p - qr)
-        turn = np.clip(self.k_ott * e + self.k_dott * vel @ (ul - ur), -self.r_max, self.r_max)
-        psi_d = self.state[2] + turn
-        for _ in range(10):
-            s = self.state
-            err = (psi_d - s[2] + np.pi) % (2 * np.pi) - np.pi
-            delta = float(np.clip(3.0 * err - 1.5 * s[3], -self.r_max, self.r_max))
-            k1 = self.deriv(s, delta)
-            k2 = self.deriv(s + 0.05 * k1, delta)
-            k3 = self.deriv(s + 0.05 * k2, delta)
-            k4 = self.deriv(s + 0.1 * k3, delta)
-            self.state = s + 0.1 / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-            p = self.state[:2]
-            # Grounding check, as the simulator does every physics step.
-            self.nearest(self.left, p), self.nearest(self.right, p)
+#: The random family of the comparison with the NumPy model: one static obstacle and one target
+#: ship (overtaking or head-on), still water, the COLREGs-APF expert steering.
+SAME_MODEL = {
+    "static_obstacles": [1, 1],
+    "targets": [1, 1],
+    "max_current": 0.0,
+    "encounter_weights": [1, 1, 0, 0],
+}
 
 
-def numpy_baseline(seconds: float) -> float:
-    sim = NumpyASV(_core.River.generate(length=1500.0, width_min=70.0, width_max=150.0))
-    return rate(sim.step, 1, seconds)
+def core_batch_expert(n: int, seconds: float) -> float:
+    """The Rust batch alone on :data:`SAME_MODEL`, each step with the batched expert's actions."""
+    config = {**TASK_DEFAULTS, "rays": 0, "reward": dict(REWARD_DEFAULTS)}
+    batch = _core.Batch(config, "random", n, autoreset="same-step", random=SAME_MODEL)
+    d = batch.observation_size
+    obs, final_obs = np.zeros((n, d), np.float32), np.zeros((n, d), np.float32)
+    rewards, terms = np.zeros(n), np.zeros((n, 6))
+    term, trunc = np.zeros(n, np.bool_), np.zeros(n, np.bool_)
+    batch.reset(list(range(n)), obs)
+    actions = np.zeros(n)
+
+    def step() -> None:
+        batch.expert_actions("colreg-apf", actions)
+        batch.step(actions, obs, rewards, term, trunc, final_obs, terms)
+
+    return rate(step, n, seconds)
+
+
+def numpy_batch(n: int, seconds: float) -> float:
+    """The vectorised NumPy model (``benchmarks/numpy_model.py``) on one river of the default
+    random family's kind, with placements drawn as :data:`SAME_MODEL` draws them."""
+    river = _core.River.generate(length=1500.0, width_min=70.0, width_max=150.0)
+    rng = np.random.default_rng(0)
+    at = lambda s, o: np.array([river.point_at(a, b) for a, b in zip(s, o, strict=True)])  # noqa: E731
+    asv_xy = at(np.full(n, 100.0), np.zeros(n))
+    psi = numpy_model.tangent_heading(river, asv_xy)
+    asv = numpy_model.Vessels(river, asv_xy, psi, np.full(n, 2.5), np.zeros(n), np.ones(n, np.bool_))
+    head_on = rng.random(n) < 0.5
+    station = np.where(head_on, rng.uniform(450.0, 1450.0, n), rng.uniform(180.0, 400.0, n))
+    lane = rng.uniform(-6.0, 6.0, n)
+    t_xy = at(station, np.where(head_on, -lane, lane))
+    psi = numpy_model.tangent_heading(river, t_xy) + np.where(head_on, np.pi, 0.0)
+    speed = np.where(head_on, rng.uniform(0.8, 2.0, n), rng.uniform(0.4, 1.5, n))
+    target = numpy_model.Vessels(river, t_xy, psi, speed, lane, ~head_on)
+    o_xy = at(rng.uniform(250.0, 1300.0, n), rng.uniform(-10.0, 10.0, n))
+    obstacle = np.column_stack([o_xy, rng.uniform(2.0, 6.0, n)])
+    batch = numpy_model.NumpyBatch(asv, target, obstacle)
+    return rate(batch.step, n, seconds)
 
 
 def ppo_env_share(steps: int) -> tuple[float, float]:
@@ -160,23 +162,25 @@ def main() -> None:
         for n in (1, 64, 1024) + (() if args.quick else (4096,)):
             rows.append(("`RiverVectorEnv`", n, rays, vector_env(n, rays, t)))
         rows.append(("`SyncVectorEnv` of `River-v0`", 16, rays, sync_vector_env(16, rays, t)))
-    numpy_rate = numpy_baseline(t)
     threads = os.environ.get("RAYON_NUM_THREADS", str(os.cpu_count()))
     print(
         f"asv-gym {asv_gym.__version__}, {platform.processor() or platform.machine()}, "
         f"{os.cpu_count()} cores, RAYON_NUM_THREADS={threads}, {t:.0f} s per row\n"
     )
-    print("| implementation | N | rays | env-steps/s | physics steps/s | vs Rust batch | vs NumPy |")
-    print("|---|---|---|---|---|---|---|")
+    print("| implementation | N | rays | env-steps/s | physics steps/s | vs Rust batch |")
+    print("|---|---|---|---|---|---|")
     for name, n, rays, r in rows:
         core = next(c for nm, _, ry, c in rows if ry == rays and nm.startswith("Rust"))
-        print(
-            f"| {name} | {n} | {rays} | {r:,.0f} | {10 * r:,.0f} | {r / core:.2f} | {r / numpy_rate:,.0f}× |"
-        )
+        print(f"| {name} | {n} | {rays} | {r:,.0f} | {10 * r:,.0f} | {r / core:.2f} |")
     print(
-        f"| pure-NumPy single env (balance control, no obstacles) | 1 | 0 | {numpy_rate:,.0f} | "
-        f"{10 * numpy_rate:,.0f} | - | 1× |"
+        "\nThe same model (the COLREGs-APF expert steering, one static obstacle, one target ship, "
+        "still water), one thread:\n"
     )
+    print("| N | Rust batch + expert, env-steps/s | vectorised NumPy, env-steps/s | Rust / NumPy |")
+    print("|---|---|---|---|")
+    for n in (1024,) + (() if args.quick else (4096,)):
+        rust, numpy = core_batch_expert(n, t), numpy_batch(n, t)
+        print(f"| {n} | {rust:,.0f} | {numpy:,.0f} | {rust / numpy:.2f}× |")
     if args.ppo_steps > 0:
         sps, share = ppo_env_share(args.ppo_steps)
         print(
