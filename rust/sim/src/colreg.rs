@@ -68,7 +68,7 @@ pub struct Seen {
 impl Seen {
     /// Along-channel and across-channel velocity (positive downstream, to port).
     fn channel_velocity(&self, f: &Frame) -> (f64, f64) {
-        let t = unit(f.tangent_heading);
+        let t = f.tangent;
         (self.velocity.dot(t), cross(t, self.velocity))
     }
 }

@@ -542,7 +542,7 @@ impl Task {
         self.last_action = a;
         if !self.world.evading() {
             // Starboard half for the direction of travel: right of the centreline going downstream.
-            let along = self.world.asv_velocity().dot(crate::geom::unit(f.tangent_heading));
+            let along = self.world.asv_velocity().dot(f.tangent);
             self.free_steps += 1;
             if f.offset * along.signum() < 0.0 {
                 self.starboard_steps += 1;

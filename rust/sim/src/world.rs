@@ -278,6 +278,8 @@ pub struct World {
     targets: Vec<TargetShip>,
     /// Current at each vessel (ASV first), sampled at the last physics step.
     currents: Vec<Vec2>,
+    /// Ground velocity of each vessel (ASV first) at the last physics step, in that current.
+    velocities: Vec<Vec2>,
     /// Where each vessel (ASV first) is on the river, tracked across physics steps.
     cursors: Vec<Cursor>,
     /// Frame of each vessel (ASV first) at the last physics step, and its nearest bank points
@@ -314,6 +316,7 @@ impl World {
         let n_things = obstacles.len() + targets.len();
         let mut w = World {
             currents: vec![Vec2::ZERO; 1 + targets.len()],
+            velocities: vec![Vec2::ZERO; 1 + targets.len()],
             cursors: vec![Cursor::default(); 1 + targets.len()],
             probes: Vec::with_capacity(1 + targets.len()),
             bank_clearance: Vec::with_capacity(1 + targets.len()),
@@ -343,6 +346,7 @@ impl World {
         }
         w.probe_vessels(true);
         w.sample_currents();
+        w.update_velocities();
         if sim.record {
             w.trajectory = Some(Trajectory {
                 targets: vec![Vec::new(); w.targets.len()],
@@ -410,16 +414,25 @@ impl World {
 
     /// Ground velocity of the ASV, m/s.
     pub fn asv_velocity(&self) -> Vec2 {
-        self.asv.state.ground_velocity(self.currents[0])
+        self.velocities[0]
     }
 
     /// Ground velocity of target ship `i`, m/s (zero once it has stopped).
     pub fn target_velocity(&self, i: usize) -> Vec2 {
-        let t = &self.targets[i];
-        if t.active {
-            t.vessel.state.ground_velocity(self.currents[i + 1])
+        if self.targets[i].active {
+            self.velocities[i + 1]
         } else {
             Vec2::ZERO
+        }
+    }
+
+    /// Each vessel's ground velocity in its current, once per physics step.
+    fn update_velocities(&mut self) {
+        self.velocities[0] = self.asv.state.ground_velocity(self.currents[0]);
+        for (i, t) in self.targets.iter().enumerate() {
+            if t.active {
+                self.velocities[i + 1] = t.vessel.state.ground_velocity(self.currents[i + 1]);
+            }
         }
     }
 
@@ -665,15 +678,16 @@ impl World {
     /// One physics step; `last` marks the last of a control period.
     fn physics_step(&mut self, last: bool) {
         let dt = self.sim.dt;
-        self.asv.step(dt, self.currents[0]);
+        self.asv.step_from(dt, self.currents[0], self.velocities[0]);
         for (i, t) in self.targets.iter_mut().enumerate() {
             if t.active {
-                t.vessel.step(dt, self.currents[i + 1]);
+                t.vessel.step_from(dt, self.currents[i + 1], self.velocities[i + 1]);
             }
         }
         self.time += dt;
         self.probe_vessels(last);
         self.sample_currents();
+        self.update_velocities();
         self.check_events();
         self.update_records();
         self.record();

@@ -19,7 +19,7 @@ pub use generate::{GeneratorParams, MAX_LENGTH, MAX_WIDTH};
 pub use kerian::kerian_reach;
 
 use crate::error::{Error, Result};
-use crate::geom::{Vec2, cross, heading_of};
+use crate::geom::{Vec2, cross, heading_of, unit};
 use parry2d_f64::query::{PointQuery, PointQueryWithLocation, Ray, RayCast};
 use parry2d_f64::shape::{Polyline, SegmentPointLocation};
 use serde::{Deserialize, Serialize};
@@ -73,6 +73,8 @@ pub struct Frame {
     pub offset: f64,
     /// Heading of the centreline tangent at `s`, rad.
     pub tangent_heading: f64,
+    /// The unit vector of that heading (downstream along the channel).
+    pub tangent: Vec2,
     /// Distance from the centreline to the left bank at `s`, m.
     pub half_left: f64,
     /// Distance from the centreline to the right bank at `s`, m.
@@ -175,6 +177,9 @@ pub struct River {
     /// Heading of each centreline segment, and of each vertex's bisector tangent, rad.
     segment_heading: Vec<f64>,
     vertex_heading: Vec<f64>,
+    /// Unit vectors of those headings, computed once (the frames carry them).
+    segment_tangent: Vec<Vec2>,
+    vertex_tangent: Vec<Vec2>,
     half_left: Vec<f64>,
     half_right: Vec<f64>,
     left: Vec<Vec2>,
@@ -461,9 +466,11 @@ impl River {
             }
         }
         let station = cumulative_length(&centre);
-        let segment_heading = centre.windows(2).map(|w| heading_of(w[1] - w[0])).collect();
-        let vertex_heading = normal.iter().map(|n| heading_of(Vec2::new(n.y, -n.x))).collect();
+        let segment_heading: Vec<f64> = centre.windows(2).map(|w| heading_of(w[1] - w[0])).collect();
+        let vertex_heading: Vec<f64> = normal.iter().map(|n| heading_of(Vec2::new(n.y, -n.x))).collect();
         let mut river = River {
+            segment_tangent: segment_heading.iter().map(|h| unit(*h)).collect(),
+            vertex_tangent: vertex_heading.iter().map(|h| unit(*h)).collect(),
             segment_heading,
             vertex_heading,
             centre_shape: polyline(&centre),
@@ -587,6 +594,7 @@ impl River {
                 s: lerp(&self.station, seg, t),
                 offset: cross(dir, d),
                 tangent_heading: self.segment_heading[seg],
+                tangent: self.segment_tangent[seg],
                 half_left: lerp(&self.half_left, seg, t),
                 half_right: lerp(&self.half_right, seg, t),
             };
@@ -604,6 +612,7 @@ impl River {
             s: self.station[i] + along,
             offset: d.dot(nrm),
             tangent_heading: self.vertex_heading[i],
+            tangent: self.vertex_tangent[i],
             half_left: self.half_left[i],
             half_right: self.half_right[i],
         }
@@ -714,7 +723,7 @@ impl River {
             eta.powf(current.exponent)
         };
         let speed = current.max_speed * (1.0 - shape);
-        crate::geom::unit(f.tangent_heading) * speed
+        f.tangent * speed
     }
 
     /// Velocity of the water moving with `current` at `p`, m/s.

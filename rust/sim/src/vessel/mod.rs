@@ -141,9 +141,23 @@ pub fn rk4<M: VesselModel + ?Sized>(
     current: Vec2,
     dt: f64,
 ) -> VesselState {
+    rk4_from(model, state, input, current, dt, state.ground_velocity(current))
+}
+
+/// [`rk4`] given the ground velocity of `state` in `current` (the first stage's kinematics),
+/// which a caller that keeps it saves computing again.
+pub fn rk4_from<M: VesselModel + ?Sized>(
+    model: &M,
+    state: &VesselState,
+    input: &ControlInput,
+    current: Vec2,
+    dt: f64,
+    velocity: Vec2,
+) -> VesselState {
     let x0 = state.to_array();
     let add = |a: [f64; 6], k: [f64; 6], h: f64| std::array::from_fn(|i| a[i] + h * k[i]);
-    let k1 = model.derivative(state, input, current);
+    let [du, dv, dr] = model.accelerations(state, input);
+    let k1 = [velocity.x, velocity.y, state.r, du, dv, dr];
     let k2 = model.derivative(&VesselState::from_array(add(x0, k1, dt / 2.0)), input, current);
     let k3 = model.derivative(&VesselState::from_array(add(x0, k2, dt / 2.0)), input, current);
     let k4 = model.derivative(&VesselState::from_array(add(x0, k3, dt)), input, current);
@@ -237,6 +251,11 @@ impl Vessel {
 
     /// Advances one physics step of `dt` seconds in water moving at `current`.
     pub fn step(&mut self, dt: f64, current: Vec2) {
+        self.step_from(dt, current, self.state.ground_velocity(current));
+    }
+
+    /// [`Vessel::step`] given the vessel's present ground velocity in `current`.
+    pub fn step_from(&mut self, dt: f64, current: Vec2, velocity: Vec2) {
         let delta = self
             .autopilot
             .demand(&self.state, self.heading_command, self.model.max_yaw_rate());
@@ -244,6 +263,6 @@ impl Vessel {
             delta,
             surge: self.speed,
         };
-        self.state = rk4(&self.model, &self.state, &input, current, dt);
+        self.state = rk4_from(&self.model, &self.state, &input, current, dt, velocity);
     }
 }
