@@ -4,9 +4,10 @@ One ASV steered by the COLREGs-APF planner (balance control on closest-point ban
 Ge & Cui's repulsion with eq. 10's starboard offset, or without it for ``gecui-apf``), one static
 obstacle and one target ship keeping its lane by balance control, in still water. Each control
 period (1 s) holds the commanded headings over ten 0.1 s physics steps: PD autopilot, first-order
-Nomoto yaw (K = 1, T = 1 s, 10°/s), classical RK4, and after each step the bank probes, the
-grounding and collision checks. The nearest bank points are found as the core finds them: a
-window of segments about each vessel's last nearest segment. The equations and parameters are
+Nomoto yaw (K = 1, T = 1 s, 10°/s), classical RK4 and the collision checks after each step; the
+bank probes and the grounding check once per control period (the core makes its grounding check
+every physics step). The nearest bank points are found as the core finds them: a window of
+segments about each vessel's last nearest segment. The equations and parameters are
 those of ``rust/sim/src/planner.rs`` and ``rust/sim/src/vessel`` (the source paper: Mei Jian Hong
 and Mohd Rizal Arshad, "A modified artificial potential field method for riverine obstacles
 avoidance", Jurnal Teknologi, about 2016; S. S. Ge and Y. J. Cui, "Dynamic motion planning for
@@ -61,7 +62,8 @@ class Bank:
 
 
 class Vessels:
-    """N vessels' states (x, y, ψ, r), speeds, lanes and bank probes."""
+    """N vessels: positions, headings and yaw rates as separate arrays, speeds, lanes, and the
+    nearest bank points, probed once per control period."""
 
     def __init__(
         self,
@@ -72,21 +74,24 @@ class Vessels:
         lane: np.ndarray,
         downstream: np.ndarray,
     ) -> None:
-        self.state = np.column_stack([xy, psi, np.zeros(len(xy))])
+        self.x, self.y = xy[:, 0].copy(), xy[:, 1].copy()
+        self.psi, self.r = psi.astype(np.float64), np.zeros(len(xy))
         self.speed, self.lane, self.downstream = speed, lane, downstream
         self.radius = 2.0
         self.left, self.right = Bank(river.left_bank, xy), Bank(river.right_bank, xy)
-        self.ql, self.qr = self.left.nearest(xy), self.right.nearest(xy)
-        self.command = psi.copy()
+        self.probe_banks()
+        self.command = self.psi.copy()
 
     @property
     def xy(self) -> np.ndarray:
-        return self.state[:, :2]
+        return np.column_stack([self.x, self.y])
 
     def velocity(self) -> np.ndarray:
-        psi = self.state[:, 2]
-        v: np.ndarray = self.speed[:, None] * np.column_stack([np.cos(psi), np.sin(psi)])
-        return v
+        return np.column_stack([self.speed * np.cos(self.psi), self.speed * np.sin(self.psi)])
+
+    def probe_banks(self) -> None:
+        xy = self.xy
+        self.ql, self.qr = self.left.nearest(xy), self.right.nearest(xy)
 
     def balance(self) -> np.ndarray:
         """Balance control's heading change about each vessel's lane (its own port positive)."""
@@ -101,19 +106,22 @@ class Vessels:
         return turn
 
     def physics_step(self) -> None:
-        s = self.state
-        delta = np.clip(KP * wrap(self.command - s[:, 2]) - KD * s[:, 3], -R_MAX, R_MAX)
-        u = self.speed
-
-        def deriv(x: np.ndarray) -> np.ndarray:
-            return np.column_stack([u * np.cos(x[:, 2]), u * np.sin(x[:, 2]), x[:, 3], delta - x[:, 3]])
-
-        k1 = deriv(s)
-        k2 = deriv(s + 0.5 * DT * k1)
-        k3 = deriv(s + 0.5 * DT * k2)
-        k4 = deriv(s + DT * k3)
-        self.state = s + DT / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        self.ql, self.qr = self.left.nearest(self.xy), self.right.nearest(self.xy)
+        """One RK4 step of the autopilot and Nomoto yaw, the demand held over it."""
+        psi, r, h = self.psi, self.r, DT
+        delta = np.clip(KP * wrap(self.command - psi) - KD * r, -R_MAX, R_MAX)
+        # ψ' = r, r' = δ − r; x' = u cos ψ, y' = u sin ψ (the positions do not feed back).
+        r2 = r + 0.5 * h * (delta - r)
+        psi2 = psi + 0.5 * h * r
+        r3 = r + 0.5 * h * (delta - r2)
+        psi3 = psi + 0.5 * h * r2
+        r4 = r + h * (delta - r3)
+        psi4 = psi + h * r3
+        cos_sum = np.cos(psi) + 2.0 * np.cos(psi2) + 2.0 * np.cos(psi3) + np.cos(psi4)
+        sin_sum = np.sin(psi) + 2.0 * np.sin(psi2) + 2.0 * np.sin(psi3) + np.sin(psi4)
+        self.x = self.x + h / 6.0 * self.speed * cos_sum
+        self.y = self.y + h / 6.0 * self.speed * sin_sum
+        self.psi = psi + h / 6.0 * (r + 2.0 * r2 + 2.0 * r3 + r4)
+        self.r = r + h / 6.0 * ((delta - r) + 2.0 * (delta - r2) + 2.0 * (delta - r3) + (delta - r4))
 
     def aground(self) -> np.ndarray:
         p = self.xy
@@ -159,7 +167,7 @@ class NumpyBatch:
     def plan(self) -> None:
         a = self.asv
         bal = a.balance()
-        psi_b = a.state[:, 2] + bal
+        psi_b = a.psi + bal
         f_s, u_s = repulsion(a, self.obstacle[:, :2], np.zeros_like(a.xy), self.obstacle[:, 2])
         t_radius = np.full(len(a.xy), self.target.radius)
         f_t, u_t = repulsion(a, self.target.xy, self.target.velocity(), t_radius)
@@ -173,20 +181,25 @@ class NumpyBatch:
         alpha = np.where((force == 0.0).all(1), 0.0, alpha)
         offset = -np.abs(alpha) if self.colregs else alpha
         raw = np.where(u_s | u_t, -MAX_TURN, bal + offset)
-        a.command = a.state[:, 2] + np.clip(raw, -MAX_TURN, MAX_TURN)
+        a.command = a.psi + np.clip(raw, -MAX_TURN, MAX_TURN)
         t = self.target
-        t.command = t.state[:, 2] + np.clip(t.balance(), -MAX_TURN, MAX_TURN)
+        t.command = t.psi + np.clip(t.balance(), -MAX_TURN, MAX_TURN)
 
     def step(self) -> None:
-        """One control period for every environment."""
+        """One control period for every environment: the plan, ten physics steps with the
+        collision checks, then the bank probes with the grounding check."""
         self.plan()
+        a, t = self.asv, self.target
+        o_x, o_y, reach = self.obstacle[:, 0], self.obstacle[:, 1], self.obstacle[:, 2] + a.radius
         for _ in range(SUBSTEPS):
-            self.asv.physics_step()
-            self.target.physics_step()
-            o_xy, o_r = self.obstacle[:, :2], self.obstacle[:, 2]
-            gap_s = np.linalg.norm(o_xy - self.asv.xy, axis=1) - o_r - self.asv.radius
-            gap_t = np.linalg.norm(self.target.xy - self.asv.xy, axis=1) - 2.0 * self.asv.radius
-            self.done |= (gap_s <= 0.0) | (gap_t <= 0.0) | self.asv.aground() | self.target.aground()
+            a.physics_step()
+            t.physics_step()
+            hit_s = np.hypot(o_x - a.x, o_y - a.y) <= reach
+            hit_t = np.hypot(t.x - a.x, t.y - a.y) <= a.radius + t.radius
+            self.done |= hit_s | hit_t
+        a.probe_banks()
+        t.probe_banks()
+        self.done |= a.aground() | t.aground()
 
 
 def tangent_heading(river: _core.River, p: np.ndarray) -> np.ndarray:
@@ -222,9 +235,10 @@ def paper_batch(scenario: str, method: str) -> NumpyBatch:
     return NumpyBatch(asv, target, obstacle, method)
 
 
-def passing_sides(batch: NumpyBatch, max_steps: int) -> tuple[str, str]:
+def passing_sides(batch: NumpyBatch, max_steps: int) -> tuple[tuple[str, str], list[float]]:
     """Runs one environment until it ends or passes ``max_steps``; the side the ASV evaded the
-    static obstacle and the target ship to, judged at each one's closest approach."""
+    static obstacle and the target ship to, judged at each one's closest approach, and the gaps
+    between the hulls there."""
     best = [np.inf, np.inf]
     sides = ["", ""]
     for _ in range(max_steps):
@@ -234,7 +248,7 @@ def passing_sides(batch: NumpyBatch, max_steps: int) -> tuple[str, str]:
         for _ in range(SUBSTEPS):
             batch.asv.physics_step()
             batch.target.physics_step()
-            p, psi = batch.asv.xy[0], batch.asv.state[0, 2]
+            p, psi = batch.asv.xy[0], batch.asv.psi[0]
             ahead = np.array([np.cos(psi), np.sin(psi)])
             things = ((batch.obstacle[0, :2], batch.obstacle[0, 2]), (batch.target.xy[0], 2.0))
             for k, (q, r) in enumerate(things):
@@ -246,7 +260,9 @@ def passing_sides(batch: NumpyBatch, max_steps: int) -> tuple[str, str]:
             if best[0] <= 0.0 or best[1] <= 0.0:
                 batch.done[0] = True
                 break
-    return sides[0], sides[1]
+        batch.asv.probe_banks()
+        batch.target.probe_banks()
+    return (sides[0], sides[1]), best
 
 
 def main() -> None:
@@ -257,10 +273,14 @@ def main() -> None:
             world = _core.World(_core.builtin_scenario(scenario))
             world.run(method)
             core = tuple(e["evaded_to"] for e in world.encounters())
-            mine = passing_sides(paper_batch(scenario, method), int(world.time) + 1)
+            core_gaps = [e["min_distance_m"] for e in world.encounters()]
+            mine, gaps = passing_sides(paper_batch(scenario, method), int(world.time) + 1)
             ok = mine == core
             failures += not ok
-            print(f"{scenario:17s} {method:11s} core {core}  numpy {mine}  {'same' if ok else 'DIFFERENT'}")
+            print(
+                f"{scenario:17s} {method:11s} core {core} {core_gaps[0]:.2f} m, {core_gaps[1]:.2f} m; "
+                f"numpy {mine} {gaps[0]:.2f} m, {gaps[1]:.2f} m: {'same sides' if ok else 'DIFFERENT'}"
+            )
     raise SystemExit(1 if failures else 0)
 
 
