@@ -174,7 +174,7 @@ def main() -> None:
         print(f"| {name} | {n} | {rays} | {r:,.0f} | {10 * r:,.0f} | {r / core:.2f} |")
     print(
         "\nThe same model (the COLREGs-APF expert steering, one static obstacle, one target ship, "
-        "still water), one thread:\n"
+        f"still water); the Rust batch on RAYON_NUM_THREADS={threads}, NumPy on one thread:\n"
     )
     print("| N | Rust batch + expert, env-steps/s | vectorised NumPy, env-steps/s | Rust / NumPy |")
     print("|---|---|---|---|")
