@@ -14,6 +14,7 @@ from gymnasium.utils.env_checker import check_env
 
 import asv_gym
 from asv_gym import RiverEnv, paper
+from asv_gym.env import EXPERTS
 
 
 @pytest.mark.parametrize("env_id", ["asv_gym/River-v0", "asv_gym/RiverDiscrete-v0"])
@@ -87,7 +88,7 @@ def test_expert_actions_lie_in_the_action_space() -> None:
     for kw in kws:
         env = RiverEnv(**kw)
         env.reset(seed=3)
-        for name in ("colreg-apf", "gecui-apf", "khatib-apf", "balance"):
+        for name in EXPERTS:
             assert env.action_space.contains(env.expert_action(name))
         with pytest.raises(ValueError, match="colreg"):
             env.expert_action("colreg")

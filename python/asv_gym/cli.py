@@ -9,6 +9,8 @@ import sys
 import tempfile
 from collections.abc import Callable, Sequence
 
+from asv_gym import _core
+
 
 class UsageError(Exception):
     """A command-line argument that cannot be used; reported as ``asv-gym: error: ...``."""
@@ -190,7 +192,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument(
         "--policy",
         action="append",
-        help="colreg-apf, gecui-apf, khatib-apf, balance, random or sb3:PATH; repeat for several",
+        help=f"{', '.join(_core.planner_methods())}, random or sb3:PATH; repeat for several",
     )
     b.add_argument(
         "--episodes", type=_int_in(1), default=None, help="episodes per family (default: the suite's)"

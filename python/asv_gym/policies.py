@@ -4,7 +4,8 @@ A policy maps a batch of observations ``(N, D)`` from a :class:`asv_gym.vector.R
 to a batch of actions ``(N, 1)``; it may also look at the vector env (the experts read the true
 state through it).
 
-- ``colreg-apf``, ``gecui-apf``, ``khatib-apf``, ``balance`` — the planners, batched in Rust;
+- the planners of :data:`asv_gym.env.EXPERTS` (``colreg-apf``, ``colreg-apf-r2``, ``gecui-apf``,
+  ``khatib-apf``, ``balance``), batched in Rust;
 - ``random`` — uniform actions from a seeded generator;
 - ``sb3:PATH`` — a stable-baselines3 model file (PPO, SAC, TD3, A2C or DDPG), loaded without
   unpickling; a ``normalization.json`` beside it is applied to the observations;

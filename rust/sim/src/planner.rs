@@ -14,6 +14,10 @@
 //! 3. the offset `α = angle(F) − ψ_b` in (−π, π] is the paper's `angle(F_rep)` (eq. 9);
 //! 4. the heading change is `Δψ_bal + α` (Khatib, Ge & Cui) or `Δψ_bal − |α|` (COLREGs, eq. 10:
 //!    every evasion to starboard), never wrapped, then saturated to `max_turn` per step;
+//!    `colreg-apf-r2` takes `Δψ_bal + |α|` instead where the obstacle pushing hardest is a static
+//!    one whose starboard passage is blocked (COLREGs Rule 2(b): depart from the rules when
+//!    following them would cause the danger; [`ObstacleView::starboard_blocked`]), and turns hardest
+//!    to port if the collision with it is unavoidable;
 //! 5. the commanded heading is `ψ + Δ`.
 //!
 //! Ties: an obstacle exactly dead ahead with `|F_rep| > K_a` makes `F` point astern and `α = ±π`
@@ -46,11 +50,19 @@ pub enum Method {
     GecuiApf,
     /// Ge & Cui's repulsion with the offset forced to starboard (eq. 10).
     ColregApf,
+    /// Eq. 10 with the Rule 2(b) exception: to port where the starboard passage is blocked.
+    ColregApfR2,
 }
 
 impl Method {
     /// All methods, in a fixed order.
-    pub const ALL: [Method; 4] = [Method::Balance, Method::KhatibApf, Method::GecuiApf, Method::ColregApf];
+    pub const ALL: [Method; 5] = [
+        Method::Balance,
+        Method::KhatibApf,
+        Method::GecuiApf,
+        Method::ColregApf,
+        Method::ColregApfR2,
+    ];
 
     /// The name used in scenario files and on the Python side.
     pub fn name(self) -> &'static str {
@@ -59,6 +71,7 @@ impl Method {
             Method::KhatibApf => "khatib-apf",
             Method::GecuiApf => "gecui-apf",
             Method::ColregApf => "colreg-apf",
+            Method::ColregApfR2 => "colreg-apf-r2",
         }
     }
 
@@ -143,6 +156,10 @@ pub struct ObstacleView {
     pub position: Vec2,
     pub velocity: Vec2,
     pub radius: f64,
+    /// A static obstacle that leaves too little water between it and the starboard bank, for
+    /// the ASV's direction of travel, for its hull plus `d_0`: the starboard passage is blocked
+    /// (read from the river frame by the world; false for ships, whose water changes).
+    pub starboard_blocked: bool,
 }
 
 /// The planning vessel's own state as the planner sees it.
@@ -277,6 +294,7 @@ pub fn plan(p: &ApfParams, method: Method, own: &OwnShip, obstacles: &[ObstacleV
     let psi_b = own.heading + bal;
     let mut force = Vec2::ZERO;
     let mut unavoidable = false;
+    let mut port = false;
     match method {
         Method::Balance => {}
         Method::KhatibApf => {
@@ -284,22 +302,34 @@ pub fn plan(p: &ApfParams, method: Method, own: &OwnShip, obstacles: &[ObstacleV
                 force += static_repulsion(p, own, ob);
             }
         }
-        Method::GecuiApf | Method::ColregApf => {
+        Method::GecuiApf | Method::ColregApf | Method::ColregApfR2 => {
+            // The obstacle pushing hardest decides the side for the Rule 2(b) exception.
+            let mut strongest = -1.0;
             for ob in obstacles {
-                match dynamic_repulsion(p, own, ob) {
-                    Repulsion::Force(f) => force += f,
-                    Repulsion::Unavoidable => unavoidable = true,
+                let (push, f) = match dynamic_repulsion(p, own, ob) {
+                    Repulsion::Force(f) => (f.length(), f),
+                    Repulsion::Unavoidable => {
+                        unavoidable = true;
+                        (f64::INFINITY, Vec2::ZERO)
+                    }
+                };
+                force += f;
+                if push > 0.0 && push > strongest {
+                    strongest = push;
+                    port = ob.starboard_blocked;
                 }
             }
         }
     }
+    let port = port && method == Method::ColregApfR2;
     let alpha = repulsion_offset(p.k_a, psi_b, force);
-    let offset = if method == Method::ColregApf {
-        -alpha.abs()
-    } else {
-        alpha
+    let offset = match method {
+        Method::ColregApf | Method::ColregApfR2 if port => alpha.abs(),
+        Method::ColregApf | Method::ColregApfR2 => -alpha.abs(),
+        _ => alpha,
     };
-    let raw = if unavoidable { -p.max_turn } else { bal + offset };
+    let hardest = if port { p.max_turn } else { -p.max_turn };
+    let raw = if unavoidable { hardest } else { bal + offset };
     let turn = raw.clamp(-p.max_turn, p.max_turn);
     Decision {
         heading_command: own.heading + turn,
@@ -332,6 +362,7 @@ mod tests {
             position: Vec2::new(x, y),
             velocity: Vec2::ZERO,
             radius: 5.0,
+            starboard_blocked: false,
         }
     }
 

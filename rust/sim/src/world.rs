@@ -452,10 +452,11 @@ impl World {
     /// [`World::obstacle_views`] into a reused buffer.
     pub fn obstacle_views_into(&self, v: &mut Vec<ObstacleView>) {
         v.clear();
-        v.extend(self.obstacles.iter().map(|o| ObstacleView {
+        v.extend(self.obstacles.iter().zip(&self.records).map(|(o, r)| ObstacleView {
             position: o.position,
             velocity: Vec2::ZERO,
             radius: o.radius,
+            starboard_blocked: r.starboard_blocked,
         }));
         v.extend(self.present_targets().map(|(i, t)| self.target_view(i, t)));
     }
@@ -465,6 +466,7 @@ impl World {
             position: t.vessel.state.position(),
             velocity: self.target_velocity(i),
             radius: t.vessel.radius,
+            starboard_blocked: false,
         }
     }
 
@@ -598,10 +600,12 @@ impl World {
             if t.avoidance != Method::Balance {
                 // Others as seen by this target: the obstacles, the other targets and the ASV.
                 views.clear();
+                // The starboard passages are the ASV's: a target keeps eq. 10's rule.
                 views.extend(self.obstacles.iter().map(|o| ObstacleView {
                     position: o.position,
                     velocity: Vec2::ZERO,
                     radius: o.radius,
+                    starboard_blocked: false,
                 }));
                 views.extend(
                     self.present_targets()
@@ -612,6 +616,7 @@ impl World {
                     position: asv.position,
                     velocity: asv.velocity,
                     radius: asv.radius,
+                    starboard_blocked: false,
                 });
             } else {
                 views.clear();
@@ -798,6 +803,7 @@ impl World {
                 position: ob.position,
                 velocity: ob.velocity,
                 radius: ob.radius,
+                starboard_blocked: false,
             };
             let inside = in_dynamic_influence(&self.planner, own.position, own.velocity, own.radius, &view);
             self.records[k].update(self.time, &own, &ob, inside);

@@ -40,8 +40,14 @@ fn side(w: &World, thing: Thing) -> Side {
 #[test]
 fn colreg_apf_evades_everything_to_starboard() {
     let d_0 = asv_sim::planner::ApfParams::default().d_0;
-    for name in ["paper-overtaking", "paper-head-on"] {
-        let w = run(name, Method::ColregApf);
+    // The Rule 2(b) variant too: the paper's obstacle leaves its starboard passage open.
+    for (name, method) in [
+        ("paper-overtaking", Method::ColregApf),
+        ("paper-head-on", Method::ColregApf),
+        ("paper-overtaking", Method::ColregApfR2),
+        ("paper-head-on", Method::ColregApfR2),
+    ] {
+        let w = run(name, method);
         let info = describe(&w);
         assert!(
             matches!(w.end(), Some(EndReason::TargetCollision { .. })),

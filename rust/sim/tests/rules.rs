@@ -565,3 +565,44 @@ fn a_ferry_from_starboard_that_keeps_the_rules_stands_on() {
         "the ferry left its line"
     );
 }
+
+#[test]
+fn colreg_apf_r2_passes_a_blocked_shoal_to_port_and_is_colreg_apf_elsewhere() {
+    let tight = RandomParams {
+        static_obstacles: [1, 1],
+        targets: [0, 0],
+        starboard_gap: Some([2.0, 6.0]),
+        max_current: 0.0,
+        ..RandomParams::default()
+    };
+    let mut task = Task::new(TaskConfig::default(), Episodes::random(tight).unwrap(), 3).unwrap();
+    let (mut kept, mut port) = (0, 0);
+    for seed in 0..6 {
+        task.reset(Some(seed)).unwrap();
+        while !task.done() {
+            let a = task.expert_action(Method::ColregApfR2);
+            task.step(a).unwrap();
+        }
+        let e = task.metrics().encounters[0];
+        assert!(e.starboard_blocked);
+        kept += usize::from(e.verdicts.rule_2b == Some(true));
+        port += usize::from(e.evaded_to == Side::Port);
+    }
+    assert!(kept >= 5 && port >= 5, "{kept} of 6 safe, {port} to port");
+    // With every starboard passage open (the default random family guarantees one), it is the
+    // paper's rule step for step.
+    let open = RandomParams::default();
+    let mut a = Task::new(TaskConfig::default(), Episodes::random(open.clone()).unwrap(), 5).unwrap();
+    let mut b = Task::new(TaskConfig::default(), Episodes::random(open).unwrap(), 5).unwrap();
+    for seed in 0..12 {
+        a.reset(Some(seed)).unwrap();
+        b.reset(Some(seed)).unwrap();
+        while !a.done() {
+            let (x, y) = (a.expert_action(Method::ColregApf), b.expert_action(Method::ColregApfR2));
+            assert_eq!(x.to_bits(), y.to_bits(), "seed {seed} at {} s", a.world().time());
+            a.step(x).unwrap();
+            b.step(y).unwrap();
+        }
+        assert!(b.done());
+    }
+}
