@@ -21,13 +21,14 @@ import os
 import platform
 import time
 from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 import asv_gym
 from asv_gym import _core
-from asv_gym.env import REWARD_DEFAULTS, TASK_DEFAULTS
+from asv_gym.env import REWARD_DEFAULTS, REWARD_TERMS, TASK_DEFAULTS
 from asv_gym.vector import RiverVectorEnv
 from benchmarks import numpy_model
 
@@ -42,16 +43,27 @@ def rate(step: Callable[[], object], per_call: int, seconds: float) -> float:
     return calls * per_call / elapsed
 
 
-def core_batch(n: int, rays: int, seconds: float) -> float:
+def core_batch(
+    n: int, rays: int, seconds: float, random: dict[str, Any] | None = None, expert: str | None = None
+) -> float:
+    """The Rust batch alone into preallocated buffers, on the random family (``random``
+    overriding its defaults), with zero actions or, when ``expert`` names a planner, its batched
+    actions computed each step."""
     config = {**TASK_DEFAULTS, "rays": rays, "reward": dict(REWARD_DEFAULTS)}
-    batch = _core.Batch(config, "random", n, autoreset="same-step")
+    batch = _core.Batch(config, "random", n, autoreset="same-step", random=random)
     d = batch.observation_size
     obs, final_obs = np.zeros((n, d), np.float32), np.zeros((n, d), np.float32)
-    rewards, terms = np.zeros(n), np.zeros((n, 6))
+    rewards, terms = np.zeros(n), np.zeros((n, len(REWARD_TERMS)))
     term, trunc = np.zeros(n, np.bool_), np.zeros(n, np.bool_)
     batch.reset(list(range(n)), obs)
     actions = np.zeros(n)
-    return rate(lambda: batch.step(actions, obs, rewards, term, trunc, final_obs, terms), n, seconds)
+
+    def step() -> None:
+        if expert is not None:
+            batch.expert_actions(expert, actions)
+        batch.step(actions, obs, rewards, term, trunc, final_obs, terms)
+
+    return rate(step, n, seconds)
 
 
 def vector_env(n: int, rays: int, seconds: float) -> float:
@@ -76,24 +88,6 @@ SAME_MODEL = {
     "max_current": 0.0,
     "encounter_weights": [1, 1, 0, 0],
 }
-
-
-def core_batch_expert(n: int, seconds: float) -> float:
-    """The Rust batch alone on :data:`SAME_MODEL`, each step with the batched expert's actions."""
-    config = {**TASK_DEFAULTS, "rays": 0, "reward": dict(REWARD_DEFAULTS)}
-    batch = _core.Batch(config, "random", n, autoreset="same-step", random=SAME_MODEL)
-    d = batch.observation_size
-    obs, final_obs = np.zeros((n, d), np.float32), np.zeros((n, d), np.float32)
-    rewards, terms = np.zeros(n), np.zeros((n, 6))
-    term, trunc = np.zeros(n, np.bool_), np.zeros(n, np.bool_)
-    batch.reset(list(range(n)), obs)
-    actions = np.zeros(n)
-
-    def step() -> None:
-        batch.expert_actions("colreg-apf", actions)
-        batch.step(actions, obs, rewards, term, trunc, final_obs, terms)
-
-    return rate(step, n, seconds)
 
 
 def numpy_batch(n: int, seconds: float) -> float:
@@ -179,7 +173,7 @@ def main() -> None:
     print("| N | Rust batch + expert, env-steps/s | vectorised NumPy, env-steps/s | Rust / NumPy |")
     print("|---|---|---|---|")
     for n in (1024,) + (() if args.quick else (4096,)):
-        rust, numpy = core_batch_expert(n, t), numpy_batch(n, t)
+        rust, numpy = core_batch(n, 0, t, SAME_MODEL, "colreg-apf"), numpy_batch(n, t)
         print(f"| {n} | {rust:,.0f} | {numpy:,.0f} | {rust / numpy:.2f}× |")
     if args.ppo_steps > 0:
         sps, share = ppo_env_share(args.ppo_steps)
