@@ -12,16 +12,21 @@
 //!   ([`colreg::meeting_soon`], the same test that decides the ASV's encounters), it takes the
 //!   role the rules give it and keeps it until the closest point of approach is past and clear:
 //!   - head-on (Rule 14): give way, shifting its lane to its own starboard so that the two pass
-//!     port to port at least [`GIVE_WAY_CLEARANCE`] apart;
-//!   - overtaking the ASV (Rule 13): give way, shifting its lane to the side of the ASV with more
-//!     water, [`GIVE_WAY_CLEARANCE`] clear, and back only once past and clear;
-//!   - crossing with the ASV on its own starboard side (Rule 15): give way by steering for a point
-//!     [`GIVE_WAY_CLEARANCE`] astern of the ASV, so that it passes astern, until it has crossed the
-//!     ASV's track;
-//!   - being overtaken, or crossing with the ASV on its port side (Rule 17): stand on, holding its
-//!     lane or its crossing.
+//!     port to port at least [`GIVE_WAY_CLEARANCE`] apart between the hulls;
+//!   - overtaking the ASV (Rule 13): give way, shifting its lane [`GIVE_WAY_CLEARANCE`] clear on
+//!     the side it is on if that has room, else on the side with more water, and back to its lane
+//!     only once 30 m clear ahead along the channel;
+//!   - crossing with the ASV on its own starboard side, still to cross the ASV's track ahead of
+//!     it (Rule 15): give way by steering for a point [`GIVE_WAY_CLEARANCE`] astern of the ASV
+//!     until it is across the track astern of it, or past;
+//!   - being overtaken, crossing with the ASV on its port side, or already across its track
+//!     (Rule 17): stand on, holding its lane or its crossing.
 //!
-//!   The manoeuvres are planned early and made substantially, as Rules 8 and 16 ask of a give-way
+//!   A ship already clear of the ASV's track keeps that side rather than cross ahead of it; one
+//!   whose side has no room for the clearance passes on the side that has; one that has still to
+//!   cross the ASV's track keeps the offset it chose (it never chases the ASV across the
+//!   channel) and stays on its own side if the ASV moves away far enough to clear it. The
+//!   manoeuvres are planned early and made substantially, as Rules 8 and 16 ask of a give-way
 //!   vessel; lane shifts stop [`BANK_MARGIN`] short of the banks.
 
 use crate::colreg::{self, Encounter, PASSED_MARGIN, Seen};
