@@ -28,7 +28,7 @@ import numpy as np
 
 import asv_gym
 from asv_gym import _core
-from asv_gym.env import REWARD_DEFAULTS, REWARD_TERMS, TASK_DEFAULTS
+from asv_gym.env import EXPERTS, REWARD_DEFAULTS, REWARD_TERMS, TASK_DEFAULTS
 from asv_gym.vector import RiverVectorEnv
 from benchmarks import numpy_model
 
@@ -88,6 +88,16 @@ SAME_MODEL = {
     "max_current": 0.0,
     "encounter_weights": [1, 1, 0, 0],
 }
+
+
+def expert_cost(name: str, n: int, seconds: float) -> float:
+    """Microseconds per environment of one batched call of the planner ``name`` (the decision
+    alone, no step), on the default random family."""
+    config = {**TASK_DEFAULTS, "rays": 0, "reward": dict(REWARD_DEFAULTS)}
+    batch = _core.Batch(config, "random", n, autoreset="same-step")
+    batch.reset(list(range(n)), np.zeros((n, batch.observation_size), np.float32))
+    actions = np.zeros(n)
+    return 1e6 / rate(lambda: batch.expert_actions(name, actions), n, seconds)
 
 
 def numpy_batch(n: int, seconds: float) -> float:
@@ -175,6 +185,11 @@ def main() -> None:
     for n in (1024,) + (() if args.quick else (4096,)):
         rust, numpy = core_batch(n, 0, t, SAME_MODEL, "colreg-apf"), numpy_batch(n, t)
         print(f"| {n} | {rust:,.0f} | {numpy:,.0f} | {rust / numpy:.2f}× |")
+    print(f"\nCost of one decision per environment, N = 1024, RAYON_NUM_THREADS={threads}:\n")
+    print("| planner | µs per decision |")
+    print("|---|---|")
+    for name in EXPERTS:
+        print(f"| `{name}` | {expert_cost(name, 1024, t):.2f} |")
     if args.ppo_steps > 0:
         sps, share = ppo_env_share(args.ppo_steps)
         print(

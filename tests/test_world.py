@@ -112,7 +112,14 @@ def test_bank_files_round_trip(tmp_path: os.PathLike[str]) -> None:
 
 def test_names_are_listed() -> None:
     assert set(builtin_scenarios()) == {"paper-overtaking", "paper-head-on", "paper-free"}
-    assert set(planner_methods()) == {"balance", "khatib-apf", "gecui-apf", "colreg-apf", "colreg-apf-r2"}
+    assert set(planner_methods()) == {
+        "balance",
+        "khatib-apf",
+        "gecui-apf",
+        "colreg-apf",
+        "colreg-apf-r2",
+        "vo",
+    }
 
 
 def test_otter_model_runs_the_paper_scenario() -> None:

@@ -23,6 +23,7 @@ pub mod scenario;
 pub mod sensors;
 pub mod traffic;
 pub mod vessel;
+pub mod vo;
 pub mod world;
 
 pub use error::{Error, Result};

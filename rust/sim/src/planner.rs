@@ -52,16 +52,19 @@ pub enum Method {
     ColregApf,
     /// Eq. 10 with the Rule 2(b) exception: to port where the starboard passage is blocked.
     ColregApfR2,
+    /// COLREGs-constrained velocity obstacles ([`crate::vo`]).
+    Vo,
 }
 
 impl Method {
     /// All methods, in a fixed order.
-    pub const ALL: [Method; 5] = [
+    pub const ALL: [Method; 6] = [
         Method::Balance,
         Method::KhatibApf,
         Method::GecuiApf,
         Method::ColregApf,
         Method::ColregApfR2,
+        Method::Vo,
     ];
 
     /// The name used in scenario files and on the Python side.
@@ -72,6 +75,7 @@ impl Method {
             Method::GecuiApf => "gecui-apf",
             Method::ColregApf => "colreg-apf",
             Method::ColregApfR2 => "colreg-apf-r2",
+            Method::Vo => "vo",
         }
     }
 
@@ -179,6 +183,8 @@ pub struct OwnShip {
     pub d_rate: f64,
     /// Lane offset, m, positive to port.
     pub lane_offset: f64,
+    /// Heading of the channel in the vessel's direction of travel, rad.
+    pub channel_heading: f64,
 }
 
 /// A repulsive force, or the verdict that a collision can no longer be avoided by braking.
@@ -290,13 +296,16 @@ pub fn repulsion_offset(k_a: f64, psi_b: f64, f_rep: Vec2) -> f64 {
 
 /// One planning step of `method` for `own` among `obstacles`.
 pub fn plan(p: &ApfParams, method: Method, own: &OwnShip, obstacles: &[ObstacleView]) -> Decision {
+    if method == Method::Vo {
+        return crate::vo::plan_vo(p, own, own.channel_heading, obstacles);
+    }
     let bal = balance_turn(p, own);
     let psi_b = own.heading + bal;
     let mut force = Vec2::ZERO;
     let mut unavoidable = false;
     let mut port = false;
     match method {
-        Method::Balance => {}
+        Method::Balance | Method::Vo => {}
         Method::KhatibApf => {
             for ob in obstacles {
                 force += static_repulsion(p, own, ob);
@@ -354,6 +363,7 @@ mod tests {
             d_right: 50.0,
             d_rate: 0.0,
             lane_offset: 0.0,
+            channel_heading: 0.0,
         }
     }
 

@@ -489,6 +489,7 @@ impl World {
             d_right: m.right,
             d_rate: m.rate,
             lane_offset: lane,
+            channel_heading: self.probes[k].frame.tangent_heading + if downstream { 0.0 } else { std::f64::consts::PI },
         }
     }
 

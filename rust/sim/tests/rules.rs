@@ -606,3 +606,46 @@ fn colreg_apf_r2_passes_a_blocked_shoal_to_port_and_is_colreg_apf_elsewhere() {
         assert!(b.done());
     }
 }
+
+#[test]
+fn vo_passes_head_on_port_to_port_and_clear_of_obstacles_banks_and_overtakers() {
+    // Head-on, the oncoming ship on the track: port to port, safely.
+    let (world, e) = run(
+        serde_json::json!({
+            "river": straight(),
+            "asv": {"station": 100.0},
+            "targets": [{"station": 700.0, "direction": "upstream", "speed": 1.5}],
+            "sim": {"max_time": 400.0},
+        }),
+        Method::Vo,
+    );
+    assert_eq!(world.end(), Some(EndReason::TimeLimit), "{e:?}");
+    assert_eq!(e.encounter, Encounter::HeadOn);
+    assert_eq!(e.verdicts.rule_14, Some(true), "{e:?}");
+    // A static obstacle on the track, in a channel 60 m wide: around it, and into no bank.
+    let (world, e) = run(
+        serde_json::json!({
+            "river": {"kind": "generated", "seed": 4, "length": 1500.0, "width_min": 60.0,
+                      "width_max": 62.0, "max_curvature": 0.0002},
+            "asv": {"station": 100.0},
+            "obstacles": [{"station": 400.0, "offset": 0.0, "radius": 6.0}],
+            "sim": {"max_time": 400.0},
+        }),
+        Method::Vo,
+    );
+    assert_eq!(world.end(), Some(EndReason::TimeLimit), "{e:?}");
+    assert!(e.min_distance >= 5.0, "{e:?}");
+    // A faster ship overtaking 12 m off the starboard side: it does not turn into it.
+    let (world, e) = run(
+        serde_json::json!({
+            "river": straight(),
+            "asv": {"station": 300.0},
+            "targets": [{"station": 150.0, "offset": -12.0, "lane_offset": -12.0, "speed": 4.0}],
+            "sim": {"max_time": 300.0},
+        }),
+        Method::Vo,
+    );
+    assert_eq!(world.end(), Some(EndReason::TimeLimit), "{e:?}");
+    assert_eq!(e.encounter, Encounter::Overtaken);
+    assert!(e.min_distance >= 5.0, "{e:?}");
+}

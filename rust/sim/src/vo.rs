@@ -1,0 +1,141 @@
+//! `vo`: a COLREGs-constrained velocity-obstacle heading planner, in the manner of Y. Kuwata,
+//! M. T. Wolf, D. Zarzhitsky and T. L. Huntsberger, "Safe maritime autonomous navigation with
+//! COLREGS, using velocity obstacles", IEEE Journal of Oceanic Engineering 39(1): 110–119, 2014.
+//!
+//! Every control step, for candidate headings `θ` at [`HEADING_STEP`] about the balance heading
+//! `ψ_b` (within ±[`HEADING_SPAN`]), at the vessel's present speed:
+//! - **velocity obstacles**: `θ` is inadmissible if, at constant velocities, the hulls of the
+//!   vessel and some contact come within `d_0` of each other within [`HORIZON`];
+//! - **COLREGs**: against a contact the two are closing on with risk of collision (closest
+//!   approach within [`HORIZON`] and nearer than `d_0 +` [`RISK_MARGIN`]), `θ` is inadmissible if
+//!   it passes a head-on contact (opposite directions along the channel) on the wrong side — the
+//!   contact not on the vessel's port side at the closest approach (Rule 14) — or crosses ahead of
+//!   a crossing contact on the vessel's starboard side (Rule 15);
+//! - **banks**: `θ` is inadmissible if sailing it for [`BANK_HORIZON`] would take the hull within
+//!   `d_0` of a bank, the lateral displacement `u sin(θ − channel heading)` against the present
+//!   bank distances (the river frame's reading of the banks).
+//!
+//! The planner takes the admissible heading nearest `ψ_b` (ties to starboard). With none
+//! admissible it drops the COLREGs constraints, then takes the heading whose first contact is
+//! latest, and reports `unavoidable`. The heading change is saturated to `max_turn` per step.
+//! Contacts are classified against the channel heading, not by open-water bow sectors.
+
+use crate::geom::{Vec2, cross, unit, wrap_angle};
+use crate::planner::{ApfParams, Decision, ObstacleView, OwnShip, balance_turn};
+
+/// Look-ahead for the velocity obstacles and the COLREGs constraints, s.
+pub const HORIZON: f64 = 60.0;
+/// Look-ahead for the banks, s.
+pub const BANK_HORIZON: f64 = 15.0;
+/// Spacing of the candidate headings, rad (5°).
+pub const HEADING_STEP: f64 = 5.0 * std::f64::consts::PI / 180.0;
+/// Candidate headings reach this far either side of the balance heading, rad (60°).
+pub const HEADING_SPAN: f64 = 60.0 * std::f64::consts::PI / 180.0;
+/// A closest approach nearer than `d_0` plus this is a risk of collision, m.
+pub const RISK_MARGIN: f64 = 20.0;
+/// Number of candidate headings: `ψ_b` and [`HEADING_SPAN`] / [`HEADING_STEP`] either side.
+const CANDIDATES: usize = 2 * 12 + 1;
+/// Speed below which a contact is static (no COLREGs constraint), m/s.
+const STATIC_SPEED: f64 = 0.05;
+
+/// Relative motion of a contact: time and gap between the hulls at the closest approach within
+/// `[0, horizon]`, and the first time the gap falls to `gap`, if it does within the horizon.
+fn approach(rel: Vec2, v_rel: Vec2, radii: f64, gap: f64, horizon: f64) -> (f64, f64, Option<f64>) {
+    let vv = v_rel.length_squared();
+    let t_cpa = if vv > 0.0 {
+        (-rel.dot(v_rel) / vv).clamp(0.0, horizon)
+    } else {
+        0.0
+    };
+    let miss = (rel + v_rel * t_cpa).length() - radii;
+    // |rel + v t| = radii + gap: the smaller root.
+    let r = radii + gap;
+    let (b, c) = (rel.dot(v_rel), rel.length_squared() - r * r);
+    let hit = if c <= 0.0 {
+        Some(0.0)
+    } else if vv > 0.0 && b < 0.0 && b * b - vv * c >= 0.0 {
+        Some((-b - (b * b - vv * c).sqrt()) / vv).filter(|t| *t <= horizon)
+    } else {
+        None
+    };
+    (t_cpa, miss, hit)
+}
+
+/// One planning step of `vo` for `own`, whose channel heading (in its own direction of travel) is
+/// `channel`, among `obstacles`.
+pub fn plan_vo(p: &ApfParams, own: &OwnShip, channel: f64, obstacles: &[ObstacleView]) -> Decision {
+    let bal = balance_turn(p, own);
+    let psi_b = own.heading + bal;
+    let speed = own.velocity.length();
+    let along = unit(channel);
+    // Candidates nearest first, starboard before port at equal distance.
+    let candidates = (0..CANDIDATES).map(|k| {
+        let d = k.div_ceil(2) as f64 * HEADING_STEP;
+        if k % 2 == 1 { psi_b - d } else { psi_b + d }
+    });
+    let own_course = if speed > 0.0 {
+        own.velocity / speed
+    } else {
+        unit(own.heading)
+    };
+    let judge = |theta: f64, colregs: bool| -> (bool, f64) {
+        let v = unit(theta) * speed;
+        // Banks: the lateral displacement over the bank horizon (positive to port).
+        let lateral = speed * (theta - channel).sin() * BANK_HORIZON;
+        let room = own.radius + p.d_0;
+        let mut ok = lateral < own.d_left - room && -lateral < own.d_right - room;
+        let mut first = f64::INFINITY;
+        for ob in obstacles {
+            let rel = ob.position - own.position;
+            let radii = own.radius + ob.radius;
+            let (t_cpa, _, hit) = approach(rel, ob.velocity - v, radii, p.d_0, HORIZON);
+            if let Some(t) = hit {
+                ok = false;
+                first = first.min(t);
+            }
+            if !colregs || ob.velocity.length() < STATIC_SPEED {
+                continue;
+            }
+            // Risk judged on the present course; the side on the candidate's.
+            let (_, miss_now, _) = approach(rel, ob.velocity - own.velocity, radii, 0.0, HORIZON);
+            if miss_now >= p.d_0 + RISK_MARGIN || rel.dot(own.velocity - ob.velocity) <= 0.0 {
+                continue;
+            }
+            let at_cpa = rel + (ob.velocity - v) * t_cpa;
+            let (u_ob, c_ob) = (ob.velocity.dot(along), cross(along, ob.velocity));
+            if u_ob < 0.0 && u_ob.abs() >= c_ob.abs() {
+                // Head-on: the contact on the port side at the closest approach (Rule 14).
+                ok &= cross(unit(theta), at_cpa) > 0.0;
+            } else if c_ob.abs() > u_ob.abs() && cross(own_course, rel) < 0.0 {
+                // Crossing from starboard: pass astern of it, never ahead (Rule 15).
+                let course = ob.velocity.normalize_or_zero();
+                ok &= (-at_cpa).dot(course) < 0.0;
+            }
+        }
+        (ok, first)
+    };
+    let chosen = candidates
+        .clone()
+        .find(|t| judge(*t, true).0)
+        .or_else(|| candidates.clone().find(|t| judge(*t, false).0));
+    let (theta, unavoidable) = match chosen {
+        Some(t) => (t, false),
+        None => {
+            let latest = candidates
+                .map(|t| (t, judge(t, false).1))
+                .fold(
+                    (psi_b, f64::NEG_INFINITY),
+                    |best, c| if c.1 > best.1 { c } else { best },
+                );
+            (latest.0, true)
+        }
+    };
+    let turn = wrap_angle(theta - own.heading).clamp(-p.max_turn, p.max_turn);
+    Decision {
+        heading_command: own.heading + turn,
+        turn,
+        balance_turn: bal,
+        offset: theta - psi_b,
+        unavoidable,
+    }
+}
