@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import asv_gym
-from asv_gym import River, World, make_world
+from asv_gym import River, World, _core, make_world
 
 
 def scenario(**sections: object) -> dict[str, object]:
@@ -135,3 +135,11 @@ def test_no_panic_reaches_python(spec: dict[str, object], needle: str) -> None:
         with pytest.raises((ValueError, TypeError)) as info:
             build(spec)
         assert needle in str(info.value)
+
+
+def test_a_physics_step_that_does_not_divide_the_control_period_names_both_fields() -> None:
+    # Found by the scenario property test: only `sim.dt` was set, and the error must name it.
+    spec = _core.builtin_scenario("paper-head-on")
+    spec["sim"]["dt"] = 0.09375
+    with pytest.raises(ValueError, match=r"sim\.control_dt.*sim\.dt"):
+        World(spec)

@@ -75,7 +75,7 @@ impl SimParams {
             return Err(Error::invalid(
                 format!("{prefix}max_time"),
                 self.max_time,
-                format!("needs more than 10^8 physics steps of dt = {}", self.dt),
+                format!("needs more than 10^8 physics steps of `{prefix}dt` = {}", self.dt),
             ));
         }
         let n = self.control_dt / self.dt;
@@ -83,14 +83,14 @@ impl SimParams {
             return Err(Error::invalid(
                 format!("{prefix}control_dt"),
                 self.control_dt,
-                format!("must be a whole multiple of dt ({})", self.dt),
+                format!("must be a whole multiple of `{prefix}dt` ({})", self.dt),
             ));
         }
         if n > 10_000.0 {
             return Err(Error::invalid(
                 format!("{prefix}control_dt"),
                 self.control_dt,
-                "needs more than 10000 physics steps",
+                format!("needs more than 10000 physics steps of `{prefix}dt` = {}", self.dt),
             ));
         }
         Ok(())
