@@ -1,6 +1,6 @@
-"""Behaviour cloning and DAgger from the batched COLREGs-APF expert.
+"""Behaviour cloning and DAgger from a batched expert (the COLREGs-APF rule by default).
 
-    python baselines/bc_dagger.py --iterations 6 --out runs/dagger
+    python baselines/bc_dagger.py --iterations 6 --out runs/dagger [--expert vo]
 
 Iteration 0 rolls the expert itself through a vector env and records (observation, expert action)
 pairs; each later iteration rolls the learned policy (DAgger) and labels the states it visits
@@ -19,16 +19,19 @@ import numpy as np
 import torch
 from stable_baselines3 import PPO
 
+from asv_gym.env import EXPERTS
 from asv_gym.sb3 import RiverVecEnv
 from asv_gym.vector import RiverVectorEnv
 
 
-def rollout(venv: RiverVectorEnv, model: PPO | None, steps: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+def rollout(
+    venv: RiverVectorEnv, model: PPO | None, steps: int, seed: int, expert_name: str = "colreg-apf"
+) -> tuple[np.ndarray, np.ndarray]:
     """States visited by the expert (``model`` None) or the learner, labelled by the expert."""
     obs, _ = venv.reset(seed=seed)
     xs, ys = [], []
     for _ in range(steps):
-        expert = venv.expert_actions("colreg-apf")
+        expert = venv.expert_actions(expert_name)
         xs.append(obs.copy())
         ys.append(expert.copy())
         if model is None:
@@ -68,6 +71,7 @@ def main() -> None:
     parser.add_argument("--epochs", type=int, default=8)
     parser.add_argument("--out", default="runs/dagger")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--expert", choices=EXPERTS, default="colreg-apf", help="the planner imitated")
     args = parser.parse_args()
 
     torch.set_num_threads(1)
@@ -77,12 +81,12 @@ def main() -> None:
     model = PPO(
         "MlpPolicy", RiverVecEnv(1), policy_kwargs={"net_arch": [128, 128]}, seed=args.seed, device="cpu"
     )
-    x, y = rollout(venv, None, args.steps, args.seed)
+    x, y = rollout(venv, None, args.steps, args.seed, args.expert)
     for it in range(args.iterations + 1):
         loss = fit(model, x, y, args.epochs, args.seed + it)
         print(f"iteration {it}: {len(x)} samples, mse {loss:.4f}", flush=True)
         if it < args.iterations:
-            xi, yi = rollout(venv, model, args.steps, args.seed + 1000 * (it + 1))
+            xi, yi = rollout(venv, model, args.steps, args.seed + 1000 * (it + 1), args.expert)
             x, y = np.concatenate([x, xi]), np.concatenate([y, yi])
     model.save(os.path.join(args.out, "model.zip"))
     print(f"saved {args.out}/model.zip")
