@@ -19,6 +19,7 @@ pub mod geom;
 pub mod planner;
 pub mod render;
 pub mod river;
+pub mod sbmpc;
 pub mod scenario;
 pub mod sensors;
 pub mod traffic;

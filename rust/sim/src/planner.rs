@@ -54,17 +54,20 @@ pub enum Method {
     ColregApfR2,
     /// COLREGs-constrained velocity obstacles ([`crate::vo`]).
     Vo,
+    /// Scenario-based model predictive control ([`crate::sbmpc`]).
+    Sbmpc,
 }
 
 impl Method {
     /// All methods, in a fixed order.
-    pub const ALL: [Method; 6] = [
+    pub const ALL: [Method; 7] = [
         Method::Balance,
         Method::KhatibApf,
         Method::GecuiApf,
         Method::ColregApf,
         Method::ColregApfR2,
         Method::Vo,
+        Method::Sbmpc,
     ];
 
     /// The name used in scenario files and on the Python side.
@@ -76,6 +79,7 @@ impl Method {
             Method::ColregApf => "colreg-apf",
             Method::ColregApfR2 => "colreg-apf-r2",
             Method::Vo => "vo",
+            Method::Sbmpc => "sbmpc",
         }
     }
 
@@ -296,8 +300,10 @@ pub fn repulsion_offset(k_a: f64, psi_b: f64, f_rep: Vec2) -> f64 {
 
 /// One planning step of `method` for `own` among `obstacles`.
 pub fn plan(p: &ApfParams, method: Method, own: &OwnShip, obstacles: &[ObstacleView]) -> Decision {
-    if method == Method::Vo {
-        return crate::vo::plan_vo(p, own, own.channel_heading, obstacles);
+    match method {
+        Method::Vo => return crate::vo::plan_vo(p, own, own.channel_heading, obstacles),
+        Method::Sbmpc => return crate::sbmpc::plan_sbmpc(p, own, own.channel_heading, obstacles),
+        _ => {}
     }
     let bal = balance_turn(p, own);
     let psi_b = own.heading + bal;
@@ -305,7 +311,7 @@ pub fn plan(p: &ApfParams, method: Method, own: &OwnShip, obstacles: &[ObstacleV
     let mut unavoidable = false;
     let mut port = false;
     match method {
-        Method::Balance | Method::Vo => {}
+        Method::Balance | Method::Vo | Method::Sbmpc => {}
         Method::KhatibApf => {
             for ob in obstacles {
                 force += static_repulsion(p, own, ob);

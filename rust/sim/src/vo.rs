@@ -61,6 +61,45 @@ fn approach(rel: Vec2, v_rel: Vec2, radii: f64, gap: f64, horizon: f64) -> (f64,
     (t_cpa, miss, hit)
 }
 
+/// Whether sailing `theta` for `horizon` keeps the hull of `own` (with channel heading `channel`)
+/// `d_0` clear of both banks: its lateral displacement `u sin(θ − channel) · horizon` (positive to
+/// port) against the present bank distances.
+pub(crate) fn clear_of_banks(p: &ApfParams, own: &OwnShip, channel: f64, theta: f64, horizon: f64) -> bool {
+    let lateral = own.velocity.length() * (theta - channel).sin() * horizon;
+    let room = own.radius + p.d_0;
+    lateral < own.d_left - room && -lateral < own.d_right - room
+}
+
+/// Whether heading `theta` (at the present speed) breaks a rule towards `ob`: with a risk of
+/// collision on the present course (closing, a closest approach within [`HORIZON`] nearer than
+/// `d_0 +` [`RISK_MARGIN`]), passing a head-on contact (opposite direction along the channel,
+/// unit vector `along`) with it not on the port side at the closest approach (Rule 14), or
+/// crossing ahead of a crossing contact on the starboard side (Rule 15). Static contacts have no
+/// rule.
+pub(crate) fn breaks_colregs(p: &ApfParams, own: &OwnShip, along: Vec2, theta: f64, ob: &ObstacleView) -> bool {
+    if ob.velocity.length() < STATIC_SPEED {
+        return false;
+    }
+    let rel = ob.position - own.position;
+    let radii = own.radius + ob.radius;
+    let (_, miss_now, _) = approach(rel, ob.velocity - own.velocity, radii, 0.0, HORIZON);
+    if miss_now >= p.d_0 + RISK_MARGIN || rel.dot(own.velocity - ob.velocity) <= 0.0 {
+        return false;
+    }
+    let v = unit(theta) * own.velocity.length();
+    let (t_cpa, _, _) = approach(rel, ob.velocity - v, radii, 0.0, HORIZON);
+    let at_cpa = rel + (ob.velocity - v) * t_cpa;
+    let (u_ob, c_ob) = (ob.velocity.dot(along), cross(along, ob.velocity));
+    let own_course = own.velocity.normalize_or_zero();
+    if u_ob < 0.0 && u_ob.abs() >= c_ob.abs() {
+        cross(unit(theta), at_cpa) <= 0.0
+    } else if c_ob.abs() > u_ob.abs() && cross(own_course, rel) < 0.0 {
+        (-at_cpa).dot(ob.velocity.normalize_or_zero()) >= 0.0
+    } else {
+        false
+    }
+}
+
 /// One planning step of `vo` for `own`, whose channel heading (in its own direction of travel) is
 /// `channel`, among `obstacles`.
 pub fn plan_vo(p: &ApfParams, own: &OwnShip, channel: f64, obstacles: &[ObstacleView]) -> Decision {
@@ -73,43 +112,19 @@ pub fn plan_vo(p: &ApfParams, own: &OwnShip, channel: f64, obstacles: &[Obstacle
         let d = k.div_ceil(2) as f64 * HEADING_STEP;
         if k % 2 == 1 { psi_b - d } else { psi_b + d }
     });
-    let own_course = if speed > 0.0 {
-        own.velocity / speed
-    } else {
-        unit(own.heading)
-    };
     let judge = |theta: f64, colregs: bool| -> (bool, f64) {
         let v = unit(theta) * speed;
-        // Banks: the lateral displacement over the bank horizon (positive to port).
-        let lateral = speed * (theta - channel).sin() * BANK_HORIZON;
-        let room = own.radius + p.d_0;
-        let mut ok = lateral < own.d_left - room && -lateral < own.d_right - room;
+        let mut ok = clear_of_banks(p, own, channel, theta, BANK_HORIZON);
         let mut first = f64::INFINITY;
         for ob in obstacles {
             let rel = ob.position - own.position;
-            let radii = own.radius + ob.radius;
-            let (t_cpa, _, hit) = approach(rel, ob.velocity - v, radii, p.d_0, HORIZON);
+            let (_, _, hit) = approach(rel, ob.velocity - v, own.radius + ob.radius, p.d_0, HORIZON);
             if let Some(t) = hit {
                 ok = false;
                 first = first.min(t);
             }
-            if !colregs || ob.velocity.length() < STATIC_SPEED {
-                continue;
-            }
-            // Risk judged on the present course; the side on the candidate's.
-            let (_, miss_now, _) = approach(rel, ob.velocity - own.velocity, radii, 0.0, HORIZON);
-            if miss_now >= p.d_0 + RISK_MARGIN || rel.dot(own.velocity - ob.velocity) <= 0.0 {
-                continue;
-            }
-            let at_cpa = rel + (ob.velocity - v) * t_cpa;
-            let (u_ob, c_ob) = (ob.velocity.dot(along), cross(along, ob.velocity));
-            if u_ob < 0.0 && u_ob.abs() >= c_ob.abs() {
-                // Head-on: the contact on the port side at the closest approach (Rule 14).
-                ok &= cross(unit(theta), at_cpa) > 0.0;
-            } else if c_ob.abs() > u_ob.abs() && cross(own_course, rel) < 0.0 {
-                // Crossing from starboard: pass astern of it, never ahead (Rule 15).
-                let course = ob.velocity.normalize_or_zero();
-                ok &= (-at_cpa).dot(course) < 0.0;
+            if colregs && breaks_colregs(p, own, along, theta, ob) {
+                ok = false;
             }
         }
         (ok, first)

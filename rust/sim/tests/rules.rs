@@ -608,7 +608,13 @@ fn colreg_apf_r2_passes_a_blocked_shoal_to_port_and_is_colreg_apf_elsewhere() {
 }
 
 #[test]
-fn vo_passes_head_on_port_to_port_and_clear_of_obstacles_banks_and_overtakers() {
+fn vo_and_sbmpc_pass_head_on_port_to_port_and_clear_of_obstacles_banks_and_overtakers() {
+    for method in [Method::Vo, Method::Sbmpc] {
+        passes_port_to_port_and_clear(method);
+    }
+}
+
+fn passes_port_to_port_and_clear(method: Method) {
     // Head-on, the oncoming ship on the track: port to port, safely.
     let (world, e) = run(
         serde_json::json!({
@@ -617,7 +623,7 @@ fn vo_passes_head_on_port_to_port_and_clear_of_obstacles_banks_and_overtakers() 
             "targets": [{"station": 700.0, "direction": "upstream", "speed": 1.5}],
             "sim": {"max_time": 400.0},
         }),
-        Method::Vo,
+        method,
     );
     assert_eq!(world.end(), Some(EndReason::TimeLimit), "{e:?}");
     assert_eq!(e.encounter, Encounter::HeadOn);
@@ -631,7 +637,7 @@ fn vo_passes_head_on_port_to_port_and_clear_of_obstacles_banks_and_overtakers() 
             "obstacles": [{"station": 400.0, "offset": 0.0, "radius": 6.0}],
             "sim": {"max_time": 400.0},
         }),
-        Method::Vo,
+        method,
     );
     assert_eq!(world.end(), Some(EndReason::TimeLimit), "{e:?}");
     assert!(e.min_distance >= 5.0, "{e:?}");
@@ -643,7 +649,7 @@ fn vo_passes_head_on_port_to_port_and_clear_of_obstacles_banks_and_overtakers() 
             "targets": [{"station": 150.0, "offset": -12.0, "lane_offset": -12.0, "speed": 4.0}],
             "sim": {"max_time": 300.0},
         }),
-        Method::Vo,
+        method,
     );
     assert_eq!(world.end(), Some(EndReason::TimeLimit), "{e:?}");
     assert_eq!(e.encounter, Encounter::Overtaken);

@@ -1,0 +1,107 @@
+//! `sbmpc`: scenario-based model predictive control, in the manner of T. A. Johansen, T. Perez
+//! and A. Cristofaro, "Ship collision avoidance and COLREGS compliance using simulation-based
+//! control behavior selection with predictive hazard assessment", IEEE Transactions on
+//! Intelligent Transportation Systems 17(12): 3407–3422, 2016.
+//!
+//! Every control step, each of a fixed set of course offsets `χ` (the paper's −90° … 90° in 15°
+//! steps) about the balance heading `ψ_b` is simulated ahead over [`HORIZON`], sampled every
+//! [`SAMPLE`], against constant-velocity predictions of every contact, at the vessel's present
+//! speed (its speed is not a control here). Each scenario costs
+//!
+//! `H(χ) = max_i max_t [ C_i R_i(t) + κ μ_i ] + f(χ)`,
+//!
+//! - `R_i(t) = (d_safe / d_i(t))^q / t^p` while the gap `d_i(t)` between the hulls is within
+//!   `d_safe = d_0 +` [`SAFE_MARGIN`] (p = [`P`], q = [`Q`]), and `C_i = K_COLL |v − v_i|²`;
+//! - `μ_i = 1` where the scenario breaks Rule 14 or 15 towards contact `i` (the test `vo` uses,
+//!   [`crate::vo`]), weighted `κ =` [`KAPPA`];
+//! - `f(χ) = k χ²`, with `k =` [`K_STARBOARD`] for a starboard offset and [`K_PORT`] for a port
+//!   one, so that a starboard alteration is preferred, as Rules 14–17 ask;
+//!
+//! and a scenario that would take the hull within `d_0` of a bank within [`BANK_HORIZON`] is not
+//! taken (the bank test `vo` uses). The cheapest is applied, saturated to `max_turn` per step;
+//! `unavoidable` says every admissible scenario meets a contact.
+
+use crate::geom::unit;
+use crate::planner::{ApfParams, Decision, ObstacleView, OwnShip, balance_turn};
+use crate::vo::{breaks_colregs, clear_of_banks};
+
+/// Look-ahead of each scenario, s.
+pub const HORIZON: f64 = 60.0;
+/// Sampling of each scenario, s.
+pub const SAMPLE: f64 = 2.0;
+/// Look-ahead for the banks, s.
+pub const BANK_HORIZON: f64 = 15.0;
+/// The safety distance `d_safe` is `d_0` plus this, m.
+pub const SAFE_MARGIN: f64 = 15.0;
+/// Exponents of the collision risk's time and distance factors (Johansen et al.'s p and q).
+pub const P: f64 = 1.0;
+pub const Q: f64 = 4.0;
+/// Collision cost per (m/s)² of relative speed.
+pub const K_COLL: f64 = 0.5;
+/// Cost of breaking Rule 14 or 15 towards one contact.
+pub const KAPPA: f64 = 3.0;
+/// Deviation cost per rad² of a starboard offset and of a port one.
+pub const K_STARBOARD: f64 = 1.0;
+pub const K_PORT: f64 = 2.0;
+/// The course offsets, degrees.
+pub const OFFSETS_DEG: [f64; 13] = [
+    -90.0, -75.0, -60.0, -45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0,
+];
+
+/// One planning step of `sbmpc` for `own`, whose channel heading (in its own direction of
+/// travel) is `channel`, among `obstacles`.
+pub fn plan_sbmpc(p: &ApfParams, own: &OwnShip, channel: f64, obstacles: &[ObstacleView]) -> Decision {
+    let bal = balance_turn(p, own);
+    let psi_b = own.heading + bal;
+    let speed = own.velocity.length();
+    let along = unit(channel);
+    let d_safe = p.d_0 + SAFE_MARGIN;
+    let steps = (HORIZON / SAMPLE).round() as usize;
+    // (cost, whether it meets a contact, offset), cheapest so far.
+    let mut best: Option<(f64, bool, f64)> = None;
+    for chi in OFFSETS_DEG.map(f64::to_radians) {
+        let theta = psi_b + chi;
+        if !clear_of_banks(p, own, channel, theta, BANK_HORIZON) {
+            continue;
+        }
+        let v = unit(theta) * speed;
+        let mut hazard: f64 = 0.0;
+        let mut meets = false;
+        for ob in obstacles {
+            let rel = ob.position - own.position;
+            let v_rel = ob.velocity - v;
+            let radii = own.radius + ob.radius;
+            let cost = K_COLL * v_rel.length_squared();
+            let mut risk: f64 = 0.0;
+            for k in 1..=steps {
+                let t = k as f64 * SAMPLE;
+                let gap = (rel + v_rel * t).length() - radii;
+                meets |= gap <= 0.0;
+                if gap <= d_safe {
+                    risk = risk.max((d_safe / gap.max(0.1)).powf(Q) / t.powf(P));
+                }
+            }
+            let colregs = if breaks_colregs(p, own, along, theta, ob) {
+                KAPPA
+            } else {
+                0.0
+            };
+            hazard = hazard.max(cost * risk + colregs);
+        }
+        let k = if chi < 0.0 { K_STARBOARD } else { K_PORT };
+        let total = hazard + k * chi * chi;
+        if best.is_none_or(|(c, _, _)| total < c) {
+            best = Some((total, meets, chi));
+        }
+    }
+    // With every scenario into a bank, the least turn towards the wider side.
+    let (_, unavoidable, chi) = best.unwrap_or((0.0, true, if own.d_left > own.d_right { 0.2 } else { -0.2 }));
+    let turn = crate::geom::wrap_angle(psi_b + chi - own.heading).clamp(-p.max_turn, p.max_turn);
+    Decision {
+        heading_command: own.heading + turn,
+        turn,
+        balance_turn: bal,
+        offset: chi,
+        unavoidable,
+    }
+}
