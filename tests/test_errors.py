@@ -29,6 +29,9 @@ BAD_SCENARIOS = [
     (scenario(river={"kind": "lake"}), "lake"),
     (scenario(sim={"dt": 0.3}), "sim.control_dt"),
     (scenario(asv={"position": [0.0, 400.0]}), "asv.position"),
+    # Placed by station and offset, the error names those (found by the property test).
+    (scenario(asv={"position": None, "station": 50.0, "offset": 1000.0}), "asv.offset"),
+    (scenario(targets=[{"station": 500.0, "offset": -1000.0, "speed": 1.0}]), "targets[0].offset"),
     (scenario(obstacles=[{"position": [440.0, -216.5], "radius": -5.0}]), "obstacles[0].radius"),
     (scenario(targets=[{"station": 99999.0, "speed": 1.0}]), "targets[0].station"),
     (scenario(targets=[{"station": 500.0, "speed": math.inf}]), "targets[0].speed"),

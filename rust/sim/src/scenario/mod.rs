@@ -101,6 +101,16 @@ fn place(position: Option<[f64; 2]>, station: Option<f64>, offset: f64) -> Place
 }
 
 impl Placement {
+    /// The fields that placed the point, for an error about where it lies: `position`, or
+    /// `station` and `offset`.
+    fn fields(&self, field: &str) -> String {
+        if self.position.is_some() {
+            format!("{field}.position")
+        } else {
+            format!("{field}.station`, `{field}.offset")
+        }
+    }
+
     fn resolve(&self, field: &str, river: &River, default_station: f64) -> Result<Vec2> {
         if let Some([x, y]) = self.position {
             within(&format!("{field}.position[0]"), x, -MAX_COORDINATE, MAX_COORDINATE)?;
@@ -458,8 +468,9 @@ impl Scenario {
     pub fn build_on(&self, river: Arc<River>) -> Result<World> {
         self.validate()?;
         let a = &self.asv;
-        let p = place(a.position, a.station, a.offset).resolve("asv", &river, 10.0)?;
-        check_in_water("asv.position", &river, p, a.radius)?;
+        let at = place(a.position, a.station, a.offset);
+        let p = at.resolve("asv", &river, 10.0)?;
+        check_in_water(&at.fields("asv"), &river, p, a.radius)?;
         let psi = a
             .heading_deg
             .map(deg)
@@ -470,11 +481,12 @@ impl Scenario {
         let mut obstacles = Vec::with_capacity(self.obstacles.len());
         for (i, o) in self.obstacles.iter().enumerate() {
             let field = format!("obstacles[{i}]");
-            let q = place(o.position, o.station, o.offset).resolve(&field, &river, river.length() / 2.0)?;
-            check_in_water(&format!("{field}.position"), &river, q, 0.0)?;
+            let at = place(o.position, o.station, o.offset);
+            let q = at.resolve(&field, &river, river.length() / 2.0)?;
+            check_in_water(&at.fields(&field), &river, q, 0.0)?;
             if (q - p).length() <= o.radius + a.radius {
                 return Err(Error::invalid(
-                    format!("{field}.position"),
+                    at.fields(&field),
                     format!("[{:.3}, {:.3}]", q.x, q.y),
                     "overlaps the ASV at the start",
                 ));
@@ -488,11 +500,12 @@ impl Scenario {
         let mut targets = Vec::with_capacity(self.targets.len());
         for (i, t) in self.targets.iter().enumerate() {
             let field = format!("targets[{i}]");
-            let q = place(t.position, t.station, t.offset).resolve(&field, &river, river.length() / 2.0)?;
-            check_in_water(&format!("{field}.position"), &river, q, t.radius)?;
+            let at = place(t.position, t.station, t.offset);
+            let q = at.resolve(&field, &river, river.length() / 2.0)?;
+            check_in_water(&at.fields(&field), &river, q, t.radius)?;
             if (q - p).length() <= t.radius + a.radius {
                 return Err(Error::invalid(
-                    format!("{field}.position"),
+                    at.fields(&field),
                     format!("[{:.3}, {:.3}]", q.x, q.y),
                     "overlaps the ASV at the start",
                 ));
