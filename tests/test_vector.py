@@ -90,7 +90,9 @@ def test_an_env_computes_the_same_in_any_batch_size() -> None:
         assert (rb[3], tb[3], ub[3]) == (rs[0], ts[0], us[0])
 
 
-def trajectory_digest(threads: int) -> str:
+def trajectory_digest(threads: int, expert: str | None = None) -> str:
+    """A digest of a batch's trajectory under random actions, or under ``expert``'s."""
+    act = f"env.expert_actions({expert!r})" if expert else "rng.uniform(-1, 1, (16, 1)).astype(np.float32)"
     code = (
         "import hashlib, numpy as np\n"
         "from asv_gym.vector import RiverVectorEnv\n"
@@ -98,7 +100,7 @@ def trajectory_digest(threads: int) -> str:
         "h = hashlib.sha256(env.reset(seed=3)[0].tobytes())\n"
         "rng = np.random.default_rng(0)\n"
         "for _ in range(120):\n"
-        "    obs, r, te, tr, _ = env.step(rng.uniform(-1, 1, (16, 1)).astype(np.float32))\n"
+        f"    obs, r, te, tr, _ = env.step({act})\n"
         "    h.update(obs.tobytes()); h.update(r.tobytes()); h.update(te.tobytes()); h.update(tr.tobytes())\n"
         "print(h.hexdigest())\n"
     )
@@ -107,8 +109,9 @@ def trajectory_digest(threads: int) -> str:
     return out.stdout.strip()
 
 
-def test_results_do_not_depend_on_the_thread_count() -> None:
-    one, two = trajectory_digest(1), trajectory_digest(2)
+@pytest.mark.parametrize("expert", [None, "colreg-apf-r2", "vo", "sbmpc"])
+def test_results_do_not_depend_on_the_thread_count(expert: str | None) -> None:
+    one, two = trajectory_digest(1, expert), trajectory_digest(2, expert)
     assert len(one) == 64 and one == two
     assert one != hashlib.sha256(b"").hexdigest()
 
@@ -129,7 +132,8 @@ def test_reset_mask_resets_only_the_masked_envs() -> None:
         env.reset(options={"colour": 1})
 
 
-def test_batched_experts_equal_single_experts() -> None:
+@pytest.mark.parametrize("expert", asv_gym.env.EXPERTS)
+def test_batched_experts_equal_single_experts(expert: str) -> None:
     n = 4
     native = RiverVectorEnv(n, **SETTINGS)
     native.reset(seed=7)
@@ -137,10 +141,10 @@ def test_batched_experts_equal_single_experts() -> None:
     for i, env in enumerate(singles):
         env.reset(seed=7 + i)
     for _ in range(30):
-        batched = native.expert_actions("colreg-apf")
+        batched = native.expert_actions(expert)
         assert batched.shape == (n, 1) and native.action_space.contains(batched)
         for i, env in enumerate(singles):
-            np.testing.assert_array_equal(batched[i], env.expert_action("colreg-apf"))
+            np.testing.assert_array_equal(batched[i], env.expert_action(expert))
         native.step(batched)
         for i, env in enumerate(singles):
             _, _, te, tr, _ = env.step(batched[i])
