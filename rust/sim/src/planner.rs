@@ -5,6 +5,10 @@
 //! All planners are stateless functions of the present state, so an expert policy built on them
 //! gives the same action whether it runs in one world or a batch.
 //!
+//! [`plan`] also dispatches to the two planners that are not potential fields: the
+//! COLREGs-constrained velocity obstacles of [`crate::vo`] and the scenario-based MPC of
+//! [`crate::sbmpc`].
+//!
 //! The heading law, every control step:
 //! 1. balance control, a PD law on the bank distances:
 //!    `Δψ_bal = K_ott (D_L − D_R + 2 o) + K_dott d(D_L − D_R)/dt`, with `o` the lane offset
