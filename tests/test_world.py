@@ -119,6 +119,7 @@ def test_names_are_listed() -> None:
         "colreg-apf",
         "colreg-apf-r2",
         "vo",
+        "sbmpc",
     }
 
 
