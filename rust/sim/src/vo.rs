@@ -16,8 +16,9 @@
 //!   bank distances (the river frame's reading of the banks).
 //!
 //! The planner takes the admissible heading nearest `ψ_b` (ties to starboard). With none
-//! admissible it drops the COLREGs constraints, then takes the heading whose first contact is
-//! latest, and reports `unavoidable`. The heading change is saturated to `max_turn` per step.
+//! admissible it drops the COLREGs constraints; with none still, it takes a heading clear of the
+//! banks whose first contact is latest, and reports `unavoidable`. A heading that opens the range
+//! to a contact already within `d_0` is admissible against it. The heading change is saturated to `max_turn` per step.
 //! Contacts are classified against the channel heading, not by open-water bow sectors.
 
 use crate::geom::{Vec2, cross, unit, wrap_angle};
@@ -52,7 +53,8 @@ fn approach(rel: Vec2, v_rel: Vec2, radii: f64, gap: f64, horizon: f64) -> (f64,
     let r = radii + gap;
     let (b, c) = (rel.dot(v_rel), rel.length_squared() - r * r);
     let hit = if c <= 0.0 {
-        Some(0.0)
+        // Already within the gap: a hit only if still closing, so opening headings stay open.
+        (b < 0.0).then_some(0.0)
     } else if vv > 0.0 && b < 0.0 && b * b - vv * c >= 0.0 {
         Some((-b - (b * b - vv * c).sqrt()) / vv).filter(|t| *t <= horizon)
     } else {
@@ -88,6 +90,10 @@ pub(crate) fn breaks_colregs(p: &ApfParams, own: &OwnShip, along: Vec2, theta: f
     }
     let v = unit(theta) * own.velocity.length();
     let (t_cpa, _, _) = approach(rel, ob.velocity - v, radii, 0.0, HORIZON);
+    if t_cpa <= 0.0 {
+        // The heading opens the range from now on: it passes on no side and crosses no track.
+        return false;
+    }
     let at_cpa = rel + (ob.velocity - v) * t_cpa;
     let (u_ob, c_ob) = (ob.velocity.dot(along), cross(along, ob.velocity));
     let own_course = own.velocity.normalize_or_zero();
@@ -112,9 +118,11 @@ pub fn plan_vo(p: &ApfParams, own: &OwnShip, channel: f64, obstacles: &[Obstacle
         let d = k.div_ceil(2) as f64 * HEADING_STEP;
         if k % 2 == 1 { psi_b - d } else { psi_b + d }
     });
-    let judge = |theta: f64, colregs: bool| -> (bool, f64) {
+    // (admissible, clear of the banks, time of the first contact) of heading `theta`.
+    let judge = |theta: f64, colregs: bool| -> (bool, bool, f64) {
         let v = unit(theta) * speed;
-        let mut ok = clear_of_banks(p, own, channel, theta, BANK_HORIZON);
+        let banks = clear_of_banks(p, own, channel, theta, BANK_HORIZON);
+        let mut ok = banks;
         let mut first = f64::INFINITY;
         for ob in obstacles {
             let rel = ob.position - own.position;
@@ -127,7 +135,7 @@ pub fn plan_vo(p: &ApfParams, own: &OwnShip, channel: f64, obstacles: &[Obstacle
                 ok = false;
             }
         }
-        (ok, first)
+        (ok, banks, first)
     };
     let chosen = candidates
         .clone()
@@ -136,13 +144,16 @@ pub fn plan_vo(p: &ApfParams, own: &OwnShip, channel: f64, obstacles: &[Obstacle
     let (theta, unavoidable) = match chosen {
         Some(t) => (t, false),
         None => {
-            let latest = candidates
-                .map(|t| (t, judge(t, false).1))
-                .fold(
-                    (psi_b, f64::NEG_INFINITY),
-                    |best, c| if c.1 > best.1 { c } else { best },
-                );
-            (latest.0, true)
+            // Clear of the banks before anything, then the latest first contact.
+            let key = |t: f64| {
+                let (_, banks, first) = judge(t, false);
+                (banks, first)
+            };
+            let latest = candidates.fold(psi_b, |best, t| {
+                let (kb, kt) = (key(best), key(t));
+                if (kt.0, kt.1) > (kb.0, kb.1) { t } else { best }
+            });
+            (latest, true)
         }
     };
     let turn = wrap_angle(theta - own.heading).clamp(-p.max_turn, p.max_turn);

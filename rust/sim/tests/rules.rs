@@ -615,6 +615,24 @@ fn vo_and_sbmpc_pass_head_on_port_to_port_and_clear_of_obstacles_banks_and_overt
 }
 
 fn passes_port_to_port_and_clear(method: Method) {
+    // Head-on, 150 m apart, with the oncoming ship 3 m to starboard, where the nearest clear
+    // heading is a turn to port: only Rule 14 sends it to starboard.
+    let (_, e) = run(
+        serde_json::json!({
+            "river": straight(),
+            "asv": {"station": 100.0},
+            "targets": [{"station": 250.0, "offset": -3.0, "lane_offset": 3.0, "direction": "upstream",
+                         "speed": 1.5}],
+            "sim": {"max_time": 400.0},
+        }),
+        method,
+    );
+    assert_eq!(e.encounter, Encounter::HeadOn, "{method:?}");
+    assert_eq!(e.verdicts.rule_14, Some(true), "{method:?}: {e:?}");
+    // A ferry crossing from starboard: it gives way by passing astern (Rule 15).
+    let (_, e) = run(ferry(-50.0, "ignores-rules", 0.0), method);
+    assert!(e.give_way, "{method:?}: {e:?}");
+    assert_eq!(e.verdicts.rule_15, Some(true), "{method:?}: {e:?}");
     // Head-on, the oncoming ship on the track: port to port, safely.
     let (world, e) = run(
         serde_json::json!({
