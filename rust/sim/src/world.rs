@@ -452,13 +452,22 @@ impl World {
     /// [`World::obstacle_views`] into a reused buffer.
     pub fn obstacle_views_into(&self, v: &mut Vec<ObstacleView>) {
         v.clear();
-        v.extend(self.obstacles.iter().zip(&self.records).map(|(o, r)| ObstacleView {
-            position: o.position,
-            velocity: Vec2::ZERO,
-            radius: o.radius,
-            starboard_blocked: r.starboard_blocked,
-        }));
+        v.extend(self.static_views(true));
         v.extend(self.present_targets().map(|(i, t)| self.target_view(i, t)));
+    }
+
+    /// The static obstacles as the planners see them, with the ASV's blocked starboard passages
+    /// when `passages` (the ASV plans) and without (a target ship plans).
+    fn static_views(&self, passages: bool) -> impl Iterator<Item = ObstacleView> + '_ {
+        self.obstacles
+            .iter()
+            .zip(&self.records)
+            .map(move |(o, r)| ObstacleView {
+                position: o.position,
+                velocity: Vec2::ZERO,
+                radius: o.radius,
+                starboard_blocked: passages && r.starboard_blocked,
+            })
     }
 
     fn target_view(&self, i: usize, t: &TargetShip) -> ObstacleView {
@@ -602,12 +611,7 @@ impl World {
                 // Others as seen by this target: the obstacles, the other targets and the ASV.
                 views.clear();
                 // The starboard passages are the ASV's: a target keeps eq. 10's rule.
-                views.extend(self.obstacles.iter().map(|o| ObstacleView {
-                    position: o.position,
-                    velocity: Vec2::ZERO,
-                    radius: o.radius,
-                    starboard_blocked: false,
-                }));
+                views.extend(self.static_views(false));
                 views.extend(
                     self.present_targets()
                         .filter(|(j, _)| *j != i)

@@ -156,8 +156,9 @@ fn sailing_the_port_half_scores_rule_9_near_zero() {
     assert!(rule_9_of(-20.0) > 0.95, "starboard half: {}", rule_9_of(-20.0));
 }
 
-#[test]
-fn a_blocked_starboard_passage_is_a_rule_2b_case_kept_by_a_safe_port_pass() {
+/// The shoal's outcome in each of `episodes` episodes of the `tight` placement (a shoal from
+/// 2–6 m off the starboard bank past the centreline, nothing else), steered by `method`.
+fn tight_shoals(method: Method, episodes: u64) -> Vec<EncounterOutcome> {
     let params = RandomParams {
         static_obstacles: [1, 1],
         targets: [0, 0],
@@ -166,14 +167,22 @@ fn a_blocked_starboard_passage_is_a_rule_2b_case_kept_by_a_safe_port_pass() {
         ..RandomParams::default()
     };
     let mut task = Task::new(TaskConfig::default(), Episodes::random(params).unwrap(), 3).unwrap();
+    (0..episodes)
+        .map(|seed| {
+            task.reset(Some(seed)).unwrap();
+            while !task.done() {
+                let a = task.expert_action(method);
+                task.step(a).unwrap();
+            }
+            task.metrics().encounters[0]
+        })
+        .collect()
+}
+
+#[test]
+fn a_blocked_starboard_passage_is_a_rule_2b_case_kept_by_a_safe_port_pass() {
     let mut kept = 0;
-    for seed in 0..5 {
-        task.reset(Some(seed)).unwrap();
-        while !task.done() {
-            let a = task.expert_action(Method::GecuiApf);
-            task.step(a).unwrap();
-        }
-        let e = task.metrics().encounters[0];
+    for e in tight_shoals(Method::GecuiApf, 5) {
         assert!(e.starboard_blocked);
         if e.verdicts.rule_2b == Some(true) {
             kept += 1;
@@ -568,22 +577,8 @@ fn a_ferry_from_starboard_that_keeps_the_rules_stands_on() {
 
 #[test]
 fn colreg_apf_r2_passes_a_blocked_shoal_to_port_and_is_colreg_apf_elsewhere() {
-    let tight = RandomParams {
-        static_obstacles: [1, 1],
-        targets: [0, 0],
-        starboard_gap: Some([2.0, 6.0]),
-        max_current: 0.0,
-        ..RandomParams::default()
-    };
-    let mut task = Task::new(TaskConfig::default(), Episodes::random(tight).unwrap(), 3).unwrap();
     let (mut kept, mut port) = (0, 0);
-    for seed in 0..6 {
-        task.reset(Some(seed)).unwrap();
-        while !task.done() {
-            let a = task.expert_action(Method::ColregApfR2);
-            task.step(a).unwrap();
-        }
-        let e = task.metrics().encounters[0];
+    for e in tight_shoals(Method::ColregApfR2, 6) {
         assert!(e.starboard_blocked);
         kept += usize::from(e.verdicts.rule_2b == Some(true));
         port += usize::from(e.evaded_to == Side::Port);
