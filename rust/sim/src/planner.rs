@@ -464,6 +464,40 @@ mod tests {
     }
 
     #[test]
+    fn rule_2b_side_follows_the_obstacle_pushing_hardest() {
+        let p = ApfParams::default();
+        let own = own_at_origin(2.5);
+        let shoal = |x: f64| ObstacleView {
+            starboard_blocked: true,
+            ..obstacle(x, -2.0)
+        };
+        let ship = |x: f64| ObstacleView {
+            velocity: Vec2::new(-1.5, 0.0),
+            ..obstacle(x, 2.0)
+        };
+        // A blocked shoal alone: the rule turns to starboard, its Rule 2(b) exception to port.
+        let rule = plan(&p, Method::ColregApf, &own, &[shoal(24.0)]);
+        let r2 = plan(&p, Method::ColregApfR2, &own, &[shoal(24.0)]);
+        assert!(rule.offset < 0.0 && r2.offset > 0.0, "{rule:?} {r2:?}");
+        assert_eq!(r2.offset, -rule.offset);
+        // A near shoal and a ship still far off: the shoal pushes hardest, so port.
+        let d = plan(&p, Method::ColregApfR2, &own, &[ship(60.0), shoal(24.0)]);
+        assert!(d.offset > 0.0, "{d:?}");
+        // A far shoal and a ship closing fast: the ship pushes hardest and the passage to
+        // starboard of it is open, so starboard, whatever the order of the views.
+        for views in [[ship(28.0), shoal(36.0)], [shoal(36.0), ship(28.0)]] {
+            let d = plan(&p, Method::ColregApfR2, &own, &views);
+            assert!(d.offset < 0.0, "{d:?}");
+        }
+        // In extremis before a blocked shoal, the hardest turn is to port; before a ship, to
+        // starboard.
+        let d = plan(&p, Method::ColregApfR2, &own, &[shoal(16.0)]);
+        assert!(d.unavoidable && d.turn == p.max_turn, "{d:?}");
+        let d = plan(&p, Method::ColregApfR2, &own, &[ship(14.0)]);
+        assert!(d.unavoidable && d.turn == -p.max_turn, "{d:?}");
+    }
+
+    #[test]
     fn dead_ahead_is_deterministic_and_to_starboard() {
         let p = ApfParams::default();
         let own = own_at_origin(2.5);

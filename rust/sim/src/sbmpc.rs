@@ -18,8 +18,11 @@
 //!   one, so that a starboard alteration is preferred, as Rules 14–17 ask;
 //!
 //! and a scenario that would take the hull within `d_0` of a bank within [`BANK_HORIZON`] is not
-//! taken (the bank test `vo` uses). The cheapest is applied, saturated to `max_turn` per step;
-//! `unavoidable` says every admissible scenario meets a contact.
+//! taken while any other is clear of the banks (the bank test `vo` uses): grounding ranks before
+//! every other cost. The cheapest is applied, saturated to `max_turn` per step; `unavoidable`
+//! says the chosen scenario meets a contact or runs within `d_0` of a bank (where the channel is
+//! narrower than the hull plus `d_0` each side, every scenario does, and the contacts and the
+//! deviation alone decide).
 
 use crate::geom::unit;
 use crate::planner::{ApfParams, Decision, ObstacleView, OwnShip, balance_turn};
@@ -57,11 +60,13 @@ pub fn plan_sbmpc(p: &ApfParams, own: &OwnShip, channel: f64, obstacles: &[Obsta
     let along = unit(channel);
     let d_safe = p.d_0 + SAFE_MARGIN;
     let steps = (HORIZON / SAMPLE).round() as usize;
-    // (cost, whether it meets a contact, offset), cheapest so far.
-    let mut best: Option<(f64, bool, f64)> = None;
+    // (into a bank, cost, whether it meets a contact, offset), cheapest so far: a scenario clear
+    // of the banks before any that is not, then by cost.
+    let mut best: Option<(bool, f64, bool, f64)> = None;
     for chi in OFFSETS_DEG.map(f64::to_radians) {
         let theta = psi_b + chi;
-        if !clear_of_banks(p, own, channel, theta, BANK_HORIZON) {
+        let grounds = !clear_of_banks(p, own, channel, theta, BANK_HORIZON);
+        if best.is_some_and(|(g, ..)| grounds && !g) {
             continue;
         }
         let v = unit(theta) * speed;
@@ -90,12 +95,12 @@ pub fn plan_sbmpc(p: &ApfParams, own: &OwnShip, channel: f64, obstacles: &[Obsta
         }
         let k = if chi < 0.0 { K_STARBOARD } else { K_PORT };
         let total = hazard + k * chi * chi;
-        if best.is_none_or(|(c, _, _)| total < c) {
-            best = Some((total, meets, chi));
+        if best.is_none_or(|(g, c, ..)| (g && !grounds) || total < c) {
+            best = Some((grounds, total, meets, chi));
         }
     }
-    // With every scenario into a bank, the least turn towards the wider side.
-    let (_, unavoidable, chi) = best.unwrap_or((0.0, true, if own.d_left > own.d_right { 0.2 } else { -0.2 }));
+    let (grounds, _, meets, chi) = best.expect("OFFSETS_DEG is not empty");
+    let unavoidable = grounds || meets;
     let turn = crate::geom::wrap_angle(psi_b + chi - own.heading).clamp(-p.max_turn, p.max_turn);
     Decision {
         heading_command: own.heading + turn,
@@ -103,5 +108,46 @@ pub fn plan_sbmpc(p: &ApfParams, own: &OwnShip, channel: f64, obstacles: &[Obsta
         balance_turn: bal,
         offset: chi,
         unavoidable,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::Vec2;
+
+    #[test]
+    fn in_a_channel_too_narrow_for_every_scenario_the_contacts_still_decide() {
+        let p = ApfParams::default();
+        // 12.5 m of water: hull plus d_0 each side does not fit, so every scenario is "into a
+        // bank"; the port bank is a little farther.
+        let own = OwnShip {
+            position: Vec2::ZERO,
+            velocity: Vec2::new(2.5, 0.0),
+            heading: 0.0,
+            radius: 2.0,
+            d_left: 6.5,
+            d_right: 6.0,
+            d_rate: 0.0,
+            lane_offset: 0.0,
+            channel_heading: 0.0,
+        };
+        assert!(
+            OFFSETS_DEG
+                .iter()
+                .all(|c| !clear_of_banks(&p, &own, 0.0, c.to_radians(), BANK_HORIZON))
+        );
+        let alone = plan_sbmpc(&p, &own, 0.0, &[]);
+        assert!(alone.unavoidable && alone.offset == 0.0, "{alone:?}");
+        // An oncoming ship a little to port: pass it port to port, not into it.
+        let ship = ObstacleView {
+            position: Vec2::new(80.0, 2.0),
+            velocity: Vec2::new(-1.5, 0.0),
+            radius: 2.0,
+            starboard_blocked: false,
+        };
+        let d = plan_sbmpc(&p, &own, 0.0, &[ship]);
+        assert!(d.offset < 0.0, "{d:?}");
+        assert!(!breaks_colregs(&p, &own, Vec2::new(1.0, 0.0), d.offset, &ship));
     }
 }
