@@ -23,6 +23,10 @@
 //! says the chosen scenario meets a contact or runs within `d_0` of a bank (where the channel is
 //! narrower than the hull plus `d_0` each side, every scenario does, and the contacts and the
 //! deviation alone decide).
+//!
+//! The cost's form is the paper's; its horizons and weights (the constants below, all of this
+//! planner's parameters) are this project's, sized for a river reach a few tens of metres wide
+//! sailed at 2–3 m/s, where the paper's are for open water.
 
 use crate::geom::unit;
 use crate::planner::{ApfParams, Decision, ObstacleView, OwnShip, balance_turn};

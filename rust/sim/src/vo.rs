@@ -20,6 +20,9 @@
 //! banks whose first contact is latest, and reports `unavoidable`. A heading that opens the range
 //! to a contact already within `d_0` is admissible against it. The heading change is saturated to `max_turn` per step.
 //! Contacts are classified against the channel heading, not by open-water bow sectors.
+//!
+//! The constants below are all of this planner's parameters; the constraints' form is Kuwata et
+//! al.'s, the horizons and margins this project's, sized for a river reach.
 
 use crate::geom::{Vec2, cross, unit, wrap_angle};
 use crate::planner::{ApfParams, Decision, ObstacleView, OwnShip, balance_turn};
