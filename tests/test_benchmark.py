@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -114,6 +116,26 @@ def test_same_command_same_numbers() -> None:
     b = evaluate.to_json(suite, evaluate.run_suite(chosen, suite, episodes=2, progress=False))
     assert a == b
     assert a["suite"] == "quick" and len(a["results"]) == 2 * len(suite.families)
+
+
+def test_a_familys_numbers_do_not_depend_on_the_families_run_before_it() -> None:
+    # What lets a sweep run families anywhere, in any order (asv_gym.cluster): the random
+    # policy restarts its generator for each family.
+    suite = suites.get_suite("quick")
+    last = replace(suite, families=suite.families[-1:])
+    run = lambda s: evaluate.to_json(  # noqa: E731
+        s, evaluate.run_suite([policies.make_policy("random", seed=3)], s, episodes=3, progress=False)
+    )
+    assert run(suite)["results"][-1] == run(last)["results"][0]
+
+
+def test_benchmark_ray_without_the_ray_extra_names_the_argument(capsys) -> None:
+    if importlib.util.find_spec("ray") is not None:
+        pytest.skip("ray is installed here; tests_ray/ covers --ray")
+    with pytest.raises(SystemExit) as e:
+        cli.main(["benchmark", "--ray", "local", "--episodes", "1", "--quiet"])
+    assert e.value.code == 2
+    assert "argument --ray: needs the ray extra" in capsys.readouterr().err
 
 
 def test_suite_seeds_are_fixed_by_id_version_and_family() -> None:

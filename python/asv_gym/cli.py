@@ -103,9 +103,25 @@ def _benchmark(args: argparse.Namespace) -> int:
             f"argument --baseline: it holds suite {baseline.get('suite')!r} version "
             f"{baseline.get('suite_version')!r}, not {suite.id!r} version {suite.version}"
         )
-    results = evaluate.run_suite(
-        chosen, suite, episodes=args.episodes, max_steps=args.max_steps, progress=not args.quiet
-    )
+    if args.ray is None:
+        results = evaluate.run_suite(
+            chosen, suite, episodes=args.episodes, max_steps=args.max_steps, progress=not args.quiet
+        )
+    else:
+        from asv_gym import cluster
+
+        try:
+            results = cluster.run_suite(
+                args.policy or ["colreg-apf"],
+                suite,
+                address=args.ray,
+                seed=args.seed,
+                episodes=args.episodes,
+                max_steps=args.max_steps,
+                progress=not args.quiet,
+            )
+        except (ValueError, ConnectionError) as e:
+            raise UsageError(f"argument --ray: {e}") from None
     doc = evaluate.to_json(suite, results)
     checks = gate.check_requirements(doc, requirements, scope=args.require_on, strict=args.strict)
     if baseline is not None:
@@ -192,13 +208,20 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument(
         "--policy",
         action="append",
-        help=f"{', '.join(_core.planner_methods())}, random or sb3:PATH; repeat for several",
+        help=f"{', '.join(_core.planner_methods())}, random, sb3:PATH or rllib:PATH; repeat for several",
     )
     b.add_argument(
         "--episodes", type=_int_in(1), default=None, help="episodes per family (default: the suite's)"
     )
     b.add_argument("--max-steps", type=_int_in(1), default=1000, help="control steps per episode")
     b.add_argument("--seed", type=_int_in(0, 2**63 - 1), default=0, help="seed of the random policy")
+    b.add_argument(
+        "--ray",
+        metavar="ADDRESS",
+        default=None,
+        help="run the policy × family jobs on the Ray cluster at ADDRESS (auto, HOST:PORT, ray://HOST:PORT; "
+        "'local' starts one here); the same results as without it; needs the ray extra",
+    )
     b.add_argument("--json", action="store_true", help="print the results as one JSON object")
     b.add_argument("--out", default=None, help="folder for results.json, results.csv and figures")
     g = b.add_argument_group(

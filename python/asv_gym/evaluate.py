@@ -336,6 +336,7 @@ def run_family(
 ) -> FamilyResult:
     """Runs ``policy`` on every episode of ``family`` (the first episode of each environment)."""
     seeds = suite.seeds(family, episodes)
+    policy.start(family.name)
     venv = RiverVectorEnv(len(seeds), family.scenario, max_steps=max_steps, **family.env_params(suite.split))
     obs, _ = venv.reset(seed=seeds)
     done = np.zeros(len(seeds), dtype=np.bool_)
@@ -371,14 +372,14 @@ def run_suite(
     total = len(policies) * len(suite.families)
     for k, (policy, family) in enumerate((p, f) for p in policies for f in suite.families):
         if progress:
-            _progress(k, total, f"{policy.name} on {suite.id}/{family.name}")
+            print_progress(k, total, f"{policy.name} on {suite.id}/{family.name}")
         results.append(run_family(policy, suite, family, episodes=episodes, max_steps=max_steps))
     if progress:
-        _progress(total, total, "done")
+        print_progress(total, total, "done")
     return results
 
 
-def _progress(done: int, total: int, what: str) -> None:
+def print_progress(done: int, total: int, what: str) -> None:
     """A one-line progress bar on stderr (a plain line per update when stderr is not a terminal)."""
     width = 30
     filled = width * done // max(total, 1)

@@ -6,17 +6,20 @@ state through it).
 
 - the planners of :data:`asv_gym.env.EXPERTS` (``colreg-apf``, ``colreg-apf-r2``, ``gecui-apf``,
   ``khatib-apf``, ``balance``), batched in Rust;
-- ``random`` — uniform actions from a seeded generator;
+- ``random`` — uniform actions from a generator seeded anew for each family (from the seed and
+  the family's name, so a family's episodes do not depend on which families ran before it);
 - ``sb3:PATH`` — a stable-baselines3 model file (PPO, SAC, TD3, A2C or DDPG), loaded without
   unpickling; a ``normalization.json`` beside it is applied to the observations;
+- ``rllib:PATH`` — an RLlib checkpoint (``baselines/train_rllib.py``; needs the ``ray`` extra);
 - any Python callable ``f(obs) -> actions``.
 """
 
 from __future__ import annotations
 
 import os
+import zlib
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -26,19 +29,39 @@ from asv_gym.vector import RiverVectorEnv
 PolicyFn = Callable[[np.ndarray, RiverVectorEnv], np.ndarray]
 
 
+def _stateless(family: str) -> None:
+    pass
+
+
 @dataclass
 class Policy:
     name: str
     act: PolicyFn
+    #: Called before each family is run, with its name: a policy with state restarts it there.
+    start: Callable[[str], None] = field(default=_stateless)
 
 
 def expert(name: str) -> Policy:
     return Policy(name, lambda obs, venv: venv.expert_actions(name))
 
 
+class _Uniform:
+    """Uniform actions; the generator restarts for each family from ``(seed, crc32(family))``."""
+
+    def __init__(self, seed: int) -> None:
+        self.seed = seed
+        self.rng = np.random.default_rng(seed)
+
+    def start(self, family: str) -> None:
+        self.rng = np.random.default_rng([self.seed, zlib.crc32(family.encode())])
+
+    def __call__(self, obs: np.ndarray, venv: RiverVectorEnv) -> np.ndarray:
+        return self.rng.uniform(-1.0, 1.0, (len(obs), 1)).astype(np.float32)
+
+
 def random_policy(seed: int = 0) -> Policy:
-    rng = np.random.default_rng(seed)
-    return Policy("random", lambda obs, venv: rng.uniform(-1.0, 1.0, (len(obs), 1)).astype(np.float32))
+    uniform = _Uniform(seed)
+    return Policy("random", uniform, uniform.start)
 
 
 def sb3_policy(path: str) -> Policy:
@@ -59,6 +82,21 @@ def sb3_policy(path: str) -> Policy:
     return Policy(f"sb3:{path}", act)
 
 
+def rllib_policy(path: str) -> Policy:
+    """An RLlib checkpoint's deterministic policy (:func:`asv_gym.rllib.load_policy`)."""
+    from asv_gym import rllib
+
+    if not os.path.isdir(path):
+        raise FileNotFoundError(f"invalid policy 'rllib:{path}': no such checkpoint folder")
+    try:
+        fn = rllib.load_policy(path)
+    except ImportError as e:
+        raise ValueError(
+            f"policy 'rllib:{path}' needs the ray extra (pip install 'asv-gym[ray]'): {e}"
+        ) from e
+    return Policy(f"rllib:{path}", lambda obs, venv: fn(obs))
+
+
 def make_policy(spec: str | Callable[[np.ndarray], np.ndarray], seed: int = 0) -> Policy:
     """A policy from its name (see the module docs) or a callable ``f(obs) -> actions``."""
     if callable(spec):
@@ -72,4 +110,8 @@ def make_policy(spec: str | Callable[[np.ndarray], np.ndarray], seed: int = 0) -
         return random_policy(seed)
     if spec.startswith("sb3:"):
         return sb3_policy(spec[4:])
-    raise ValueError(f"unknown policy {spec!r}: expected one of {', '.join(EXPERTS)}, random, sb3:PATH")
+    if spec.startswith("rllib:"):
+        return rllib_policy(spec[6:])
+    raise ValueError(
+        f"unknown policy {spec!r}: expected one of {', '.join(EXPERTS)}, random, sb3:PATH, rllib:PATH"
+    )
