@@ -4,8 +4,8 @@ A policy maps a batch of observations ``(N, D)`` from a :class:`asv_gym.vector.R
 to a batch of actions ``(N, 1)``; it may also look at the vector env (the experts read the true
 state through it).
 
-- the planners of :data:`asv_gym.env.EXPERTS` (``colreg-apf``, ``colreg-apf-r2``, ``gecui-apf``,
-  ``khatib-apf``, ``balance``), batched in Rust;
+- the planners of :data:`asv_gym.env.EXPERTS` (``colreg-apf``, ``colreg-apf-r2``, ``vo``,
+  ``sbmpc``, ``gecui-apf``, ``khatib-apf``, ``balance``), batched in Rust;
 - ``random`` — uniform actions from a generator seeded anew for each family (from the seed and
   the family's name, so a family's episodes do not depend on which families ran before it);
 - ``sb3:PATH`` — a stable-baselines3 model file (PPO, SAC, TD3, A2C or DDPG), loaded without
