@@ -74,13 +74,14 @@ def _first_episodes(config: Any) -> list[tuple[list[int], np.ndarray]]:
     """Per remote EnvRunner: the seeds its environments were reset with, and their first
     observations."""
     algo = config.build_algo()
+
+    def first(runner: Any) -> tuple[list[int], np.ndarray]:
+        episodes = runner.sample(num_timesteps=4, explore=False)  # the seeded reset happens here
+        return runner.env.env.seeds, np.stack([e.get_observations(0) for e in episodes])
+
     try:
         runners: list[tuple[list[int], np.ndarray]] = algo.env_runner_group.foreach_env_runner(
-            lambda r: (
-                np.stack([e.get_observations(0) for e in r.sample(num_timesteps=4, explore=False)]),
-                r.env.env.seeds,
-            )[::-1],
-            local_env_runner=False,
+            first, local_env_runner=False
         )
         return runners
     finally:

@@ -152,9 +152,9 @@ pub fn plan_vo(p: &ApfParams, own: &OwnShip, channel: f64, obstacles: &[Obstacle
                 let (_, banks, first) = judge(t, false);
                 (banks, first)
             };
-            let latest = candidates.fold(psi_b, |best, t| {
-                let (kb, kt) = (key(best), key(t));
-                if (kt.0, kt.1) > (kb.0, kb.1) { t } else { best }
+            let (latest, _) = candidates.fold((psi_b, key(psi_b)), |best, t| {
+                let kt = key(t);
+                if kt > best.1 { (t, kt) } else { best }
             });
             (latest, true)
         }

@@ -294,6 +294,8 @@ pub struct World {
     records: Vec<EncounterRecord>,
     /// River frame of each static obstacle (computed once).
     obstacle_frames: Vec<Frame>,
+    /// What a target ship's planner sees, rebuilt each control period in this reused buffer.
+    target_views: Vec<ObstacleView>,
     trajectory: Option<Trajectory>,
 }
 
@@ -334,6 +336,7 @@ impl World {
             events: Vec::new(),
             records: vec![EncounterRecord::new(planner.d_0); n_things],
             obstacle_frames: Vec::new(),
+            target_views: Vec::new(),
             trajectory: None,
         };
         w.obstacle_frames = w.obstacles.iter().map(|o| w.river.frame(o.position)).collect();
@@ -588,7 +591,7 @@ impl World {
     }
 
     fn steer_targets(&mut self) {
-        let mut views = Vec::new();
+        let mut views = std::mem::take(&mut self.target_views);
         let asv = self.asv_seen();
         for i in 0..self.targets.len() {
             if !self.targets[i].active {
@@ -629,6 +632,7 @@ impl World {
             let d = plan(&self.planner, t.avoidance, &own, &views);
             self.targets[i].vessel.heading_command = d.heading_command;
         }
+        self.target_views = views;
     }
 
     /// Probes every vessel's place on the river (stopped targets keep their last probe). The
