@@ -67,7 +67,20 @@ pub const OBS_BOUND: f32 = 10.0;
 /// Names of the reward terms: the keys of [`RewardWeights`] and the order of every per-term
 /// buffer ([`RewardTerms::values`], the batch's `terms` columns). The Python layer reads them
 /// from here.
-pub const REWARD_TERMS: [&str; 6] = ["progress", "centre", "smooth", "collision", "near_miss", "colreg"];
+pub const REWARD_TERMS: [&str; 8] = [
+    "progress",
+    "centre",
+    "smooth",
+    "collision",
+    "near_miss",
+    "colreg",
+    "rule_9",
+    "rule_8",
+];
+
+/// Rule 8's "ample time" for the reward: an encounter where the ASV must act is charged the
+/// share of this lead (s) by which its first evasive departure from the track came late.
+pub const RULE_8_AMPLE_S: f64 = 30.0;
 
 /// Largest magnitude of a reward weight: with every term bounded per step, rewards stay finite.
 pub const MAX_REWARD_WEIGHT: f64 = 1e6;
@@ -82,6 +95,8 @@ pub struct RewardWeights {
     pub collision: f64,
     pub near_miss: f64,
     pub colreg: f64,
+    pub rule_9: f64,
+    pub rule_8: f64,
 }
 
 impl Default for RewardWeights {
@@ -93,13 +108,15 @@ impl Default for RewardWeights {
             collision: 100.0,
             near_miss: 1.0,
             colreg: 20.0,
+            rule_9: 0.5,
+            rule_8: 5.0,
         }
     }
 }
 
 impl RewardWeights {
     /// The weights in the order of [`REWARD_TERMS`].
-    pub fn values(&self) -> [f64; 6] {
+    pub fn values(&self) -> [f64; 8] {
         [
             self.progress,
             self.centre,
@@ -107,6 +124,8 @@ impl RewardWeights {
             self.collision,
             self.near_miss,
             self.colreg,
+            self.rule_9,
+            self.rule_8,
         ]
     }
 }
@@ -124,6 +143,8 @@ impl RewardTerms {
             collision: 0.0,
             near_miss: 0.0,
             colreg: 0.0,
+            rule_9: 0.0,
+            rule_8: 0.0,
         }
     }
 
@@ -133,7 +154,7 @@ impl RewardTerms {
     }
 
     /// Names and values, in the order of [`REWARD_TERMS`].
-    pub fn named(&self) -> [(&'static str, f64); 6] {
+    pub fn named(&self) -> [(&'static str, f64); 8] {
         let v = self.values();
         std::array::from_fn(|k| (REWARD_TERMS[k], v[k]))
     }
@@ -546,6 +567,8 @@ impl Task {
             self.free_steps += 1;
             if f.offset * along.signum() < 0.0 {
                 self.starboard_steps += 1;
+            } else {
+                terms.rule_9 = -w.rule_9;
             }
         }
 
@@ -582,6 +605,8 @@ impl Task {
         // The COLREGs term charges each rule verdict the benchmark scores as broken, once, when
         // the encounter is over (past its CPA and out of the planner's range) or the episode
         // ends. A passage that was the only safe one (Rule 2(b)) is kept, so never charged.
+        // The Rule 8 term charges, at the same time, an encounter where the ASV had to act for
+        // the share of `RULE_8_AMPLE_S` by which its first departure from the track came late.
         let now = self.world.time();
         for (k, rec) in self.world.records().iter().enumerate() {
             let over = rec.complete() && now - rec.cpa_time >= ENCOUNTER_OVER && !rec.in_influence;
@@ -595,6 +620,9 @@ impl Task {
                 .filter(|x| **x == Some(false))
                 .count();
             terms.colreg -= w.colreg * broken as f64;
+            if let Some(lead) = v.action_lead {
+                terms.rule_8 -= w.rule_8 * (1.0 - lead / RULE_8_AMPLE_S).clamp(0.0, 1.0);
+            }
         }
         let reward = terms.total();
         self.episode_return += reward;

@@ -243,6 +243,53 @@ fn the_reward_charges_what_the_benchmark_scores_once() {
     assert_eq!(kept, 0.0);
 }
 
+/// The summed Rule 8 reward term of an episode of `spec` steered by `method`, and the charge
+/// recomputed from its definition on the encounters' action leads.
+fn rule_8_reward(spec: serde_json::Value, method: Method) -> (f64, f64) {
+    let episodes = Episodes::fixed(scenario(spec)).unwrap();
+    let mut task = Task::new(TaskConfig::default(), episodes, 0).unwrap();
+    let mut total = 0.0;
+    while !task.done() {
+        let a = task.expert_action(method);
+        total += task.step(a).unwrap().terms.rule_8;
+    }
+    let w = TaskConfig::default().reward.rule_8;
+    let expected = task
+        .metrics()
+        .encounters
+        .iter()
+        .filter_map(|e| e.verdicts.action_lead)
+        .map(|lead| -w * (1.0 - lead / asv_sim::env::RULE_8_AMPLE_S).clamp(0.0, 1.0))
+        .sum();
+    (total, expected)
+}
+
+#[test]
+fn the_rule_8_term_charges_late_action_where_the_asv_must_act() {
+    // Head-on with the COLREGs rule: its field acts well inside the ample lead, so it is
+    // charged, by the share of the lead it came late.
+    let head_on = serde_json::json!({
+        "river": straight(),
+        "asv": {"station": 100.0},
+        "targets": [{"station": 800.0, "offset": 0.0, "direction": "upstream", "speed": 1.5}],
+        "sim": {"max_time": 400.0},
+    });
+    let (late, expected) = rule_8_reward(head_on, Method::ColregApf);
+    assert!(late < 0.0, "{late}");
+    assert!((late - expected).abs() < 1e-12, "{late} against {expected}");
+    // Overtaken while standing on: Rule 8 asks nothing of a stand-on vessel.
+    let (stand_on, _) = rule_8_reward(
+        serde_json::json!({
+            "river": straight(),
+            "asv": {"station": 200.0},
+            "targets": [{"station": 60.0, "offset": 15.0, "lane_offset": 15.0, "speed": 4.0}],
+            "sim": {"max_time": 300.0},
+        }),
+        Method::Balance,
+    );
+    assert_eq!(stand_on, 0.0);
+}
+
 #[test]
 fn an_encounter_the_episode_cuts_off_before_its_cpa_is_not_judged() {
     // A static obstacle on the track, decided two minutes ahead; the episode ends at 60 s.
@@ -445,6 +492,7 @@ fn rule_9_leaves_out_the_steps_spent_evading() {
         let mut task = Task::new(TaskConfig::default(), Episodes::fixed(spec).unwrap(), 0).unwrap();
         let max_turn = TaskConfig::default().max_turn_deg.to_radians();
         let (mut free, mut starboard, mut evading) = (0, 0, 0);
+        let mut charged = 0.0;
         for _ in 0..400 {
             if task.done() {
                 break;
@@ -453,8 +501,11 @@ fn rule_9_leaves_out_the_steps_spent_evading() {
             let lane = if f.s < 700.0 { 20.0 } else { -20.0 };
             let want = f.tangent_heading + (0.05 * (lane - f.offset)).atan();
             let psi = task.world().asv().state.psi;
-            task.step((asv_sim::geom::wrap_angle(want - psi) / max_turn).clamp(-1.0, 1.0))
-                .unwrap();
+            charged += task
+                .step((asv_sim::geom::wrap_angle(want - psi) / max_turn).clamp(-1.0, 1.0))
+                .unwrap()
+                .terms
+                .rule_9;
             let w = task.world();
             if w.evading() {
                 evading += 1;
@@ -465,6 +516,9 @@ fn rule_9_leaves_out_the_steps_spent_evading() {
         }
         let rule_9 = task.metrics().rule_9.unwrap();
         assert!((rule_9 - starboard as f64 / free as f64).abs() < 1e-12, "{rule_9}");
+        // The reward's Rule 9 term charges each of the port-half steps outside evasion.
+        let w = TaskConfig::default().reward.rule_9;
+        assert_eq!(charged, -w * (free - starboard) as f64);
         (rule_9, evading)
     };
     let (clear, none) = run(serde_json::json!([]));
