@@ -56,6 +56,22 @@ def test_no_test_suite_river_is_a_training_river(suite_id: str) -> None:
             assert river_seeds == {None}
 
 
+def test_the_training_suite_runs_on_training_rivers_only() -> None:
+    train_keys, _ = training_rivers()
+    suite = suites.get_suite("standard-train")
+    assert suite.split == "train"
+    names = {f.name for f in suite.families}
+    assert names == {f.name for f in suites.get_suite("standard").families} - set(suites.OTHER_RIVERS)
+    for family in suite.families:
+        seeds = suite.seeds(family, 20)
+        venv = RiverVectorEnv(len(seeds), rays=0, **family.env_params(suite.split))
+        keys, _ = rivers_seen(venv, seeds)
+        assert keys <= train_keys, f"standard-train/{family.name} leaves the training pool"
+    # Its episodes are not the test suite's.
+    family = suite.families[0]
+    assert not set(suite.seeds(family)) & set(suites.get_suite("standard").seeds(family))
+
+
 def test_a_training_pool_cannot_reach_the_test_seeds() -> None:
     with pytest.raises(ValueError, match=r"river\.seed"):
         RiverEnv(river={"seed": TEST_SEED_BASE - 3}, river_pool=16)

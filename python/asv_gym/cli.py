@@ -204,7 +204,9 @@ def build_parser() -> argparse.ArgumentParser:
             "95 % intervals clustered by river."
         ),
     )
-    b.add_argument("--suite", default="quick", help="paper, standard or quick (default: quick)")
+    b.add_argument(
+        "--suite", default="quick", help="paper, standard, standard-train or quick (default: quick)"
+    )
     b.add_argument(
         "--policy",
         action="append",

@@ -21,6 +21,9 @@ curved generated rivers.
   the starboard bank to 3 m past the centreline, so only a port passage exists and the COLREGs
   rule cannot be kept, to show what each policy does then.
   ``kerian``, ``geojson`` and ``narrow`` place mixed traffic on those other rivers.
+- ``standard-train`` — ``standard``'s families on the training split's rivers (those on rivers
+  of other kinds left out), other episodes: how much a learned policy overfits its rivers is its
+  ``standard-train`` score less its ``standard`` one.
 - ``quick`` — four small families of ``standard``, for CI.
 """
 
@@ -165,6 +168,14 @@ SUITES: dict[str, Suite] = {
         ),
     ),
     "standard": Suite("standard", 3, _standard()),
+    # The same families on the rivers training sees (the default pool of the train split), for
+    # the train-test gap of a learned policy; the families on rivers of other kinds are left out.
+    "standard-train": Suite(
+        "standard-train",
+        3,
+        tuple(f for f in _standard() if f.name not in OTHER_RIVERS),
+        split="train",
+    ),
     "quick": Suite(
         "quick",
         3,
