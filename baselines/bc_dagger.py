@@ -1,4 +1,6 @@
-"""Behaviour cloning and DAgger from a batched expert (the COLREGs-APF rule by default).
+"""Behaviour cloning and DAgger from a batched expert (``colreg-apf-r2`` by default: the
+COLREGs-APF rule with its Rule 2(b) exception, the classical planner that keeps Rules 14 and 2(b)
+best on the standard suite).
 
     python baselines/bc_dagger.py --iterations 6 --out runs/dagger [--expert vo]
 
@@ -6,13 +8,19 @@ Iteration 0 rolls the expert itself through a vector env and records (observatio
 pairs; each later iteration rolls the learned policy (DAgger) and labels the states it visits
 with the expert's action, all experts of the batch in one Rust call. The policy is an SB3
 ``MlpPolicy`` (the network PPO would use) fitted by least squares on its mean action, saved as a
-PPO model so that ``asv-gym benchmark --policy sb3:OUT/model.zip`` loads it.
+PPO model so that ``asv-gym benchmark --policy sb3:OUT/model.zip`` loads it. The network sees
+observations normalised by the statistics of the expert's own rollout, stored beside the model
+as ``OUT/normalization.json`` (applied by ``sb3:`` and by ``train_ppo.py --init OUT``);
+``OUT/progress.csv`` logs each iteration's samples and loss.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
+import json
 import os
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -20,14 +28,38 @@ import torch
 from stable_baselines3 import PPO
 
 from asv_gym.env import EXPERTS
-from asv_gym.sb3 import RiverVecEnv
+from asv_gym.sb3 import NORMALIZATION_FILE, RiverVecEnv, load_normalization
 from asv_gym.vector import RiverVectorEnv
+
+#: VecNormalize's defaults, so that the statistics written here load like PPO's.
+CLIP_OBS, EPSILON = 10.0, 1e-8
+
+
+def save_statistics(x: np.ndarray, path: str) -> None:
+    """Writes the observation statistics of ``x`` in the format of
+    :func:`asv_gym.sb3.save_normalization`."""
+    doc = {
+        "format": "asv-gym observation normalization v1",
+        "mean": x.mean(axis=0, dtype=np.float64).tolist(),
+        "var": x.var(axis=0, dtype=np.float64).tolist(),
+        "count": float(len(x)),
+        "clip_obs": CLIP_OBS,
+        "epsilon": EPSILON,
+    }
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump(doc, f)
 
 
 def rollout(
-    venv: RiverVectorEnv, model: PPO | None, steps: int, seed: int, expert_name: str = "colreg-apf"
+    venv: RiverVectorEnv,
+    model: PPO | None,
+    steps: int,
+    seed: int,
+    expert_name: str = "colreg-apf-r2",
+    normalize: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """States visited by the expert (``model`` None) or the learner, labelled by the expert."""
+    """States visited by the expert (``model`` None) or the learner, labelled by the expert; the
+    raw observations (the learner sees them through ``normalize``)."""
     obs, _ = venv.reset(seed=seed)
     xs, ys = [], []
     for _ in range(steps):
@@ -37,7 +69,8 @@ def rollout(
         if model is None:
             actions = expert
         else:
-            actions, _ = model.predict(obs, deterministic=True)
+            assert normalize is not None
+            actions, _ = model.predict(normalize(obs), deterministic=True)
         obs, *_ = venv.step(np.asarray(actions, dtype=np.float32))
     return np.concatenate(xs), np.concatenate(ys)
 
@@ -56,7 +89,7 @@ def fit(model: PPO, x: np.ndarray, y: np.ndarray, epochs: int, seed: int) -> flo
             opt.zero_grad()
             loss.backward()
             opt.step()
-    return float(loss)
+    return float(loss.detach())
 
 
 def main() -> None:
@@ -71,7 +104,7 @@ def main() -> None:
     parser.add_argument("--epochs", type=int, default=8)
     parser.add_argument("--out", default="runs/dagger")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--expert", choices=EXPERTS, default="colreg-apf", help="the planner imitated")
+    parser.add_argument("--expert", choices=EXPERTS, default="colreg-apf-r2", help="the planner imitated")
     args = parser.parse_args()
 
     torch.set_num_threads(1)
@@ -82,14 +115,21 @@ def main() -> None:
         "MlpPolicy", RiverVecEnv(1), policy_kwargs={"net_arch": [128, 128]}, seed=args.seed, device="cpu"
     )
     x, y = rollout(venv, None, args.steps, args.seed, args.expert)
-    for it in range(args.iterations + 1):
-        loss = fit(model, x, y, args.epochs, args.seed + it)
-        print(f"iteration {it}: {len(x)} samples, mse {loss:.4f}", flush=True)
-        if it < args.iterations:
-            xi, yi = rollout(venv, model, args.steps, args.seed + 1000 * (it + 1), args.expert)
-            x, y = np.concatenate([x, xi]), np.concatenate([y, yi])
+    stats = os.path.join(args.out, NORMALIZATION_FILE)
+    save_statistics(x, stats)
+    normalize = load_normalization(stats)
+    with open(os.path.join(args.out, "progress.csv"), "w", newline="", encoding="utf-8") as log:
+        writer = csv.writer(log)
+        writer.writerow(["iteration", "samples", "mse"])
+        for it in range(args.iterations + 1):
+            loss = fit(model, normalize(x), y, args.epochs, args.seed + it)
+            writer.writerow([it, len(x), loss])
+            print(f"iteration {it}: {len(x)} samples, mse {loss:.4f}", flush=True)
+            if it < args.iterations:
+                xi, yi = rollout(venv, model, args.steps, args.seed + 1000 * (it + 1), args.expert, normalize)
+                x, y = np.concatenate([x, xi]), np.concatenate([y, yi])
     model.save(os.path.join(args.out, "model.zip"))
-    print(f"saved {args.out}/model.zip")
+    print(f"saved {args.out}/model.zip and {stats}")
 
 
 if __name__ == "__main__":

@@ -1,36 +1,74 @@
-"""Train a PPO heading policy on the native vector env.
+"""Train a PPO heading policy on the native vector env, from scratch or from a DAgger policy.
 
-    python baselines/train_ppo.py --steps 1000000 --out runs/ppo
+    python baselines/train_ppo.py --steps 2000000 --out runs/ppo
+    python baselines/train_ppo.py --init runs/dagger --steps 1000000 --out runs/ppo-dagger
 
+Trains on the environment's default random family, whose rivers come from the training split,
+with the default reward (its COLREGs, Rule 9 and Rule 8 terms charge what the benchmark scores).
 Writes ``OUT/model.zip`` (the SB3 model) and ``OUT/normalization.json`` (observation statistics,
 as JSON, so that loading them runs no code), which ``asv-gym benchmark --policy sb3:OUT/model.zip``
-loads together; checkpoints every ``--checkpoint`` steps under ``OUT/checkpoints``; TensorBoard
-logs under ``OUT/tb`` when tensorboard is installed; a progress bar when tqdm and rich are.
+loads together; checkpoints every ``--checkpoint`` steps under ``OUT/checkpoints``; the training
+log as ``OUT/progress.csv`` and, when tensorboard is installed, TensorBoard logs under ``OUT/tb``;
+a progress bar when tqdm and rich are (the ``train`` extra).
+
+``--init DIR`` starts from the policy ``baselines/bc_dagger.py`` wrote to DIR: its weights, and its
+observation statistics as VecNormalize's starting point. The imitated policy's action noise is
+set to ``--init-std``, and for the first ``--critic-warmup`` steps only the value network learns,
+so that the policy-gradient steps start from a critic that knows the imitated policy's returns
+rather than undoing the imitation against a random one.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib.util
+import json
+import math
 import os
 
+import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import CheckpointCallback
+from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-from asv_gym.sb3 import NORMALIZATION_FILE, RiverVecEnv, save_normalization
+from asv_gym.sb3 import NORMALIZATION_FILE, RiverVecEnv, load_model, save_normalization
+
+
+def load_statistics(env: VecNormalize, path: str) -> None:
+    """Starts ``env``'s observation statistics from a ``normalization.json``."""
+    with open(path, encoding="utf-8") as f:
+        doc = json.load(f)
+    env.obs_rms.mean = np.asarray(doc["mean"], dtype=np.float64)
+    env.obs_rms.var = np.asarray(doc["var"], dtype=np.float64)
+    env.obs_rms.count = float(doc["count"])
+
+
+def set_actor_trainable(model: PPO, trainable: bool) -> None:
+    """Freezes or frees the policy half of the network (the value half always learns)."""
+    policy = model.policy
+    for module in (policy.mlp_extractor.policy_net, policy.action_net):
+        for p in module.parameters():
+            p.requires_grad_(trainable)
+    policy.log_std.requires_grad_(trainable)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("--steps", type=int, default=1_000_000, help="environment steps to train for")
+    parser.add_argument("--steps", type=int, default=2_000_000, help="environment steps to train for")
     parser.add_argument("--envs", type=int, default=16, help="parallel environments")
     parser.add_argument("--out", default="runs/ppo", help="output folder")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--checkpoint", type=int, default=200_000, help="steps between checkpoints")
+    parser.add_argument("--checkpoint", type=int, default=500_000, help="steps between checkpoints")
+    parser.add_argument("--lr", type=float, default=3e-4, help="learning rate")
+    parser.add_argument("--init", metavar="DIR", help="start from the DAgger policy in DIR")
+    parser.add_argument("--init-std", type=float, default=0.3, help="action noise of the --init policy")
+    parser.add_argument(
+        "--critic-warmup", type=int, default=100_000, help="steps of value-only training after --init"
+    )
     args = parser.parse_args()
 
     torch.set_num_threads(1)
@@ -38,7 +76,6 @@ def main() -> None:
     venv = RiverVecEnv(args.envs)
     venv.seed(args.seed)
     env = VecNormalize(VecMonitor(venv), norm_reward=True, clip_obs=10.0)
-    tensorboard = os.path.join(args.out, "tb") if importlib.util.find_spec("tensorboard") else None
     model = PPO(
         "MlpPolicy",
         env,
@@ -47,19 +84,37 @@ def main() -> None:
         n_epochs=5,
         gamma=0.99,
         gae_lambda=0.95,
-        learning_rate=3e-4,
+        learning_rate=args.lr,
         ent_coef=0.0,
         policy_kwargs={"net_arch": [128, 128]},
         seed=args.seed,
         device="cpu",
-        tensorboard_log=tensorboard,
-        verbose=1,
+        verbose=0,
     )
+    outputs = ["csv", "tensorboard"] if importlib.util.find_spec("tensorboard") else ["csv"]
+    model.set_logger(configure(args.out, outputs))
     checkpoints = CheckpointCallback(
         max(args.checkpoint // args.envs, 1), os.path.join(args.out, "checkpoints"), save_vecnormalize=True
     )
     bar = importlib.util.find_spec("tqdm") is not None and importlib.util.find_spec("rich") is not None
-    model.learn(total_timesteps=args.steps, callback=checkpoints, progress_bar=bar)
+    warmup = 0
+    if args.init:
+        imitated = load_model(os.path.join(args.init, "model.zip"))
+        model.policy.load_state_dict(imitated.policy.state_dict())
+        with torch.no_grad():
+            model.policy.log_std.fill_(math.log(args.init_std))
+        load_statistics(env, os.path.join(args.init, NORMALIZATION_FILE))
+        warmup = min(args.critic_warmup, args.steps)
+    if warmup:
+        set_actor_trainable(model, False)
+        model.learn(total_timesteps=warmup, callback=checkpoints, progress_bar=bar)
+        set_actor_trainable(model, True)
+    model.learn(
+        total_timesteps=args.steps - warmup,
+        callback=checkpoints,
+        progress_bar=bar,
+        reset_num_timesteps=not warmup,
+    )
     model.save(os.path.join(args.out, "model.zip"))
     save_normalization(env, os.path.join(args.out, NORMALIZATION_FILE))
     print(f"saved {args.out}/model.zip and {args.out}/{NORMALIZATION_FILE}")

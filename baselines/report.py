@@ -1,0 +1,165 @@
+"""Tables of the learned baselines over their training seeds, from ``asv-gym benchmark`` results.
+
+    python baselines/report.py test.json [--train train.json] [--markdown]
+
+A policy ``sb3:.../METHOD/seed_K/model.zip`` is seed K of METHOD; every other policy is a method
+of one run (a planner). Per method and for the families pooled (``tight`` apart) and for
+``tight``, each score is the mean over the seeds of the seed's score, with a 95 % Student-t
+interval across the seeds (a row is a method, not one lucky run), and the return is also given as
+the interquartile mean over seeds × episodes. With ``--train`` (the same policies on
+``standard-train``), the train-test gap: the pooled score on the training rivers less the one on
+the test rivers, per method.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from asv_gym.evaluate import METRIC, interval
+
+#: Two-sided 97.5 % quantiles of Student's t by degrees of freedom (seeds − 1).
+T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262}
+
+#: The columns of the tables: metric, header, format.
+COLUMNS: tuple[tuple[str, str, str], ...] = (
+    ("collision_rate", "collision", ".3f"),
+    ("collision_own_fault_rate", "own fault", ".3f"),
+    ("collision_other_fault_rate", "other's fault", ".3f"),
+    ("grounding_rate", "grounding", ".3f"),
+    ("rule_14", "Rule 14", ".2f"),
+    ("rule_13", "Rule 13", ".2f"),
+    ("rule_17", "Rule 17", ".2f"),
+    ("rule_15", "Rule 15", ".2f"),
+    ("rule_9", "Rule 9", ".2f"),
+    ("rule_8_lead_s", "Rule 8 lead s", ".0f"),
+    ("cpa_p5_m", "CPA p5 m", ".1f"),
+    ("progress", "progress", ".2f"),
+    ("mean_return", "return", ".0f"),
+)
+#: Header and format of every column, ``tight``'s Rule 2(b) included.
+HEADER = {n: (h, spec) for n, h, spec in (*COLUMNS, ("rule_2b", "Rule 2(b)", ".2f"))}
+TIGHT_COLUMNS = ("collision_rate", "grounding_rate", "rule_2b", "cpa_p5_m", "mean_return")
+SEED = re.compile(r"^sb3:(?:.*/)?(?P<method>[^/]+)/seed_(?P<seed>\d+)/model\.zip$")
+
+
+def method_of(policy: str) -> str:
+    """The method a policy is a run of: ``sb3: METHOD`` for ``.../METHOD/seed_K/model.zip``."""
+    m = SEED.match(policy)
+    return f"sb3: {m['method']}" if m else policy
+
+
+def score(row: dict[str, Any], metric: str) -> float | None:
+    """A result row's point value of ``metric``, recomputed from its stored data."""
+    value = interval(METRIC[metric], row["data"][metric]).value
+    return None if value is None else float(value)
+
+
+def across(values: Sequence[float | None], rate: bool = False) -> tuple[float, float, float] | None:
+    """Mean and 95 % t-interval of the seeds' values (None where a seed has none), kept within
+    [0, 1] for a ``rate``."""
+    v = np.array([x for x in values if x is not None], dtype=np.float64)
+    if len(v) == 0:
+        return None
+    m = float(v.mean())
+    if len(v) == 1:
+        return m, m, m
+    half = T975.get(len(v) - 1, 1.96) * float(v.std(ddof=1)) / math.sqrt(len(v))
+    lo, hi = m - half, m + half
+    return (m, max(lo, 0.0), min(hi, 1.0)) if rate else (m, lo, hi)
+
+
+def iqm(values: Sequence[float]) -> float:
+    """The interquartile mean: the mean with a quarter of the values cut from each end (as
+    ``scipy.stats.trim_mean(values, 0.25)``)."""
+    v = np.sort(np.asarray(values, dtype=np.float64))
+    cut = len(v) // 4
+    return float(v[cut : len(v) - cut].mean())
+
+
+def fmt(cell: tuple[float, float, float] | None, spec: str, seeds: int) -> str:
+    if cell is None:
+        return "-"
+    m, lo, hi = cell
+    return format(m, spec) if seeds == 1 else f"{format(m, spec)} [{format(lo, spec)}, {format(hi, spec)}]"
+
+
+def rows_by_method(doc: dict[str, Any], family: str) -> dict[str, list[dict[str, Any]]]:
+    """The result rows of ``family`` (``pooled`` or a family name), grouped by method."""
+    rows = doc["pooled"] if family == "pooled" else [r for r in doc["results"] if r["family"] == family]
+    out: dict[str, list[dict[str, Any]]] = {}
+    for r in rows:
+        out.setdefault(method_of(r["policy"]), []).append(r)
+    return out
+
+
+def table(doc: dict[str, Any], family: str, columns: Sequence[str]) -> str:
+    head = ["method", "seeds", *(HEADER[c][0] for c in columns)]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for method, rows in rows_by_method(doc, family).items():
+        cells = [method, str(len(rows))]
+        for c in columns:
+            cell = across([score(r, c) for r in rows], METRIC[c].kind == "rate")
+            cells.append(fmt(cell, HEADER[c][1], len(rows)))
+        lines.append("| " + " | ".join(cells) + " |")
+        if family == "pooled":
+            returns = [v for r in rows for v in r["data"]["mean_return"]["values"]]
+            lines[-1] += f" IQM {iqm(returns):.0f} |"
+    if family == "pooled":
+        lines[0] += " return IQM (seeds × episodes) |"
+        lines[1] += "---|"
+    return "\n".join(lines)
+
+
+def gap_table(test: dict[str, Any], train: dict[str, Any], columns: Sequence[str]) -> str:
+    """Per method, the pooled score on the training rivers less the one on the test rivers (mean
+    over seeds of each seed's gap)."""
+    head = ["method", *(HEADER[c][0] for c in columns)]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    a, b = rows_by_method(train, "pooled"), rows_by_method(test, "pooled")
+    for method in b:
+        if method not in a:
+            continue
+        cells = [method]
+        for c in columns:
+            on_train = {r["policy"]: score(r, c) for r in a[method]}
+            gaps = []
+            for r in b[method]:
+                tr, te = on_train.get(r["policy"]), score(r, c)
+                gaps.append(None if tr is None or te is None else tr - te)
+            cell = across(gaps)
+            cells.append("-" if cell is None else format(cell[0], "+" + HEADER[c][1]))
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("test", help="results.json of the test suite (standard)")
+    parser.add_argument("--train", help="results.json of the same policies on standard-train")
+    args = parser.parse_args()
+    with open(args.test, encoding="utf-8") as f:
+        test = json.load(f)
+    names = [n for n, _, _ in COLUMNS]
+    print(f"**{test['suite']} v{test['suite_version']}, pooled (`tight` apart):**\n")
+    print(table(test, "pooled", names))
+    if any(r["family"] == "tight" for r in test["results"]):
+        print("\n**`tight`:**\n")
+        print(table(test, "tight", TIGHT_COLUMNS))
+    if args.train:
+        with open(args.train, encoding="utf-8") as f:
+            train = json.load(f)
+        print(f"\n**Train-test gap ({train['suite']} less {test['suite']}, pooled):**\n")
+        print(gap_table(test, train, names))
+
+
+if __name__ == "__main__":
+    main()

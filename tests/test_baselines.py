@@ -1,0 +1,70 @@
+"""The learned baselines' tooling: PPO fine-tuning starts from the DAgger policy it is given, and
+the seed tables compute what they say."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+from types import ModuleType
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+BASELINES = Path(__file__).resolve().parent.parent / "baselines"
+
+
+def script(name: str) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(name, BASELINES / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_seed_statistics_on_hand_made_values() -> None:
+    report = script("report")
+    # A quarter cut from each end of 8 values: the middle four.
+    assert report.iqm([6, 1, 100, 3, -100, 2, 5, 4]) == 3.5
+    assert report.iqm([7.0]) == 7.0
+    m, lo, hi = report.across([0.1, 0.2, 0.3])
+    half = 4.303 * 0.1 / math.sqrt(3)
+    assert m == pytest.approx(0.2) and lo == pytest.approx(0.2 - half) and hi == pytest.approx(0.2 + half)
+    # A rate's interval stays within [0, 1]; seeds without a value are left out.
+    assert report.across([0.1, 0.2, 0.3], rate=True)[1] == 0.0
+    assert report.across([None, 0.5]) == (0.5, 0.5, 0.5)
+    assert report.across([None]) is None
+    assert report.method_of("sb3:baselines/models/ppo-dagger/seed_2/model.zip") == "sb3: ppo-dagger"
+    assert report.method_of("colreg-apf") == "colreg-apf"
+
+
+def test_fine_tuning_starts_from_the_dagger_policy(tmp_path: Path) -> None:
+    from asv_gym.sb3 import load_model
+
+    dagger, ppo = tmp_path / "dagger", tmp_path / "ppo"
+    run = [sys.executable, str(BASELINES / "bc_dagger.py"), "--iterations", "0", "--envs", "4"]
+    subprocess.run([*run, "--steps", "20", "--epochs", "1", "--out", str(dagger)], check=True)
+    # Two rollouts of 4 × 256 steps, all of them value-only warm-up.
+    tune = [sys.executable, str(BASELINES / "train_ppo.py"), "--init", str(dagger), "--envs", "4"]
+    subprocess.run(
+        [*tune, "--steps", "2048", "--critic-warmup", "2048", "--init-std", "0.3", "--out", str(ppo)],
+        check=True,
+    )
+    before = load_model(str(dagger / "model.zip")).policy.state_dict()
+    after = load_model(str(ppo / "model.zip")).policy.state_dict()
+    actor = [k for k in before if k.startswith(("mlp_extractor.policy_net", "action_net"))]
+    critic = [k for k in before if k.startswith(("mlp_extractor.value_net", "value_net"))]
+    assert actor and critic
+    for k in actor:
+        assert np.array_equal(before[k].numpy(), after[k].numpy()), f"{k} moved during the warm-up"
+    assert any(not np.array_equal(before[k].numpy(), after[k].numpy()) for k in critic)
+    assert np.allclose(after["log_std"].numpy(), math.log(0.3))
+    # The statistics PPO saves start from DAgger's: its observation count and more.
+    d = json.loads((dagger / "normalization.json").read_text())
+    p = json.loads((ppo / "normalization.json").read_text())
+    assert p["count"] > d["count"] == 80
