@@ -399,6 +399,25 @@ impl EncounterRecord {
             <= STAND_ON_TOLERANCE
     }
 
+    /// Whether the ASV is the stand-on vessel of this encounter: being overtaken, or crossing
+    /// with the other on its port side (Rules 13, 15 and 17).
+    pub fn stand_on_role(&self) -> bool {
+        let kind = self.encounter_type();
+        kind == Encounter::Overtaken || kind == Encounter::Crossing && !self.give_way
+    }
+
+    /// Whether the ASV must stand on now: the encounter decided with the ASV the stand-on
+    /// vessel, the other still in the reach, and neither the CPA nor extremis reached yet (until
+    /// then Rule 17(a) holds it to its course, ahead of Rule 9's starboard side).
+    pub fn standing_on(&self) -> bool {
+        self.decided_at.is_some()
+            && self.stand_on_role()
+            && !self.passed_cpa
+            && self.min_distance > 0.0
+            && self.departure_at_extremis.is_none()
+            && self.gap.is_finite()
+    }
+
     /// Whether the encounter is over and can be judged: decided, and its CPA passed or a
     /// collision with this obstacle (an encounter the episode cut off before its CPA is not).
     pub fn complete(&self) -> bool {
@@ -420,7 +439,7 @@ impl EncounterRecord {
             } else {
                 self.stood_on()
             };
-        let stand_on = kind == Encounter::Overtaken || kind == Encounter::Crossing && !self.give_way;
+        let stand_on = self.stand_on_role();
         Verdicts {
             rule_14: when(Encounter::HeadOn, safe && self.evaded_to() == Side::Starboard),
             rule_13: when(Encounter::Overtaking, safe),

@@ -397,9 +397,10 @@ pub struct EpisodeMetrics {
     pub rms_offset: f64,
     /// Obstacle-steps with a gap below `d_0`.
     pub near_miss_steps: u32,
-    /// Rule 9: share of the control steps, outside evasion (no obstacle or ship within the
-    /// planner's influence range), that the ASV spent in the starboard half of the channel for
-    /// its direction of travel; `None` when there were none.
+    /// Rule 9: share of the control steps where the ASV was free to choose its side (no
+    /// obstacle or ship within the planner's influence range, no ship it must stand on for) that
+    /// it spent in the starboard half of the channel for its direction of travel; `None` when
+    /// there were none.
     pub rule_9: Option<f64>,
     pub encounters: Vec<EncounterOutcome>,
 }
@@ -432,7 +433,8 @@ pub struct Task {
     done: bool,
     /// The episode was truncated by `max_steps`.
     step_limit: bool,
-    /// Control steps outside evasion, and those of them in the starboard half (Rule 9).
+    /// Control steps free for Rule 9 (not evading, not standing on), and those of them in the
+    /// starboard half.
     free_steps: u32,
     starboard_steps: u32,
     // Scratch buffers of `observe`, kept so that stepping allocates nothing.
@@ -561,7 +563,9 @@ impl Task {
         };
         self.last_station = f.s;
         self.last_action = a;
-        if !self.world.evading() {
+        // Rule 9 asks for the starboard side where the ASV is free to choose: not while evading
+        // (something within d_m), nor while it must stand on for a ship.
+        if !self.world.evading() && !self.world.standing_on() {
             // Starboard half for the direction of travel: right of the centreline going downstream.
             let along = self.world.asv_velocity().dot(f.tangent);
             self.free_steps += 1;

@@ -825,6 +825,11 @@ impl World {
         self.records.iter().any(|r| r.gap <= self.planner.d_m)
     }
 
+    /// Whether the ASV must stand on for some ship now (see [`EncounterRecord::standing_on`]).
+    pub fn standing_on(&self) -> bool {
+        self.records.iter().any(|r| r.standing_on())
+    }
+
     fn record(&mut self) {
         let Some(tr) = self.trajectory.as_mut() else { return };
         let f = self.probes[0].frame;

@@ -529,6 +529,45 @@ fn rule_9_leaves_out_the_steps_spent_evading() {
     assert!(past > clear + 0.02, "{past} against {clear}");
 }
 
+#[test]
+fn rule_9_leaves_out_the_steps_spent_standing_on() {
+    // The ASV holds a lane 20 m to port while a faster ship comes up from astern on the
+    // centreline: from the decision to the CPA the ASV must stand on, and Rule 9 does not ask
+    // it to cross to starboard then.
+    let spec = scenario(serde_json::json!({
+        "river": straight(),
+        "asv": {"station": 300.0, "offset": 20.0, "lane_offset": 20.0},
+        "targets": [{"station": 50.0, "offset": 0.0, "lane_offset": 0.0, "speed": 4.0}],
+        "sim": {"max_time": 400.0},
+    }));
+    let mut task = Task::new(TaskConfig::default(), Episodes::fixed(spec).unwrap(), 0).unwrap();
+    let (mut free, mut starboard, mut standing) = (0, 0, 0);
+    let mut charged = 0.0;
+    while !task.done() {
+        let a = task.expert_action(Method::Balance);
+        charged += task.step(a).unwrap().terms.rule_9;
+        let w = task.world();
+        if w.standing_on() {
+            standing += 1;
+            assert!(!w.records()[0].passed_cpa);
+        } else if !w.evading() {
+            free += 1;
+            starboard += usize::from(w.asv_probe().frame.offset < 0.0);
+        }
+    }
+    let m = task.metrics();
+    assert_eq!(m.encounters[0].encounter, Encounter::Overtaken);
+    assert_eq!(m.encounters[0].verdicts.rule_17, Some(true));
+    assert!(standing >= 20, "{standing} steps standing on");
+    assert!(!task.world().standing_on(), "still standing on after the CPA");
+    let rule_9 = m.rule_9.unwrap();
+    assert!((rule_9 - starboard as f64 / free as f64).abs() < 1e-12, "{rule_9}");
+    assert_eq!(
+        charged,
+        -TaskConfig::default().reward.rule_9 * (free - starboard) as f64
+    );
+}
+
 /// The track of target 0 over an episode of `spec` steered by balance control, as river frames
 /// of both vessels at each control step; and the outcome.
 fn tracks(spec: serde_json::Value) -> (Vec<(Frame, Frame)>, EncounterOutcome) {
