@@ -4,7 +4,9 @@ best on the standard suite).
 
     python baselines/bc_dagger.py --iterations 6 --out runs/dagger [--expert vo]
 
-Iteration 0 rolls the expert itself through a vector env and records (observation, expert action)
+Iteration 0 rolls the expert itself through the training mixture
+(``asv_gym.sb3.training_mixture``: the default random family on the training split, with
+``--tight-envs`` of the environments on blocked shoals) and records (observation, expert action)
 pairs; each later iteration rolls the learned policy (DAgger) and labels the states it visits
 with the expert's action, all experts of the batch in one Rust call. The policy is an SB3
 ``MlpPolicy`` (the network PPO would use) fitted by least squares on its mean action, saved as a
@@ -28,8 +30,7 @@ import torch
 from stable_baselines3 import PPO
 
 from asv_gym.env import EXPERTS
-from asv_gym.sb3 import NORMALIZATION_FILE, RiverVecEnv, load_normalization
-from asv_gym.vector import RiverVectorEnv
+from asv_gym.sb3 import NORMALIZATION_FILE, MixedVecEnv, RiverVecEnv, load_normalization, training_mixture
 
 #: VecNormalize's defaults, so that the statistics written here load like PPO's.
 CLIP_OBS, EPSILON = 10.0, 1e-8
@@ -51,7 +52,7 @@ def save_statistics(x: np.ndarray, path: str) -> None:
 
 
 def rollout(
-    venv: RiverVectorEnv,
+    venv: MixedVecEnv,
     model: PPO | None,
     steps: int,
     seed: int,
@@ -60,7 +61,8 @@ def rollout(
 ) -> tuple[np.ndarray, np.ndarray]:
     """States visited by the expert (``model`` None) or the learner, labelled by the expert; the
     raw observations (the learner sees them through ``normalize``)."""
-    obs, _ = venv.reset(seed=seed)
+    venv.seed(seed)
+    obs = venv.reset()
     xs, ys = [], []
     for _ in range(steps):
         expert = venv.expert_actions(expert_name)
@@ -100,6 +102,7 @@ def main() -> None:
         "--iterations", type=int, default=6, help="DAgger iterations (0 = behaviour cloning only)"
     )
     parser.add_argument("--envs", type=int, default=64)
+    parser.add_argument("--tight-envs", type=int, default=8, help="of them, on blocked shoals")
     parser.add_argument("--steps", type=int, default=400, help="control steps per rollout")
     parser.add_argument("--epochs", type=int, default=8)
     parser.add_argument("--out", default="runs/dagger")
@@ -110,7 +113,7 @@ def main() -> None:
     torch.set_num_threads(1)
     torch.manual_seed(args.seed)
     os.makedirs(args.out, exist_ok=True)
-    venv = RiverVectorEnv(args.envs)
+    venv = training_mixture(args.envs, args.tight_envs)
     model = PPO(
         "MlpPolicy", RiverVecEnv(1), policy_kwargs={"net_arch": [128, 128]}, seed=args.seed, device="cpu"
     )

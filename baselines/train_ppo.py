@@ -3,8 +3,9 @@
     python baselines/train_ppo.py --steps 2000000 --out runs/ppo
     python baselines/train_ppo.py --init runs/dagger --steps 1000000 --out runs/ppo-dagger
 
-Trains on the environment's default random family, whose rivers come from the training split,
-with the default reward (its COLREGs, Rule 9 and Rule 8 terms charge what the benchmark scores).
+Trains on the training split: the environment's default random family, with ``--tight-envs``
+of the environments on blocked shoals (``asv_gym.sb3.training_mixture``), under the default
+reward (its COLREGs, Rule 9 and Rule 8 terms charge what the benchmark scores).
 Writes ``OUT/model.zip`` (the SB3 model) and ``OUT/normalization.json`` (observation statistics,
 as JSON, so that loading them runs no code), which ``asv-gym benchmark --policy sb3:OUT/model.zip``
 loads together; checkpoints every ``--checkpoint`` steps under ``OUT/checkpoints``; the training
@@ -33,7 +34,7 @@ from stable_baselines3.common.callbacks import CheckpointCallback
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-from asv_gym.sb3 import NORMALIZATION_FILE, RiverVecEnv, load_model, save_normalization
+from asv_gym.sb3 import NORMALIZATION_FILE, load_model, save_normalization, training_mixture
 
 
 def load_statistics(env: VecNormalize, path: str) -> None:
@@ -60,6 +61,7 @@ def main() -> None:
     )
     parser.add_argument("--steps", type=int, default=2_000_000, help="environment steps to train for")
     parser.add_argument("--envs", type=int, default=16, help="parallel environments")
+    parser.add_argument("--tight-envs", type=int, default=2, help="of them, on blocked shoals")
     parser.add_argument("--out", default="runs/ppo", help="output folder")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--checkpoint", type=int, default=500_000, help="steps between checkpoints")
@@ -73,7 +75,7 @@ def main() -> None:
 
     torch.set_num_threads(1)
     os.makedirs(args.out, exist_ok=True)
-    venv = RiverVecEnv(args.envs)
+    venv = training_mixture(args.envs, args.tight_envs)
     venv.seed(args.seed)
     env = VecNormalize(VecMonitor(venv), norm_reward=True, clip_obs=10.0)
     model = PPO(

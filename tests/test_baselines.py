@@ -47,10 +47,28 @@ def test_fine_tuning_starts_from_the_dagger_policy(tmp_path: Path) -> None:
     from asv_gym.sb3 import load_model
 
     dagger, ppo = tmp_path / "dagger", tmp_path / "ppo"
-    run = [sys.executable, str(BASELINES / "bc_dagger.py"), "--iterations", "0", "--envs", "4"]
+    run = [
+        sys.executable,
+        str(BASELINES / "bc_dagger.py"),
+        "--iterations",
+        "0",
+        "--envs",
+        "4",
+        "--tight-envs",
+        "1",
+    ]
     subprocess.run([*run, "--steps", "20", "--epochs", "1", "--out", str(dagger)], check=True)
     # Two rollouts of 4 × 256 steps, all of them value-only warm-up.
-    tune = [sys.executable, str(BASELINES / "train_ppo.py"), "--init", str(dagger), "--envs", "4"]
+    tune = [
+        sys.executable,
+        str(BASELINES / "train_ppo.py"),
+        "--init",
+        str(dagger),
+        "--envs",
+        "4",
+        "--tight-envs",
+        "1",
+    ]
     subprocess.run(
         [*tune, "--steps", "2048", "--critic-warmup", "2048", "--init-std", "0.3", "--out", str(ppo)],
         check=True,

@@ -138,3 +138,37 @@ def test_committed_models_load_without_unpickling_and_act_as_sb3_loads_them(name
     o, _ = venv.reset(seed=0)
     actions = make_policy(f"sb3:{path}").act(o, venv)
     assert actions.shape == (4, 1) and np.isfinite(actions).all()
+
+
+def test_a_mixed_vec_env_is_its_parts_side_by_side() -> None:
+    from asv_gym.sb3 import MixedVecEnv, RiverVecEnv
+    from asv_gym.suites import TIGHT
+
+    def parts() -> list[RiverVecEnv]:
+        return [RiverVecEnv(3, rays=3), RiverVecEnv(2, rays=3, **TIGHT)]
+
+    mixed, (a, b) = MixedVecEnv(parts()), parts()
+    mixed.seed(10)
+    a.seed(10)
+    b.seed(13)
+    obs = mixed.reset()
+    np.testing.assert_array_equal(obs, np.concatenate([a.reset(), b.reset()]))
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        actions = rng.uniform(-1, 1, (5, 1)).astype(np.float32)
+        o, r, d, infos = mixed.step(actions)
+        oa, ra, da, ia = a.step(actions[:3])
+        ob, rb, db, ib = b.step(actions[3:])
+        np.testing.assert_array_equal(o, np.concatenate([oa, ob]))
+        np.testing.assert_array_equal(r, np.concatenate([ra, rb]))
+        np.testing.assert_array_equal(d, np.concatenate([da, db]))
+        assert [i.get("episode_metrics") for i in infos] == [i.get("episode_metrics") for i in ia + ib]
+    np.testing.assert_array_equal(
+        mixed.expert_actions("colreg-apf-r2"),
+        np.concatenate([a.expert_actions("colreg-apf-r2"), b.expert_actions("colreg-apf-r2")]),
+    )
+    # Indices reach the part that holds them; environment 4 is the second tight one.
+    assert mixed.env_method("episode_metrics", indices=[4]) == b.env_method("episode_metrics", indices=[1])
+    assert len(mixed.get_attr("observation_space")) == 5
+    with pytest.raises(ValueError, match=r"parts\[1\] has spaces"):
+        MixedVecEnv([RiverVecEnv(1, rays=3), RiverVecEnv(1, rays=5)])

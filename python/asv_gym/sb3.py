@@ -132,6 +132,125 @@ class RiverVecEnv(VecEnv):
         return list(indices)
 
 
+class MixedVecEnv(VecEnv):
+    """Several :class:`RiverVecEnv` batches, each of its own scenario family, as one ``VecEnv``:
+    how a training run mixes families (a share of blocked shoals among the default episodes, say).
+
+    Environment ``i`` of the whole is environment ``i - offset`` of its part, in the order the
+    parts are given; ``seed(s)`` seeds environment ``i`` with ``s + i``, as SB3's vector envs do.
+
+    Args:
+        parts: the batches; their observation and action spaces must be equal.
+    """
+
+    def __init__(self, parts: Sequence[RiverVecEnv]) -> None:
+        if not parts:
+            raise ValueError("MixedVecEnv needs at least one part")
+        first = parts[0]
+        for k, part in enumerate(parts):
+            if (part.observation_space, part.action_space) != (first.observation_space, first.action_space):
+                raise ValueError(
+                    f"MixedVecEnv parts[{k}] has spaces {part.observation_space}, {part.action_space}; "
+                    f"parts[0] has {first.observation_space}, {first.action_space}"
+                )
+        self.parts = list(parts)
+        self._offsets = np.cumsum([0] + [p.num_envs for p in parts]).tolist()
+        super().__init__(self._offsets[-1], first.observation_space, first.action_space)
+
+    def _slices(self) -> list[tuple[RiverVecEnv, slice]]:
+        return [
+            (p, slice(lo, hi))
+            for p, lo, hi in zip(self.parts, self._offsets, self._offsets[1:], strict=False)
+        ]
+
+    def reset(self) -> VecEnvObs:
+        obs = []
+        for part, sl in self._slices():
+            seeds = self._seeds[sl]
+            if seeds and seeds[0] is not None:
+                part.seed(seeds[0])  # contiguous, as VecEnv.seed sets them
+            if self._options:
+                part.set_options(self._options[sl])
+            obs.append(np.asarray(part.reset()))
+        self._reset_seeds()
+        self._reset_options()
+        return np.concatenate(obs)
+
+    def step_async(self, actions: np.ndarray) -> None:
+        for part, sl in self._slices():
+            part.step_async(actions[sl])
+
+    def step_wait(self) -> VecEnvStepReturn:
+        results = [part.step_wait() for part in self.parts]
+        obs, rewards, dones, infos = zip(*results, strict=True)
+        return (
+            np.concatenate(obs),
+            np.concatenate(rewards),
+            np.concatenate(dones),
+            [info for part_infos in infos for info in part_infos],
+        )
+
+    def close(self) -> None:
+        for part in self.parts:
+            part.close()
+
+    def _split(self, indices: VecEnvIndices) -> list[tuple[RiverVecEnv, list[int]]]:
+        """The parts holding ``indices``, with the indices within each."""
+        wanted = (
+            range(self.num_envs) if indices is None else [indices] if isinstance(indices, int) else indices
+        )
+        out = []
+        for part, sl in self._slices():
+            mine = [i - sl.start for i in wanted if sl.start <= i < sl.stop]
+            if mine:
+                out.append((part, mine))
+        return out
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        return [v for part, idx in self._split(indices) for v in part.get_attr(attr_name, idx)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        raise AttributeError(
+            f"MixedVecEnv environments are configured at construction; cannot set {attr_name!r}"
+        )
+
+    def env_method(
+        self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any
+    ) -> list[Any]:
+        return [
+            v
+            for part, idx in self._split(indices)
+            for v in part.env_method(method_name, *method_args, indices=idx, **method_kwargs)
+        ]
+
+    def env_is_wrapped(
+        self, wrapper_class: type[gym.Wrapper[Any, Any, Any, Any]], indices: VecEnvIndices = None
+    ) -> list[bool]:
+        return [False for part, idx in self._split(indices) for _ in idx]
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        return [frame for part in self.parts for frame in part.get_images()]
+
+    def expert_actions(self, name: str = "colreg-apf") -> np.ndarray:
+        """Batched expert actions of every part."""
+        return np.concatenate([part.expert_actions(name) for part in self.parts])
+
+
+def training_mixture(envs: int, tight_envs: int) -> MixedVecEnv:
+    """The learned baselines' training environments: ``envs`` on the training split, ``tight_envs``
+    of them on blocked shoals (the ``tight`` placement of :data:`asv_gym.suites.TIGHT`, where only a
+    port passage exists, so that a policy meets the Rule 2(b) case it is tested on), the rest on
+    the environment's default random family."""
+    from asv_gym.suites import TIGHT
+
+    if not 0 <= tight_envs < envs:
+        raise ValueError(f"tight_envs must be in [0, envs): got {tight_envs} of {envs}")
+    parts = [RiverVecEnv(envs - tight_envs)]
+    if tight_envs:
+        parts.append(RiverVecEnv(tight_envs, **TIGHT))
+    return MixedVecEnv(parts)
+
+
 # -- loading and saving trained models without running pickled code -------------------------------
 
 #: Name of the observation-normalisation statistics saved beside a model.

@@ -140,6 +140,11 @@ OTHER_RIVERS: dict[str, dict[str, Any]] = {
 }
 
 
+#: Shoals that block the track from 2–6 m off the starboard bank past the centreline: only a port
+#: passage exists (the ``tight`` family; a Rule 2(b) case).
+TIGHT: dict[str, Any] = {"static_obstacles": [1, 2], "targets": [0, 0], "starboard_gap": [2.0, 6.0]}
+
+
 def _standard() -> tuple[Family, ...]:
     families = []
     for name, params in ENCOUNTERS.items():
@@ -149,12 +154,7 @@ def _standard() -> tuple[Family, ...]:
         families.append(Family(f"{name}+yielding", params={**_one(name), **YIELDING, **STILL}))
     for name, river in OTHER_RIVERS.items():
         families.append(Family(name, params={**ENCOUNTERS["mixed"], **STILL, **river}))
-    families.append(
-        Family(
-            "tight",
-            params={"static_obstacles": [1, 2], "targets": [0, 0], "starboard_gap": [2.0, 6.0], **STILL},
-        )
-    )
+    families.append(Family("tight", params={**TIGHT, **STILL}))
     return tuple(families)
 
 
