@@ -30,10 +30,14 @@ def test_gymnasium_checker_passes_without_warnings(env_id: str) -> None:
 def test_observation_layout_is_named() -> None:
     env = RiverEnv(rays=5, nearest=3)
     names = env.observation_names()
-    assert len(names) == env.observation_space.shape[0] == 13 + 5 + 6 * 3
-    assert names[:3] == ["surge", "sway", "yaw_rate"] and names[13] == "ray_0"
+    assert len(names) == env.observation_space.shape[0] == 15 + 5 + 6 * 3
+    assert names[:3] == ["surge", "sway", "yaw_rate"] and names[13:16] == [
+        "stand_on",
+        "stand_on_drift",
+        "ray_0",
+    ]
     assert names[-1] == "obstacle_2_present"
-    assert RiverEnv(rays=0, nearest=0).observation_space.shape == (13,)
+    assert RiverEnv(rays=0, nearest=0).observation_space.shape == (15,)
 
 
 def rollout(env: RiverEnv, seed: int, actions: list[float]) -> tuple[list[np.ndarray], list[float]]:

@@ -275,7 +275,7 @@ def test_subprocvecenv_with_spawn_uses_the_prefixed_id() -> None:
     venv = SubprocVecEnv([make, make], start_method="spawn")
     try:
         obs = venv.reset()
-        assert obs.shape == (2, 13 + 6 * 4)
+        assert obs.shape == (2, 15 + 6 * 4)
         obs, *_ = venv.step(np.zeros((2, 1), dtype=np.float32))
         assert np.isfinite(obs).all()
     finally:
@@ -387,7 +387,7 @@ def test_numpy_scalars_and_paths_are_plain_values(tmp_path: os.PathLike[str]) ->
     import pathlib
 
     env = RiverEnv(rays=np.int64(3), ray_range=np.float32(80.0), max_steps=np.uint16(50))
-    assert env.observation_space.shape == (13 + 3 + 6 * 4,)
+    assert env.observation_space.shape == (15 + 3 + 6 * 4,)
     raises_naming("asv_station", RiverEnv, asv_station=np.bool_(True))
     river = River.generate(seed=2)
     path = pathlib.Path(os.fspath(tmp_path)) / "r.geojson"

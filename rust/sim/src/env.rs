@@ -36,7 +36,7 @@
 //! scenario's time limit and a target ship hitting an obstacle (when the scenario ends on it)
 //! *truncate*.
 
-use crate::colreg::{Encounter, EncounterRecord, Side, Verdicts};
+use crate::colreg::{Encounter, EncounterRecord, STAND_ON_TOLERANCE, Side, Verdicts};
 use crate::error::{Error, Result, non_negative, positive, within};
 use crate::geom::{Vec2, deg, wrap_angle};
 use crate::planner::{Method, ObstacleView};
@@ -57,7 +57,7 @@ const ENCOUNTER_OVER: f64 = 10.0;
 const TRAIL: usize = 600;
 
 /// Number of observation slots before the rays.
-pub const OWN_SLOTS: usize = 13;
+pub const OWN_SLOTS: usize = 15;
 /// Observation slots per nearest obstacle.
 pub const OBSTACLE_SLOTS: usize = 6;
 /// Every observation slot is clipped to [−OBS_BOUND, OBS_BOUND] (the scaled values stay within
@@ -654,6 +654,8 @@ impl Task {
             "current_sway",
             "progress",
             "last_action",
+            "stand_on",
+            "stand_on_drift",
         ];
         let mut names: Vec<String> = own.iter().map(|s| s.to_string()).collect();
         names.extend((0..self.config.rays).map(|i| format!("ray_{i}")));
@@ -684,6 +686,7 @@ impl Task {
         let (sn, cs) = st.psi.sin_cos();
         let to_body = |v: Vec2| Vec2::new(v.x * cs + v.y * sn, -v.x * sn + v.y * cs);
         let c_body = to_body(current);
+        let stand_on = world.stand_on_track();
         let own = [
             st.u / 5.0,
             st.v / 2.0,
@@ -698,6 +701,10 @@ impl Task {
             c_body.y / 2.0,
             f.s / river.length(),
             self.last_action,
+            // Rules 15 and 17: whether the ASV must stand on now, and how far it has drifted
+            // from the track it must hold, in stand-on tolerances.
+            if stand_on.is_some() { 1.0 } else { 0.0 },
+            stand_on.map_or(0.0, |track| ((f.offset - track) / STAND_ON_TOLERANCE).clamp(-2.0, 2.0)),
         ];
         for (o, v) in out.iter_mut().zip(own) {
             *o = v as f32;

@@ -827,7 +827,13 @@ impl World {
 
     /// Whether the ASV must stand on for some ship now (see [`EncounterRecord::standing_on`]).
     pub fn standing_on(&self) -> bool {
-        self.records.iter().any(|r| r.standing_on())
+        self.stand_on_track().is_some()
+    }
+
+    /// The track (lateral offset at the decision, m) the ASV must hold for the first ship it
+    /// must stand on for now, if any.
+    pub fn stand_on_track(&self) -> Option<f64> {
+        self.records.iter().find(|r| r.standing_on()).map(|r| r.track_offset)
     }
 
     fn record(&mut self) {

@@ -4,7 +4,7 @@
 //! target ships that keep the rules.
 
 use asv_sim::colreg::{Encounter, Fault, Side, classify};
-use asv_sim::env::{EncounterOutcome, Episodes, Task, TaskConfig};
+use asv_sim::env::{EncounterOutcome, Episodes, OWN_SLOTS, Task, TaskConfig};
 use asv_sim::planner::Method;
 use asv_sim::river::Frame;
 use asv_sim::scenario::{RandomParams, Scenario};
@@ -530,7 +530,7 @@ fn rule_9_leaves_out_the_steps_spent_evading() {
 }
 
 #[test]
-fn rule_9_leaves_out_the_steps_spent_standing_on() {
+fn standing_on_is_observed_and_left_out_of_rule_9() {
     // The ASV holds a lane 20 m to port while a faster ship comes up from astern on the
     // centreline: from the decision to the CPA the ASV must stand on, and Rule 9 does not ask
     // it to cross to starboard then.
@@ -543,16 +543,26 @@ fn rule_9_leaves_out_the_steps_spent_standing_on() {
     let mut task = Task::new(TaskConfig::default(), Episodes::fixed(spec).unwrap(), 0).unwrap();
     let (mut free, mut starboard, mut standing) = (0, 0, 0);
     let mut charged = 0.0;
+    let mut obs = vec![0.0f32; task.observation_size()];
     while !task.done() {
         let a = task.expert_action(Method::Balance);
         charged += task.step(a).unwrap().terms.rule_9;
+        task.observe(&mut obs);
         let w = task.world();
+        // The observation says whether the ASV stands on, and its drift from the track it holds.
+        let [flag, drift] = [obs[OWN_SLOTS - 2], obs[OWN_SLOTS - 1]];
         if w.standing_on() {
             standing += 1;
-            assert!(!w.records()[0].passed_cpa);
-        } else if !w.evading() {
-            free += 1;
-            starboard += usize::from(w.asv_probe().frame.offset < 0.0);
+            let rec = w.records()[0];
+            assert!(!rec.passed_cpa);
+            let expected = (w.asv_probe().frame.offset - rec.track_offset) / 5.0;
+            assert_eq!((flag, drift), (1.0, expected.clamp(-2.0, 2.0) as f32));
+        } else {
+            assert_eq!((flag, drift), (0.0, 0.0));
+            if !w.evading() {
+                free += 1;
+                starboard += usize::from(w.asv_probe().frame.offset < 0.0);
+            }
         }
     }
     let m = task.metrics();
