@@ -67,7 +67,7 @@ pub const OBS_BOUND: f32 = 10.0;
 /// Names of the reward terms: the keys of [`RewardWeights`] and the order of every per-term
 /// buffer ([`RewardTerms::values`], the batch's `terms` columns). The Python layer reads them
 /// from here.
-pub const REWARD_TERMS: [&str; 8] = [
+pub const REWARD_TERMS: [&str; 9] = [
     "progress",
     "centre",
     "smooth",
@@ -76,6 +76,7 @@ pub const REWARD_TERMS: [&str; 8] = [
     "colreg",
     "rule_9",
     "rule_8",
+    "stand_on",
 ];
 
 /// Rule 8's "ample time" for the reward: an encounter where the ASV must act is charged the
@@ -97,6 +98,7 @@ pub struct RewardWeights {
     pub colreg: f64,
     pub rule_9: f64,
     pub rule_8: f64,
+    pub stand_on: f64,
 }
 
 impl Default for RewardWeights {
@@ -110,13 +112,14 @@ impl Default for RewardWeights {
             colreg: 20.0,
             rule_9: 0.5,
             rule_8: 5.0,
+            stand_on: 1.0,
         }
     }
 }
 
 impl RewardWeights {
     /// The weights in the order of [`REWARD_TERMS`].
-    pub fn values(&self) -> [f64; 8] {
+    pub fn values(&self) -> [f64; 9] {
         [
             self.progress,
             self.centre,
@@ -126,6 +129,7 @@ impl RewardWeights {
             self.colreg,
             self.rule_9,
             self.rule_8,
+            self.stand_on,
         ]
     }
 }
@@ -145,6 +149,7 @@ impl RewardTerms {
             colreg: 0.0,
             rule_9: 0.0,
             rule_8: 0.0,
+            stand_on: 0.0,
         }
     }
 
@@ -154,7 +159,7 @@ impl RewardTerms {
     }
 
     /// Names and values, in the order of [`REWARD_TERMS`].
-    pub fn named(&self) -> [(&'static str, f64); 8] {
+    pub fn named(&self) -> [(&'static str, f64); 9] {
         let v = self.values();
         std::array::from_fn(|k| (REWARD_TERMS[k], v[k]))
     }
@@ -563,9 +568,16 @@ impl Task {
         };
         self.last_station = f.s;
         self.last_action = a;
+        // Rules 15 and 17, step by step: while the ASV must stand on, each step it is more than
+        // the stand-on tolerance off the track it must hold is charged (the verdict, at the
+        // encounter's end, is the colreg term's).
+        let stand_on = self.world.stand_on_track();
+        if stand_on.is_some_and(|track| (f.offset - track).abs() > STAND_ON_TOLERANCE) {
+            terms.stand_on = -w.stand_on;
+        }
         // Rule 9 asks for the starboard side where the ASV is free to choose: not while evading
         // (something within d_m), nor while it must stand on for a ship.
-        if !self.world.evading() && !self.world.standing_on() {
+        if !self.world.evading() && stand_on.is_none() {
             // Starboard half for the direction of travel: right of the centreline going downstream.
             let along = self.world.asv_velocity().dot(f.tangent);
             self.free_steps += 1;

@@ -578,6 +578,35 @@ fn standing_on_is_observed_and_left_out_of_rule_9() {
     );
 }
 
+#[test]
+fn the_stand_on_term_charges_each_step_off_the_track_while_standing_on() {
+    // Overtaken from astern, the ASV moves 20 m further to port at once: every step it is more
+    // than 5 m off its track while it must stand on is charged, recounted here.
+    let spec = scenario(serde_json::json!({
+        "river": straight(),
+        "asv": {"station": 300.0, "offset": 20.0, "lane_offset": 20.0},
+        "targets": [{"station": 50.0, "offset": 0.0, "lane_offset": 0.0, "speed": 4.0}],
+        "sim": {"max_time": 400.0},
+    }));
+    let mut task = Task::new(TaskConfig::default(), Episodes::fixed(spec).unwrap(), 0).unwrap();
+    let max_turn = TaskConfig::default().max_turn_deg.to_radians();
+    let (mut charged, mut off_track) = (0.0, 0);
+    while !task.done() {
+        let f = task.world().asv_probe().frame;
+        let want = f.tangent_heading + (0.05 * (40.0 - f.offset)).atan();
+        let psi = task.world().asv().state.psi;
+        let a = (asv_sim::geom::wrap_angle(want - psi) / max_turn).clamp(-1.0, 1.0);
+        charged += task.step(a).unwrap().terms.stand_on;
+        let w = task.world();
+        if let Some(track) = w.stand_on_track() {
+            off_track += usize::from((w.asv_probe().frame.offset - track).abs() > 5.0);
+        }
+    }
+    assert!(off_track >= 20, "{off_track} steps off the track");
+    assert_eq!(charged, -TaskConfig::default().reward.stand_on * off_track as f64);
+    assert_eq!(task.metrics().encounters[0].verdicts.rule_17, Some(false));
+}
+
 /// The track of target 0 over an episode of `spec` steered by balance control, as river frames
 /// of both vessels at each control step; and the outcome.
 fn tracks(spec: serde_json::Value) -> (Vec<(Frame, Frame)>, EncounterOutcome) {
