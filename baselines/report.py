@@ -1,6 +1,6 @@
 """Tables of the learned baselines over their training seeds, from ``asv-gym benchmark`` results.
 
-    python baselines/report.py test.json [--train train.json] [--markdown]
+    python baselines/report.py test.json [more.json ...] [--train train.json ...]
 
 A policy ``sb3:.../METHOD/seed_K/model.zip`` is seed K of METHOD; every other policy is a method
 of one run (a planner). Per method and for the families pooled (``tight`` apart) and for
@@ -46,6 +46,19 @@ COLUMNS: tuple[tuple[str, str, str], ...] = (
 #: Header and format of every column, ``tight``'s Rule 2(b) included.
 HEADER = {n: (h, spec) for n, h, spec in (*COLUMNS, ("rule_2b", "Rule 2(b)", ".2f"))}
 TIGHT_COLUMNS = ("collision_rate", "grounding_rate", "rule_2b", "cpa_p5_m", "mean_return")
+#: The per-family tables of the README: title, families, the metrics of each cell.
+FAMILY_TABLES: tuple[tuple[str, tuple[str, ...], tuple[str | tuple[str, ...], ...]], ...] = (
+    (
+        "Traffic that keeps the rules (collision / other's fault / the rule of the encounter)",
+        ("head-on", "head-on+yielding", "overtaken", "overtaken+yielding", "crossing", "crossing+yielding"),
+        ("collision_rate", "collision_other_fault_rate", ("rule_14", "rule_17", "rule_15")),
+    ),
+    (
+        "Mixed traffic on rivers of other kinds (collision / grounding / Rule 14)",
+        ("mixed", "kerian", "geojson", "narrow"),
+        ("collision_rate", "grounding_rate", "rule_14"),
+    ),
+)
 SEED = re.compile(r"^sb3:(?:.*/)?(?P<method>[^/]+)/seed_(?P<seed>\d+)/model\.zip$")
 
 
@@ -83,13 +96,6 @@ def iqm(values: Sequence[float]) -> float:
     return float(v[cut : len(v) - cut].mean())
 
 
-def fmt(cell: tuple[float, float, float] | None, spec: str, seeds: int) -> str:
-    if cell is None:
-        return "-"
-    m, lo, hi = cell
-    return format(m, spec) if seeds == 1 else f"{format(m, spec)} [{format(lo, spec)}, {format(hi, spec)}]"
-
-
 def rows_by_method(doc: dict[str, Any], family: str) -> dict[str, list[dict[str, Any]]]:
     """The result rows of ``family`` (``pooled`` or a family name), grouped by method."""
     rows = doc["pooled"] if family == "pooled" else [r for r in doc["results"] if r["family"] == family]
@@ -99,21 +105,64 @@ def rows_by_method(doc: dict[str, Any], family: str) -> dict[str, list[dict[str,
     return out
 
 
+def cell(rows: Sequence[dict[str, Any]], metric: str) -> tuple[float, float, float] | None:
+    """A method's score: over several seeds, their mean and t-interval; for a single run, its
+    own 95 % interval (clustered by river)."""
+    if len(rows) == 1:
+        own = interval(METRIC[metric], rows[0]["data"][metric])
+        if own.value is None:
+            return None
+        lo, hi = own.lo if own.lo is not None else own.value, own.hi if own.hi is not None else own.value
+        return float(own.value), float(lo), float(hi)
+    return across([score(r, metric) for r in rows], METRIC[metric].kind == "rate")
+
+
+def fmt_cell(c: tuple[float, float, float] | None, spec: str) -> str:
+    if c is None:
+        return "-"
+    m, lo, hi = c
+    return f"{format(m, spec)} [{format(lo, spec)}, {format(hi, spec)}]"
+
+
+def first(rows: Sequence[dict[str, Any]], metrics: Sequence[str]) -> tuple[float, float, float] | None:
+    """The cell of the first of ``metrics`` with a value for ``rows``."""
+    for m in metrics:
+        if rows and (c := cell(rows, m)) is not None:
+            return c
+    return None
+
+
 def table(doc: dict[str, Any], family: str, columns: Sequence[str]) -> str:
+    """Per method, each score of ``family`` (``pooled``: every family but ``tight``)."""
     head = ["method", "seeds", *(HEADER[c][0] for c in columns)]
+    pooled = family == "pooled"
+    if pooled:
+        head.append("return IQM (seeds × episodes)")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for method, rows in rows_by_method(doc, family).items():
         cells = [method, str(len(rows))]
-        for c in columns:
-            cell = across([score(r, c) for r in rows], METRIC[c].kind == "rate")
-            cells.append(fmt(cell, HEADER[c][1], len(rows)))
+        cells += [fmt_cell(cell(rows, c), HEADER[c][1]) for c in columns]
+        if pooled:
+            cells.append(f"{iqm([v for r in rows for v in r['data']['mean_return']['values']]):.0f}")
         lines.append("| " + " | ".join(cells) + " |")
-        if family == "pooled":
-            returns = [v for r in rows for v in r["data"]["mean_return"]["values"]]
-            lines[-1] += f" IQM {iqm(returns):.0f} |"
-    if family == "pooled":
-        lines[0] += " return IQM (seeds × episodes) |"
-        lines[1] += "---|"
+    return "\n".join(lines)
+
+
+def family_table(
+    doc: dict[str, Any], families: Sequence[str], metrics: Sequence[str | tuple[str, ...]]
+) -> str:
+    """Per method (rows) and family (columns), the point values of ``metrics`` joined by " / "
+    (over several seeds, their mean); an entry that is a tuple of metrics shows the first with a
+    value in that family (the rule of its encounters)."""
+    lines = ["| method | " + " | ".join(families) + " |", "|" + "---|" * (len(families) + 1)]
+    by_family = {f: rows_by_method(doc, f) for f in families}
+    for method in rows_by_method(doc, families[0]):
+        cells = [method]
+        for f in families:
+            rows = by_family[f].get(method, [])
+            values = [first(rows, (m,) if isinstance(m, str) else m) for m in metrics]
+            cells.append(" / ".join("-" if v is None else f"{v[0]:.2f}" for v in values))
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
@@ -139,24 +188,43 @@ def gap_table(test: dict[str, Any], train: dict[str, Any], columns: Sequence[str
     return "\n".join(lines)
 
 
+def merged(paths: Sequence[str]) -> dict[str, Any]:
+    """The results files of one suite version (runs of different policies) as one."""
+    docs = []
+    for path in paths:
+        with open(path, encoding="utf-8") as f:
+            docs.append(json.load(f))
+    suites = {(d["suite"], d["suite_version"]) for d in docs}
+    if len(suites) != 1:
+        raise SystemExit(f"the files hold different suites: {sorted(suites)}")
+    return {
+        **docs[0],
+        "results": [r for d in docs for r in d["results"]],
+        "pooled": [r for d in docs for r in d["pooled"]],
+    }
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("test", help="results.json of the test suite (standard)")
-    parser.add_argument("--train", help="results.json of the same policies on standard-train")
+    parser.add_argument("test", nargs="+", help="results.json files of the test suite (standard)")
+    parser.add_argument("--train", nargs="+", help="results.json files of the policies on standard-train")
     args = parser.parse_args()
-    with open(args.test, encoding="utf-8") as f:
-        test = json.load(f)
+    test = merged(args.test)
     names = [n for n, _, _ in COLUMNS]
     print(f"**{test['suite']} v{test['suite_version']}, pooled (`tight` apart):**\n")
     print(table(test, "pooled", names))
     if any(r["family"] == "tight" for r in test["results"]):
         print("\n**`tight`:**\n")
         print(table(test, "tight", TIGHT_COLUMNS))
+    families = {r["family"] for r in test["results"]}
+    for title, shown, metrics in FAMILY_TABLES:
+        if set(shown) <= families:
+            print(f"\n**{title}:**\n")
+            print(family_table(test, shown, metrics))
     if args.train:
-        with open(args.train, encoding="utf-8") as f:
-            train = json.load(f)
+        train = merged(args.train)
         print(f"\n**Train-test gap ({train['suite']} less {test['suite']}, pooled):**\n")
         print(gap_table(test, train, names))
 

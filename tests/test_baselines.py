@@ -86,3 +86,33 @@ def test_fine_tuning_starts_from_the_dagger_policy(tmp_path: Path) -> None:
     d = json.loads((dagger / "normalization.json").read_text())
     p = json.loads((ppo / "normalization.json").read_text())
     assert p["count"] > d["count"] == 80
+
+
+MODELS = BASELINES / "models"
+METHODS = ("ppo", "dagger", "ppo-dagger")
+
+
+def test_three_training_seeds_of_each_learned_baseline_are_committed() -> None:
+    for method in METHODS:
+        for seed in range(3):
+            folder = MODELS / method / f"seed_{seed}"
+            assert (folder / "model.zip").is_file(), folder
+            assert (folder / "normalization.json").is_file(), folder
+
+
+def test_the_stored_quick_results_of_the_committed_models_reproduce_exactly() -> None:
+    """``baselines/results/quick.json`` (the CI gate's baseline) is what the committed models
+    score now, episode for episode: the published numbers are reproducible, not just close."""
+    from asv_gym import evaluate, policies, suites
+
+    stored = json.loads((BASELINES / "results" / "quick.json").read_text())
+    learned = [p for p in dict.fromkeys(r["policy"] for r in stored["results"]) if p.startswith("sb3:")]
+    assert learned
+    root = BASELINES.parent
+    suite = suites.get_suite(stored["suite"])
+    chosen = [policies.make_policy("sb3:" + str(root / p.removeprefix("sb3:"))) for p in learned]
+    fresh = evaluate.to_json(suite, evaluate.run_suite(chosen, suite, progress=False))
+    for old, new in zip(
+        (r for r in stored["results"] if r["policy"] in learned), fresh["results"], strict=True
+    ):
+        assert (old["family"], old["data"]) == (new["family"], new["data"]), (old["policy"], old["family"])

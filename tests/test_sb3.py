@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import warnings
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -116,18 +117,21 @@ def test_vec_env_attributes_and_methods() -> None:
         env.env_method("fly")
 
 
-@pytest.mark.parametrize("name", ["ppo", "dagger"])
+MODELS = Path(__file__).resolve().parents[1] / "baselines" / "models"
+
+
+@pytest.mark.parametrize(
+    "name", sorted(str(p.parent.relative_to(MODELS)) for p in MODELS.glob("*/seed_*/model.zip"))
+)
 def test_committed_models_load_without_unpickling_and_act_as_sb3_loads_them(name: str) -> None:
     """The safe loader supplies every cloudpickled attribute from plain data; the policy it gives
     acts exactly as SB3's own (unpickling) load of the same file."""
-    import pathlib
-
     from stable_baselines3 import PPO
 
     from asv_gym.policies import make_policy
     from asv_gym.sb3 import load_model
 
-    path = str(pathlib.Path(__file__).resolve().parents[1] / "baselines" / "models" / name / "model.zip")
+    path = str(MODELS / name / "model.zip")
     safe = load_model(path)
     plain = PPO.load(path, device="cpu")
     obs = np.random.default_rng(0).uniform(-2, 2, (64, *safe.observation_space.shape)).astype(np.float32)

@@ -174,7 +174,7 @@ def test_benchmark_on_ray_equals_the_local_run_on_the_quick_suite(cluster: str) 
         "--policy",
         "random",
         "--policy",
-        "sb3:baselines/models/dagger/model.zip",
+        "sb3:baselines/models/dagger/seed_0/model.zip",
     ]
     local = _benchmark("--suite", "quick", *policies)
     on_ray = _benchmark("--suite", "quick", *policies, "--ray", cluster)
