@@ -67,9 +67,17 @@ def random_policy(seed: int = 0) -> Policy:
 def sb3_policy(path: str) -> Policy:
     """Loads an SB3 model saved by ``baselines/train_ppo.py`` (or any SB3 ``.zip``) without
     unpickling anything (:func:`asv_gym.sb3.load_model`); a ``normalization.json`` beside it
-    normalises the observations as the training ``VecNormalize`` did."""
+    normalises the observations as the training ``VecNormalize`` did.
+
+    Sets torch to one intra-op thread (``torch.set_num_threads(1)``, process-wide): a forward pass
+    over one batch of observations gains nothing from more, the threads' spinning starves the
+    simulator (a benchmark ran three times slower beside another), and the actions then do not
+    depend on the machine's thread count."""
+    import torch
+
     from asv_gym import sb3
 
+    torch.set_num_threads(1)
     model = sb3.load_model(path)
     stats = os.path.join(os.path.dirname(path), sb3.NORMALIZATION_FILE)
     normalize = sb3.load_normalization(stats) if os.path.exists(stats) else None
