@@ -5,6 +5,8 @@ SB3 resets finished environments at once and hands back the final observation in
 truncation from a termination; that is Gymnasium's same-step autoreset, so :class:`RiverVecEnv`
 wraps a :class:`asv_gym.vector.RiverVectorEnv` in that mode. Works under ``VecNormalize`` and
 ``VecMonitor``; ``infos[i]["episode_metrics"]`` carries the environment's own episode metrics.
+:class:`MixedVecEnv` puts batches of different scenario families side by side as one ``VecEnv``
+(:func:`training_mixture` is the learned baselines' training mixture).
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
 from asv_gym import _core
+from asv_gym.suites import TIGHT
 from asv_gym.vector import RiverVectorEnv
 
 
@@ -241,8 +244,6 @@ def training_mixture(envs: int, tight_envs: int) -> MixedVecEnv:
     of them on blocked shoals (the ``tight`` placement of :data:`asv_gym.suites.TIGHT`, where only a
     port passage exists, so that a policy meets the Rule 2(b) case it is tested on), the rest on
     the environment's default random family."""
-    from asv_gym.suites import TIGHT
-
     if not 0 <= tight_envs < envs:
         raise ValueError(f"tight_envs must be in [0, envs): got {tight_envs} of {envs}")
     parts = [RiverVecEnv(envs - tight_envs)]
