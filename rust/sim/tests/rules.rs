@@ -4,7 +4,7 @@
 //! target ships that keep the rules.
 
 use asv_sim::colreg::{Encounter, Fault, Side, classify};
-use asv_sim::env::{EncounterOutcome, Episodes, OWN_SLOTS, Task, TaskConfig};
+use asv_sim::env::{EncounterOutcome, Episodes, OWN_SLOTS, RewardTerms, Task, TaskConfig};
 use asv_sim::planner::Method;
 use asv_sim::river::Frame;
 use asv_sim::scenario::{RandomParams, Scenario};
@@ -211,16 +211,31 @@ fn leaving_the_reach_upstream_is_a_failure() {
     assert!(!m.is_success && last.unwrap().terminated);
 }
 
-/// The summed COLREGs reward term of an episode of `spec` steered by `method`.
-fn colreg_reward(spec: serde_json::Value, method: Method) -> f64 {
+/// An episode of `spec` steered by `method`: the task at its end and the sum of one reward term.
+fn summed_term(spec: serde_json::Value, method: Method, term: fn(&RewardTerms) -> f64) -> (Task, f64) {
     let episodes = Episodes::fixed(scenario(spec)).unwrap();
     let mut task = Task::new(TaskConfig::default(), episodes, 0).unwrap();
     let mut total = 0.0;
     while !task.done() {
         let a = task.expert_action(method);
-        total += task.step(a).unwrap().terms.colreg;
+        total += term(&task.step(a).unwrap().terms);
     }
-    total
+    (task, total)
+}
+
+/// The summed COLREGs reward term of an episode of `spec` steered by `method`.
+fn colreg_reward(spec: serde_json::Value, method: Method) -> f64 {
+    summed_term(spec, method, |t| t.colreg).1
+}
+
+/// A faster ship from astern passing 15 m abeam of an ASV that stands on.
+fn passed_abeam_from_astern() -> serde_json::Value {
+    serde_json::json!({
+        "river": straight(),
+        "asv": {"station": 200.0},
+        "targets": [{"station": 60.0, "offset": 15.0, "lane_offset": 15.0, "speed": 4.0}],
+        "sim": {"max_time": 300.0},
+    })
 }
 
 #[test]
@@ -231,28 +246,14 @@ fn the_reward_charges_what_the_benchmark_scores_once() {
     assert_eq!(broken, -w);
     // Overtaken by a ship passing 15 m abeam while the ASV stands on: nothing broken, nothing
     // charged (the old term fired as soon as a ship from astern entered the range).
-    let kept = colreg_reward(
-        serde_json::json!({
-            "river": straight(),
-            "asv": {"station": 200.0},
-            "targets": [{"station": 60.0, "offset": 15.0, "lane_offset": 15.0, "speed": 4.0}],
-            "sim": {"max_time": 300.0},
-        }),
-        Method::Balance,
-    );
+    let kept = colreg_reward(passed_abeam_from_astern(), Method::Balance);
     assert_eq!(kept, 0.0);
 }
 
 /// The summed Rule 8 reward term of an episode of `spec` steered by `method`, and the charge
 /// recomputed from its definition on the encounters' action leads.
 fn rule_8_reward(spec: serde_json::Value, method: Method) -> (f64, f64) {
-    let episodes = Episodes::fixed(scenario(spec)).unwrap();
-    let mut task = Task::new(TaskConfig::default(), episodes, 0).unwrap();
-    let mut total = 0.0;
-    while !task.done() {
-        let a = task.expert_action(method);
-        total += task.step(a).unwrap().terms.rule_8;
-    }
+    let (task, total) = summed_term(spec, method, |t| t.rule_8);
     let w = TaskConfig::default().reward.rule_8;
     let expected = task
         .metrics()
@@ -278,15 +279,7 @@ fn the_rule_8_term_charges_late_action_where_the_asv_must_act() {
     assert!(late < 0.0, "{late}");
     assert!((late - expected).abs() < 1e-12, "{late} against {expected}");
     // Overtaken while standing on: Rule 8 asks nothing of a stand-on vessel.
-    let (stand_on, _) = rule_8_reward(
-        serde_json::json!({
-            "river": straight(),
-            "asv": {"station": 200.0},
-            "targets": [{"station": 60.0, "offset": 15.0, "lane_offset": 15.0, "speed": 4.0}],
-            "sim": {"max_time": 300.0},
-        }),
-        Method::Balance,
-    );
+    let (stand_on, _) = rule_8_reward(passed_abeam_from_astern(), Method::Balance);
     assert_eq!(stand_on, 0.0);
 }
 
@@ -529,18 +522,23 @@ fn rule_9_leaves_out_the_steps_spent_evading() {
     assert!(past > clear + 0.02, "{past} against {clear}");
 }
 
-#[test]
-fn standing_on_is_observed_and_left_out_of_rule_9() {
-    // The ASV holds a lane 20 m to port while a faster ship comes up from astern on the
-    // centreline: from the decision to the CPA the ASV must stand on, and Rule 9 does not ask
-    // it to cross to starboard then.
+/// The ASV on a lane 20 m to port, a faster ship coming up from astern on the centreline.
+fn overtaken_from_astern() -> Task {
     let spec = scenario(serde_json::json!({
         "river": straight(),
         "asv": {"station": 300.0, "offset": 20.0, "lane_offset": 20.0},
         "targets": [{"station": 50.0, "offset": 0.0, "lane_offset": 0.0, "speed": 4.0}],
         "sim": {"max_time": 400.0},
     }));
-    let mut task = Task::new(TaskConfig::default(), Episodes::fixed(spec).unwrap(), 0).unwrap();
+    Task::new(TaskConfig::default(), Episodes::fixed(spec).unwrap(), 0).unwrap()
+}
+
+#[test]
+fn standing_on_is_observed_and_left_out_of_rule_9() {
+    // The ASV holds a lane 20 m to port while a faster ship comes up from astern on the
+    // centreline: from the decision to the CPA the ASV must stand on, and Rule 9 does not ask
+    // it to cross to starboard then.
+    let mut task = overtaken_from_astern();
     let (mut free, mut starboard, mut standing) = (0, 0, 0);
     let mut charged = 0.0;
     let mut obs = vec![0.0f32; task.observation_size()];
@@ -582,13 +580,7 @@ fn standing_on_is_observed_and_left_out_of_rule_9() {
 fn the_stand_on_term_charges_each_step_off_the_track_while_standing_on() {
     // Overtaken from astern, the ASV moves 20 m further to port at once: every step it is more
     // than 5 m off its track while it must stand on is charged, recounted here.
-    let spec = scenario(serde_json::json!({
-        "river": straight(),
-        "asv": {"station": 300.0, "offset": 20.0, "lane_offset": 20.0},
-        "targets": [{"station": 50.0, "offset": 0.0, "lane_offset": 0.0, "speed": 4.0}],
-        "sim": {"max_time": 400.0},
-    }));
-    let mut task = Task::new(TaskConfig::default(), Episodes::fixed(spec).unwrap(), 0).unwrap();
+    let mut task = overtaken_from_astern();
     let max_turn = TaskConfig::default().max_turn_deg.to_radians();
     let (mut charged, mut off_track) = (0.0, 0);
     while !task.done() {
