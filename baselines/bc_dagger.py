@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import os
 from collections.abc import Callable
 from typing import Any
@@ -30,25 +29,18 @@ import torch
 from stable_baselines3 import PPO
 
 from asv_gym.env import EXPERTS
-from asv_gym.sb3 import NORMALIZATION_FILE, MixedVecEnv, RiverVecEnv, load_normalization, training_mixture
+from asv_gym.sb3 import (
+    NORMALIZATION_FILE,
+    MixedVecEnv,
+    Normalization,
+    RiverVecEnv,
+    load_normalization,
+    training_mixture,
+    write_normalization,
+)
 
 #: VecNormalize's defaults, so that the statistics written here load like PPO's.
 CLIP_OBS, EPSILON = 10.0, 1e-8
-
-
-def save_statistics(x: np.ndarray, path: str) -> None:
-    """Writes the observation statistics of ``x`` in the format of
-    :func:`asv_gym.sb3.save_normalization`."""
-    doc = {
-        "format": "asv-gym observation normalization v1",
-        "mean": x.mean(axis=0, dtype=np.float64).tolist(),
-        "var": x.var(axis=0, dtype=np.float64).tolist(),
-        "count": float(len(x)),
-        "clip_obs": CLIP_OBS,
-        "epsilon": EPSILON,
-    }
-    with open(path, "w", encoding="utf-8") as f:
-        json.dump(doc, f)
 
 
 def rollout(
@@ -119,7 +111,12 @@ def main() -> None:
     )
     x, y = rollout(venv, None, args.steps, args.seed, args.expert)
     stats = os.path.join(args.out, NORMALIZATION_FILE)
-    save_statistics(x, stats)
+    write_normalization(
+        stats,
+        Normalization(
+            x.mean(axis=0, dtype=np.float64), x.var(axis=0, dtype=np.float64), len(x), CLIP_OBS, EPSILON
+        ),
+    )
     normalize = load_normalization(stats)
     with open(os.path.join(args.out, "progress.csv"), "w", newline="", encoding="utf-8") as log:
         writer = csv.writer(log)

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from asv_gym.evaluate import METRIC, interval
+from asv_gym.evaluate import METRIC
 
 #: Two-sided 97.5 % quantiles of Student's t by degrees of freedom (seeds − 1).
 T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262}
@@ -69,8 +69,8 @@ def method_of(policy: str) -> str:
 
 
 def score(row: dict[str, Any], metric: str) -> float | None:
-    """A result row's point value of ``metric``, recomputed from its stored data."""
-    value = interval(METRIC[metric], row["data"][metric]).value
+    """A result row's point value of ``metric``."""
+    value = row[metric]["value"]
     return None if value is None else float(value)
 
 
@@ -109,11 +109,12 @@ def cell(rows: Sequence[dict[str, Any]], metric: str) -> tuple[float, float, flo
     """A method's score: over several seeds, their mean and t-interval; for a single run, its
     own 95 % interval (clustered by river)."""
     if len(rows) == 1:
-        own = interval(METRIC[metric], rows[0]["data"][metric])
-        if own.value is None:
+        own = rows[0][metric]
+        if own["value"] is None:
             return None
-        lo, hi = own.lo if own.lo is not None else own.value, own.hi if own.hi is not None else own.value
-        return float(own.value), float(lo), float(hi)
+        value = float(own["value"])
+        lo, hi = own["lo"], own["hi"]
+        return value, value if lo is None else float(lo), value if hi is None else float(hi)
     return across([score(r, metric) for r in rows], METRIC[metric].kind == "rate")
 
 

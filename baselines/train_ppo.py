@@ -23,27 +23,28 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
-import json
 import math
 import os
 
-import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import CheckpointCallback
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-from asv_gym.sb3 import NORMALIZATION_FILE, load_model, save_normalization, training_mixture
+from asv_gym.sb3 import (
+    NORMALIZATION_FILE,
+    load_model,
+    read_normalization,
+    save_normalization,
+    training_mixture,
+)
 
 
 def load_statistics(env: VecNormalize, path: str) -> None:
     """Starts ``env``'s observation statistics from a ``normalization.json``."""
-    with open(path, encoding="utf-8") as f:
-        doc = json.load(f)
-    env.obs_rms.mean = np.asarray(doc["mean"], dtype=np.float64)
-    env.obs_rms.var = np.asarray(doc["var"], dtype=np.float64)
-    env.obs_rms.count = float(doc["count"])
+    stats = read_normalization(path)
+    env.obs_rms.mean, env.obs_rms.var, env.obs_rms.count = stats.mean, stats.var, stats.count
 
 
 def set_actor_trainable(model: PPO, trainable: bool) -> None:

@@ -17,6 +17,7 @@ import os
 import re
 import zipfile
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
@@ -128,11 +129,16 @@ class RiverVecEnv(VecEnv):
         return self.venv.expert_actions(name)
 
     def _indices(self, indices: VecEnvIndices) -> list[int]:
-        if indices is None:
-            return list(range(self.num_envs))
-        if isinstance(indices, int):
-            return [indices]
-        return list(indices)
+        return _index_list(indices, self.num_envs)
+
+
+def _index_list(indices: VecEnvIndices, num_envs: int) -> list[int]:
+    """SB3's ``indices`` argument (None for all, one index, or several) as a list."""
+    if indices is None:
+        return list(range(num_envs))
+    if isinstance(indices, int):
+        return [indices]
+    return list(indices)
 
 
 class MixedVecEnv(VecEnv):
@@ -199,9 +205,7 @@ class MixedVecEnv(VecEnv):
 
     def _split(self, indices: VecEnvIndices) -> list[tuple[RiverVecEnv, list[int]]]:
         """The parts holding ``indices``, with the indices within each."""
-        wanted = (
-            range(self.num_envs) if indices is None else [indices] if isinstance(indices, int) else indices
-        )
+        wanted = _index_list(indices, self.num_envs)
         out = []
         for part, sl in self._slices():
             mine = [i - sl.start for i in wanted if sl.start <= i < sl.stop]
@@ -258,35 +262,64 @@ def training_mixture(envs: int, tight_envs: int) -> MixedVecEnv:
 NORMALIZATION_FILE = "normalization.json"
 
 
-def save_normalization(vecnormalize: Any, path: str) -> None:
-    """Writes the observation statistics of an SB3 ``VecNormalize`` as JSON (not a pickle, so that
-    loading them runs no code)."""
-    rms = vecnormalize.obs_rms
+@dataclass(frozen=True)
+class Normalization:
+    """Observation statistics as ``normalization.json`` stores them."""
+
+    mean: np.ndarray
+    var: np.ndarray
+    count: float
+    clip_obs: float
+    epsilon: float
+
+
+def write_normalization(path: str, stats: Normalization) -> None:
+    """Writes observation statistics as JSON (not a pickle, so that loading them runs no code)."""
     doc = {
         "format": "asv-gym observation normalization v1",
-        "mean": np.asarray(rms.mean, dtype=np.float64).tolist(),
-        "var": np.asarray(rms.var, dtype=np.float64).tolist(),
-        "count": float(rms.count),
-        "clip_obs": float(vecnormalize.clip_obs),
-        "epsilon": float(vecnormalize.epsilon),
+        "mean": np.asarray(stats.mean, dtype=np.float64).tolist(),
+        "var": np.asarray(stats.var, dtype=np.float64).tolist(),
+        "count": float(stats.count),
+        "clip_obs": float(stats.clip_obs),
+        "epsilon": float(stats.epsilon),
     }
     with open(path, "w", encoding="utf-8") as f:
         json.dump(doc, f)
 
 
-def load_normalization(path: str) -> Callable[[np.ndarray], np.ndarray]:
-    """The observation normalisation saved by :func:`save_normalization`, as a function; it
-    computes what ``VecNormalize.normalize_obs`` computes."""
+def read_normalization(path: str) -> Normalization:
+    """The statistics :func:`write_normalization` wrote; ``ValueError`` naming the file if they
+    are malformed."""
     with open(path, encoding="utf-8") as f:
         doc = json.load(f)
     try:
-        mean = np.asarray(doc["mean"], dtype=np.float64)
-        std = np.sqrt(np.asarray(doc["var"], dtype=np.float64) + float(doc["epsilon"]))
-        clip = float(doc["clip_obs"])
+        stats = Normalization(
+            mean=np.asarray(doc["mean"], dtype=np.float64),
+            var=np.asarray(doc["var"], dtype=np.float64),
+            count=float(doc.get("count", 0.0)),
+            clip_obs=float(doc["clip_obs"]),
+            epsilon=float(doc["epsilon"]),
+        )
     except (KeyError, TypeError, ValueError) as e:
         raise ValueError(f"invalid normalization file {path!r}: {e}") from None
-    if mean.ndim != 1 or mean.shape != std.shape:
+    if stats.mean.ndim != 1 or stats.mean.shape != stats.var.shape:
         raise ValueError(f"invalid normalization file {path!r}: `mean` and `var` must be equal-length lists")
+    return stats
+
+
+def save_normalization(vecnormalize: Any, path: str) -> None:
+    """Writes the observation statistics of an SB3 ``VecNormalize`` (:func:`write_normalization`)."""
+    rms = vecnormalize.obs_rms
+    write_normalization(
+        path, Normalization(rms.mean, rms.var, rms.count, vecnormalize.clip_obs, vecnormalize.epsilon)
+    )
+
+
+def load_normalization(path: str) -> Callable[[np.ndarray], np.ndarray]:
+    """The observation normalisation saved by :func:`save_normalization`, as a function; it
+    computes what ``VecNormalize.normalize_obs`` computes."""
+    stats = read_normalization(path)
+    mean, std, clip = stats.mean, np.sqrt(stats.var + stats.epsilon), stats.clip_obs
 
     def normalize(obs: np.ndarray) -> np.ndarray:
         out: np.ndarray = np.clip((obs - mean) / std, -clip, clip).astype(np.float32)
