@@ -119,11 +119,60 @@ pub struct Probe {
 /// (under 0.1 %); near the bank, where grounding is decided, the minima merge.
 const PROBE_WINDOW: usize = 4;
 
+/// For each segment `i` of a polyline, how near to it a point must be for the scan of `i`'s
+/// window (segments `i - PROBE_WINDOW ..= i + PROBE_WINDOW`) to be sure to find no segment
+/// nearer than a walk that stopped at `i` did.
+///
+/// Along the polyline, with arc length `τ` and unit tangent `t`, the derivative of half the
+/// squared distance to `p` is `g = (c(τ) − p)·t`: it grows at rate 1 along each segment and
+/// jumps by `(c_k − p)·(t_k − t_{k−1})` at vertex `k`, at most `|c_k − p| · kink` in size. When
+/// every jump is below `shortest − longest / 2` (the segment lengths of the window), `g` at the
+/// starts of successive segments rises by more than half the longest segment each time, so it
+/// is negative at the start of at most two segments whose `g` crosses zero within them: the local minima of
+/// the distance lie in two neighbouring segments, the segments' distances fall, then rise, along
+/// the window, and a walk that stopped at `i` (no neighbour strictly nearer) stopped at the
+/// window's nearest. With `|c_k − p| ≤ d + span` (the distance to segment `i` plus the window's
+/// length), the scan can be skipped where `(d + span) · kink < budget`, that is where
+/// `d < budget / kink − span`, with no change to the answer. Returns that reach of each segment
+/// of `points`, squared and shrunk by a margin for rounding (negative where nothing can be
+/// skipped).
+fn skip_reaches(points: &[Vec2]) -> Vec<f64> {
+    let lengths: Vec<f64> = points.windows(2).map(|w| (w[1] - w[0]).length()).collect();
+    let tangents: Vec<Vec2> = points.windows(2).map(|w| (w[1] - w[0]).normalize_or_zero()).collect();
+    let last = lengths.len() - 1;
+    (0..=last)
+        .map(|i| {
+            let (lo, hi) = (i.saturating_sub(PROBE_WINDOW), (i + PROBE_WINDOW).min(last));
+            let seg = &lengths[lo..=hi];
+            let kink = (lo + 1..=hi)
+                .map(|k| (tangents[k] - tangents[k - 1]).length())
+                .fold(0.0, f64::max);
+            let (short, long) = seg
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(s, l), &x| (s.min(x), l.max(x)));
+            let (budget, span) = (short - 0.5 * long, seg.iter().sum::<f64>());
+            let reach = if budget <= 0.0 {
+                -1.0
+            } else if kink == 0.0 {
+                f64::INFINITY
+            } else {
+                budget / kink - span
+            };
+            if reach > 0.0 {
+                (reach * (1.0 - 1e-6)).powi(2)
+            } else {
+                -1.0
+            }
+        })
+        .collect()
+}
+
 /// Nearest point of `points` (a polyline) to `p`, found by walking from segment `hint` while a
 /// neighbouring segment is strictly nearer, then scanning [`PROBE_WINDOW`] segments either side
-/// for a nearer one (and walking on from it); `hint` is updated. Returns the segment, the
-/// fraction along it (clamped to [0, 1]) and the point.
-fn nearest_segment(points: &[Vec2], p: Vec2, hint: &mut usize) -> (usize, f64, Vec2) {
+/// for a nearer one (and walking on from it); `hint` is updated. The scan is skipped within
+/// `reaches` (the polyline's [`skip_reaches`]; `None` never skips), where it finds nothing.
+/// Returns the segment, the fraction along it (clamped to [0, 1]) and the point.
+fn nearest_segment(points: &[Vec2], reaches: Option<&[f64]>, p: Vec2, hint: &mut usize) -> (usize, f64, Vec2) {
     let last = points.len() - 2;
     let project = |i: usize| {
         let (a, b) = (points[i], points[i + 1]);
@@ -150,6 +199,9 @@ fn nearest_segment(points: &[Vec2], p: Vec2, hint: &mut usize) -> (usize, f64, V
                 best = up;
                 continue;
             }
+        }
+        if reaches.is_some_and(|r| best.0 < r[i]) {
+            break;
         }
         let mut jumped = false;
         for j in i.saturating_sub(PROBE_WINDOW)..=(i + PROBE_WINDOW).min(last) {
@@ -192,6 +244,10 @@ pub struct River {
     centre_shape: Polyline,
     left_shape: Polyline,
     right_shape: Polyline,
+    /// [`skip_reaches`] of the centreline and the two banks.
+    centre_reaches: Vec<f64>,
+    left_reaches: Vec<f64>,
+    right_reaches: Vec<f64>,
 }
 
 impl std::fmt::Debug for River {
@@ -476,6 +532,9 @@ impl River {
             centre_shape: polyline(&centre),
             left_shape: polyline(&left),
             right_shape: polyline(&right),
+            centre_reaches: skip_reaches(&centre),
+            left_reaches: skip_reaches(&left),
+            right_reaches: skip_reaches(&right),
             centre,
             station,
             normal,
@@ -633,9 +692,9 @@ impl River {
                 valid: true,
             };
         }
-        let (seg, t, q) = nearest_segment(&self.centre, p, &mut cursor.centre);
-        let (_, _, left) = nearest_segment(&self.left, p, &mut cursor.left);
-        let (_, _, right) = nearest_segment(&self.right, p, &mut cursor.right);
+        let (seg, t, q) = nearest_segment(&self.centre, Some(&self.centre_reaches), p, &mut cursor.centre);
+        let (_, _, left) = nearest_segment(&self.left, Some(&self.left_reaches), p, &mut cursor.left);
+        let (_, _, right) = nearest_segment(&self.right, Some(&self.right_reaches), p, &mut cursor.right);
         Probe {
             position: p,
             frame: self.frame_from_projection(p, seg, t, q),
@@ -648,7 +707,7 @@ impl River {
     /// from `cursor`, which must be valid (set by a [`River::probe`] nearby).
     pub fn probe_frame(&self, p: Vec2, cursor: &mut Cursor) -> Frame {
         debug_assert!(cursor.valid, "probe_frame needs a cursor set by probe");
-        let (seg, t, q) = nearest_segment(&self.centre, p, &mut cursor.centre);
+        let (seg, t, q) = nearest_segment(&self.centre, Some(&self.centre_reaches), p, &mut cursor.centre);
         self.frame_from_projection(p, seg, t, q)
     }
 
@@ -756,6 +815,39 @@ mod tests {
         assert!(!r.is_water(Vec2::new(-0.5, 0.0)));
         let beyond = r.frame(Vec2::new(105.0, 1.0));
         assert!((beyond.s - 105.0).abs() < 1e-12);
+    }
+
+    /// The walk that skips its window scan within [`skip_reaches`], where it finds nothing, ends
+    /// where the walk and scan end, bit for bit: on random polylines (smooth arcs, arcs of
+    /// uneven segments, sharp zigzags whose points near the centre of curvature have many
+    /// minima), for points wandering on either side of them.
+    #[test]
+    fn skipped_window_scans_change_nothing() {
+        use proptest::prelude::*;
+        let config = ProptestConfig::with_cases(256);
+        proptest!(config, |(turns in proptest::collection::vec((-0.6f64..0.6, 0.3f64..3.0), 20..120),
+                            smooth in 0.0f64..1.0, reach in 0.5f64..80.0, pace in 0.05f64..3.0,
+                            wobble in 0.0f64..0.3)| {
+            // A chain of segments whose turns are scaled down by `smooth` (1: gentle arcs).
+            let mut points = vec![Vec2::ZERO];
+            let mut heading = 0.0f64;
+            for &(turn, len) in &turns {
+                heading += turn * (1.0 - smooth).powi(3);
+                let last = *points.last().unwrap();
+                points.push(last + crate::geom::unit(heading) * len);
+            }
+            let reaches = skip_reaches(&points);
+            let (mut skipping, mut scanning) = (0usize, 0usize);
+            let mut p = points[0] + Vec2::new(0.0, reach);
+            let mut dir = 0.0f64;
+            for k in 0..600 {
+                dir += wobble * (k as f64 * 0.7).sin();
+                p += crate::geom::unit(dir) * pace;
+                let a = nearest_segment(&points, Some(&reaches), p, &mut skipping);
+                let b = nearest_segment(&points, None, p, &mut scanning);
+                prop_assert_eq!(a, b);
+            }
+        });
     }
 
     #[test]
