@@ -133,10 +133,11 @@ const PROBE_WINDOW: usize = 4;
 /// the window, and a walk that stopped at `i` (no neighbour strictly nearer) stopped at the
 /// window's nearest. With `|c_k − p| ≤ d + span` (the distance to segment `i` plus the window's
 /// length), the scan can be skipped where `(d + span) · kink < budget`, that is where
-/// `d < budget / kink − span`, with no change to the answer. Returns that reach of each segment
-/// of `points`, squared and shrunk by a margin for rounding (negative where nothing can be
-/// skipped).
-fn skip_reaches(points: &[Vec2]) -> Vec<f64> {
+/// `d < budget / kink − span`, with no change to the answer.
+///
+/// Returns the segments of `points` with that reach of each, squared and shrunk by a margin for
+/// rounding (negative where nothing can be skipped).
+fn segments(points: &[Vec2]) -> Vec<Segment> {
     let lengths: Vec<f64> = points.windows(2).map(|w| (w[1] - w[0]).length()).collect();
     let tangents: Vec<Vec2> = points.windows(2).map(|w| (w[1] - w[0]).normalize_or_zero()).collect();
     let last = lengths.len() - 1;
@@ -158,27 +159,44 @@ fn skip_reaches(points: &[Vec2]) -> Vec<f64> {
             } else {
                 budget / kink - span
             };
-            if reach > 0.0 {
-                (reach * (1.0 - 1e-6)).powi(2)
-            } else {
-                -1.0
+            let ab = points[i + 1] - points[i];
+            Segment {
+                a: points[i],
+                ab,
+                length2: ab.length_squared(),
+                skip_within2: if reach > 0.0 {
+                    (reach * (1.0 - 1e-6)).powi(2)
+                } else {
+                    -1.0
+                },
             }
         })
         .collect()
 }
 
-/// Nearest point of `points` (a polyline) to `p`, found by walking from segment `hint` while a
-/// neighbouring segment is strictly nearer, then scanning [`PROBE_WINDOW`] segments either side
-/// for a nearer one (and walking on from it); `hint` is updated. The scan is skipped within
-/// `reaches` (the polyline's [`skip_reaches`]; `None` never skips), where it finds nothing.
-/// Returns the segment, the fraction along it (clamped to [0, 1]) and the point.
-fn nearest_segment(points: &[Vec2], reaches: Option<&[f64]>, p: Vec2, hint: &mut usize) -> (usize, f64, Vec2) {
-    let last = points.len() - 2;
+/// One segment of a polyline, from `a` to `a + ab`, with what [`nearest_segment`] needs of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Segment {
+    a: Vec2,
+    ab: Vec2,
+    /// `|ab|²`.
+    length2: f64,
+    /// Square of the distance within which a walk that stops here may skip its window scan
+    /// (see [`segments`]).
+    skip_within2: f64,
+}
+
+/// Nearest point of a polyline (its [`segments`]) to `p`, found by walking from segment `hint`
+/// while a neighbouring segment is strictly nearer, then scanning [`PROBE_WINDOW`] segments
+/// either side for a nearer one (and walking on from it); `hint` is updated. With `skip`, the
+/// scan is skipped where the segment's reach proves it finds nothing. Returns the segment, the
+/// fraction along it (clamped to [0, 1]) and the point.
+fn nearest_segment(segments: &[Segment], skip: bool, p: Vec2, hint: &mut usize) -> (usize, f64, Vec2) {
+    let last = segments.len() - 1;
     let project = |i: usize| {
-        let (a, b) = (points[i], points[i + 1]);
-        let ab = b - a;
-        let t = ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
-        let q = a + ab * t;
+        let s = &segments[i];
+        let t = ((p - s.a).dot(s.ab) / s.length2).clamp(0.0, 1.0);
+        let q = s.a + s.ab * t;
         ((p - q).length_squared(), t, q)
     };
     let mut i = (*hint).min(last);
@@ -200,7 +218,7 @@ fn nearest_segment(points: &[Vec2], reaches: Option<&[f64]>, p: Vec2, hint: &mut
                 continue;
             }
         }
-        if reaches.is_some_and(|r| best.0 < r[i]) {
+        if skip && best.0 < segments[i].skip_within2 {
             break;
         }
         let mut jumped = false;
@@ -231,6 +249,8 @@ pub struct River {
     vertex_heading: Vec<f64>,
     /// Unit vectors of those headings, computed once (the frames carry them).
     segment_tangent: Vec<Vec2>,
+    /// Unit vector along each centreline segment, as the frame's offset is measured.
+    segment_direction: Vec<Vec2>,
     vertex_tangent: Vec<Vec2>,
     half_left: Vec<f64>,
     half_right: Vec<f64>,
@@ -244,10 +264,10 @@ pub struct River {
     centre_shape: Polyline,
     left_shape: Polyline,
     right_shape: Polyline,
-    /// [`skip_reaches`] of the centreline and the two banks.
-    centre_reaches: Vec<f64>,
-    left_reaches: Vec<f64>,
-    right_reaches: Vec<f64>,
+    /// [`segments`] of the centreline and the two banks.
+    centre_segments: Vec<Segment>,
+    left_segments: Vec<Segment>,
+    right_segments: Vec<Segment>,
 }
 
 impl std::fmt::Debug for River {
@@ -526,15 +546,16 @@ impl River {
         let vertex_heading: Vec<f64> = normal.iter().map(|n| heading_of(Vec2::new(n.y, -n.x))).collect();
         let mut river = River {
             segment_tangent: segment_heading.iter().map(|h| unit(*h)).collect(),
+            segment_direction: centre.windows(2).map(|w| (w[1] - w[0]).normalize_or_zero()).collect(),
             vertex_tangent: vertex_heading.iter().map(|h| unit(*h)).collect(),
             segment_heading,
             vertex_heading,
             centre_shape: polyline(&centre),
             left_shape: polyline(&left),
             right_shape: polyline(&right),
-            centre_reaches: skip_reaches(&centre),
-            left_reaches: skip_reaches(&left),
-            right_reaches: skip_reaches(&right),
+            centre_segments: segments(&centre),
+            left_segments: segments(&left),
+            right_segments: segments(&right),
             centre,
             station,
             normal,
@@ -648,7 +669,7 @@ impl River {
         let d = p - q;
         let lerp = |v: &[f64], i: usize, f: f64| v[i] + (v[i + 1] - v[i]) * f;
         if t > 0.0 && t < 1.0 {
-            let dir = (self.centre[seg + 1] - self.centre[seg]).normalize_or_zero();
+            let dir = self.segment_direction[seg];
             return Frame {
                 s: lerp(&self.station, seg, t),
                 offset: cross(dir, d),
@@ -692,9 +713,9 @@ impl River {
                 valid: true,
             };
         }
-        let (seg, t, q) = nearest_segment(&self.centre, Some(&self.centre_reaches), p, &mut cursor.centre);
-        let (_, _, left) = nearest_segment(&self.left, Some(&self.left_reaches), p, &mut cursor.left);
-        let (_, _, right) = nearest_segment(&self.right, Some(&self.right_reaches), p, &mut cursor.right);
+        let (seg, t, q) = nearest_segment(&self.centre_segments, true, p, &mut cursor.centre);
+        let (_, _, left) = nearest_segment(&self.left_segments, true, p, &mut cursor.left);
+        let (_, _, right) = nearest_segment(&self.right_segments, true, p, &mut cursor.right);
         Probe {
             position: p,
             frame: self.frame_from_projection(p, seg, t, q),
@@ -707,7 +728,7 @@ impl River {
     /// from `cursor`, which must be valid (set by a [`River::probe`] nearby).
     pub fn probe_frame(&self, p: Vec2, cursor: &mut Cursor) -> Frame {
         debug_assert!(cursor.valid, "probe_frame needs a cursor set by probe");
-        let (seg, t, q) = nearest_segment(&self.centre, Some(&self.centre_reaches), p, &mut cursor.centre);
+        let (seg, t, q) = nearest_segment(&self.centre_segments, true, p, &mut cursor.centre);
         self.frame_from_projection(p, seg, t, q)
     }
 
@@ -817,7 +838,7 @@ mod tests {
         assert!((beyond.s - 105.0).abs() < 1e-12);
     }
 
-    /// The walk that skips its window scan within [`skip_reaches`], where it finds nothing, ends
+    /// The walk that skips its window scan within its reach (see [`segments`]), where it finds nothing, ends
     /// where the walk and scan end, bit for bit: on random polylines (smooth arcs, arcs of
     /// uneven segments, sharp zigzags whose points near the centre of curvature have many
     /// minima), for points wandering on either side of them.
@@ -836,15 +857,15 @@ mod tests {
                 let last = *points.last().unwrap();
                 points.push(last + crate::geom::unit(heading) * len);
             }
-            let reaches = skip_reaches(&points);
+            let segs = segments(&points);
             let (mut skipping, mut scanning) = (0usize, 0usize);
             let mut p = points[0] + Vec2::new(0.0, reach);
             let mut dir = 0.0f64;
             for k in 0..600 {
                 dir += wobble * (k as f64 * 0.7).sin();
                 p += crate::geom::unit(dir) * pace;
-                let a = nearest_segment(&points, Some(&reaches), p, &mut skipping);
-                let b = nearest_segment(&points, None, p, &mut scanning);
+                let a = nearest_segment(&segs, true, p, &mut skipping);
+                let b = nearest_segment(&segs, false, p, &mut scanning);
                 prop_assert_eq!(a, b);
             }
         });
