@@ -4,8 +4,10 @@
 
 Measures env-steps per second (one env-step = one 1 s control period = ten 0.1 s physics steps)
 of:
-- the Rust batch alone: ``asv_gym._core.Batch.step`` into preallocated buffers, N = 1024;
-- ``RiverVectorEnv`` at N = 1, 64, 1024, 4096 (the Gymnasium API, default ``copy=True``);
+- at N = 1, 64, 1024 and 4096, the Rust batch alone (``asv_gym._core.Batch.step`` into
+  preallocated buffers) with zero actions and with the COLREGs-APF expert's
+  (``Batch.expert_actions`` each step), and ``RiverVectorEnv`` (the Gymnasium API, default
+  ``copy=True``) with zero actions;
 - ``gymnasium.vector.SyncVectorEnv`` of ``River-v0`` at N = 16;
 for the default random scenario with and without rangefinder rays; then the Rust batch with the
 COLREGs-APF expert steering against a vectorised NumPy implementation of the same model (every
@@ -159,23 +161,27 @@ def main() -> None:
     )
     args = parser.parse_args()
     t = args.seconds
-    rows: list[tuple[str, int, int, float]] = []
+    sizes = (1, 64, 1024) + (() if args.quick else (4096,))
+    rows: list[tuple[int, int, float, float, float]] = []
     for rays in (0, 9):
-        core = core_batch(1024, rays, t)
-        rows.append(("Rust batch alone (`_core.Batch.step`)", 1024, rays, core))
-        for n in (1, 64, 1024) + (() if args.quick else (4096,)):
-            rows.append(("`RiverVectorEnv`", n, rays, vector_env(n, rays, t)))
-        rows.append(("`SyncVectorEnv` of `River-v0`", 16, rays, sync_vector_env(16, rays, t)))
+        for n in sizes:
+            zero, expert = core_batch(n, rays, t), core_batch(n, rays, t, expert="colreg-apf")
+            rows.append((rays, n, zero, expert, vector_env(n, rays, t)))
+    sync = [(rays, sync_vector_env(16, rays, t)) for rays in (0, 9)]
     threads = os.environ.get("RAYON_NUM_THREADS", str(os.cpu_count()))
     print(
         f"asv-gym {asv_gym.__version__}, {platform.processor() or platform.machine()}, "
         f"{os.cpu_count()} cores, RAYON_NUM_THREADS={threads}, {t:.0f} s per row\n"
     )
-    print("| implementation | N | rays | env-steps/s | physics steps/s | vs Rust batch |")
+    print(
+        "| rays | N | Rust batch alone, zero actions | Rust batch + COLREGs-APF expert "
+        "| `RiverVectorEnv`, zero actions | `RiverVectorEnv` / batch |"
+    )
     print("|---|---|---|---|---|---|")
-    for name, n, rays, r in rows:
-        core = next(c for nm, _, ry, c in rows if ry == rays and nm.startswith("Rust"))
-        print(f"| {name} | {n} | {rays} | {r:,.0f} | {10 * r:,.0f} | {r / core:.2f} |")
+    for rays, n, zero, expert, vec in rows:
+        print(f"| {rays} | {n} | {zero:,.0f} | {expert:,.0f} | {vec:,.0f} | {vec / zero:.2f} |")
+    for rays, r in sync:
+        print(f"\n`SyncVectorEnv` of 16 `River-v0`, {rays} rays, zero actions: {r:,.0f} env-steps/s.")
     print(
         "\nThe same model (the COLREGs-APF expert steering, one static obstacle, one target ship, "
         f"still water); the Rust batch on RAYON_NUM_THREADS={threads}, NumPy on one thread:\n"
