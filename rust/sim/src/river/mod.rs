@@ -119,56 +119,56 @@ pub struct Probe {
 /// (under 0.1 %); near the bank, where grounding is decided, the minima merge.
 const PROBE_WINDOW: usize = 4;
 
-/// For each segment `i` of a polyline, how near to it a point must be for the scan of `i`'s
-/// window (segments `i - PROBE_WINDOW ..= i + PROBE_WINDOW`) to be sure to find no segment
-/// nearer than a walk that stopped at `i` did.
+/// The segments of a polyline, each with the distance within which a walk that stopped at it
+/// (no neighbour strictly nearer) is sure to have found the nearest segment of its window
+/// (segments `i - PROBE_WINDOW ..= i + PROBE_WINDOW`), so that the window scan would find
+/// nothing nearer and can be skipped.
 ///
 /// Along the polyline, with arc length `τ` and unit tangent `t`, the derivative of half the
 /// squared distance to `p` is `g = (c(τ) − p)·t`: it grows at rate 1 along each segment and
-/// jumps by `(c_k − p)·(t_k − t_{k−1})` at vertex `k`, at most `|c_k − p| · kink` in size. When
-/// every jump is below `shortest − longest / 2` (the segment lengths of the window), `g` at the
-/// starts of successive segments rises by more than half the longest segment each time, so it
-/// is negative at the start of at most two segments whose `g` crosses zero within them: the local minima of
-/// the distance lie in two neighbouring segments, the segments' distances fall, then rise, along
-/// the window, and a walk that stopped at `i` (no neighbour strictly nearer) stopped at the
-/// window's nearest. With `|c_k − p| ≤ d + span` (the distance to segment `i` plus the window's
-/// length), the scan can be skipped where `(d + span) · kink < budget`, that is where
-/// `d < budget / kink − span`, with no change to the answer.
+/// jumps by `(c_k − p)·(t_k − t_{k−1})` at vertex `k`, at most `|c_k − p| · kink` in size
+/// (`kink` the largest `|t_k − t_{k−1}|` at the window's inner vertices). When every jump is
+/// below half the window's shortest segment, `g` rises over each segment and the vertex after
+/// it by more than half a segment, so along the window: first the segments on which `g` stays
+/// negative, whose distances strictly fall; then at most two neighbouring segments with a
+/// minimum inside; then segments on which `g` is positive, whose distances strictly rise. A
+/// walk that compares neighbours stops only at the window's nearest segment, or at one of two
+/// neighbours tied at their shared vertex, which the scan (moving only to a strictly nearer
+/// segment) would not leave either. With `|c_k − p| ≤ d + span` (`d` the distance to the
+/// walk's segment, `span` the window's length), that holds where `d < short / (2 kink) − span`.
 ///
-/// Returns the segments of `points` with that reach of each, squared and shrunk by a margin for
-/// rounding (negative where nothing can be skipped).
+/// The distances compared are rounded. The nearest segment leads every segment not beside it
+/// by at least `short² / 8` in half the squared distance, and a squared distance is computed to
+/// within about `2 ε d (d + |coordinates|)`; so the reach is capped at `10⁴ short`, and a window
+/// with a coordinate beyond `10⁶ short` skips nothing, which keeps the rounding some 10⁴ times
+/// below the lead.
 fn segments(points: &[Vec2]) -> Vec<Segment> {
+    debug_assert!(points.len() >= 2, "a polyline has at least one segment");
     let lengths: Vec<f64> = points.windows(2).map(|w| (w[1] - w[0]).length()).collect();
     let tangents: Vec<Vec2> = points.windows(2).map(|w| (w[1] - w[0]).normalize_or_zero()).collect();
     let last = lengths.len() - 1;
     (0..=last)
         .map(|i| {
             let (lo, hi) = (i.saturating_sub(PROBE_WINDOW), (i + PROBE_WINDOW).min(last));
-            let seg = &lengths[lo..=hi];
             let kink = (lo + 1..=hi)
                 .map(|k| (tangents[k] - tangents[k - 1]).length())
                 .fold(0.0, f64::max);
-            let (short, long) = seg
+            let short = lengths[lo..=hi].iter().copied().fold(f64::INFINITY, f64::min);
+            let span: f64 = lengths[lo..=hi].iter().sum();
+            let extent = points[lo..=hi + 1]
                 .iter()
-                .fold((f64::INFINITY, 0.0f64), |(s, l), &x| (s.min(x), l.max(x)));
-            let (budget, span) = (short - 0.5 * long, seg.iter().sum::<f64>());
-            let reach = if budget <= 0.0 {
-                -1.0
-            } else if kink == 0.0 {
-                f64::INFINITY
+                .fold(0.0f64, |m, q| m.max(q.x.abs()).max(q.y.abs()));
+            let reach = if short > 0.0 && extent <= 1e6 * short {
+                (0.5 * short / kink - span).min(1e4 * short)
             } else {
-                budget / kink - span
+                -1.0
             };
             let ab = points[i + 1] - points[i];
             Segment {
                 a: points[i],
                 ab,
                 length2: ab.length_squared(),
-                skip_within2: if reach > 0.0 {
-                    (reach * (1.0 - 1e-6)).powi(2)
-                } else {
-                    -1.0
-                },
+                skip_within2: if reach > 0.0 { reach * reach } else { -1.0 },
             }
         })
         .collect()
@@ -182,15 +182,15 @@ struct Segment {
     /// `|ab|²`.
     length2: f64,
     /// Square of the distance within which a walk that stops here may skip its window scan
-    /// (see [`segments`]).
+    /// (see [`segments`]); negative where it may not.
     skip_within2: f64,
 }
 
 /// Nearest point of a polyline (its [`segments`]) to `p`, found by walking from segment `hint`
 /// while a neighbouring segment is strictly nearer, then scanning [`PROBE_WINDOW`] segments
-/// either side for a nearer one (and walking on from it); `hint` is updated. With `skip`, the
-/// scan is skipped where the segment's reach proves it finds nothing. Returns the segment, the
-/// fraction along it (clamped to [0, 1]) and the point.
+/// either side for a nearer one (and walking on from it); `hint` is updated. With `skip` (always,
+/// but in the test that checks it), the scan is skipped where [`segments`] proves it finds
+/// nothing. Returns the segment, the fraction along it (clamped to [0, 1]) and the point.
 fn nearest_segment(segments: &[Segment], skip: bool, p: Vec2, hint: &mut usize) -> (usize, f64, Vec2) {
     let last = segments.len() - 1;
     let project = |i: usize| {
@@ -838,37 +838,76 @@ mod tests {
         assert!((beyond.s - 105.0).abs() < 1e-12);
     }
 
-    /// The walk that skips its window scan within its reach (see [`segments`]), where it finds nothing, ends
-    /// where the walk and scan end, bit for bit: on random polylines (smooth arcs, arcs of
-    /// uneven segments, sharp zigzags whose points near the centre of curvature have many
-    /// minima), for points wandering on either side of them.
+    /// The walk that skips its window scan within its reach (see [`segments`]) ends where the
+    /// walk and scan end, bit for bit: on random polylines of 1 to 120 segments (gentle arcs of
+    /// even segments, where the reach is long; uneven segments; sharp zigzags, whose points near
+    /// the centre of curvature have many minima), for points wandering on
+    /// either side, points on the vertices, and points just inside each segment's reach towards
+    /// the centre of curvature.
     #[test]
     fn skipped_window_scans_change_nothing() {
         use proptest::prelude::*;
-        let config = ProptestConfig::with_cases(256);
-        proptest!(config, |(turns in proptest::collection::vec((-0.6f64..0.6, 0.3f64..3.0), 20..120),
-                            smooth in 0.0f64..1.0, reach in 0.5f64..80.0, pace in 0.05f64..3.0,
-                            wobble in 0.0f64..0.3)| {
-            // A chain of segments whose turns are scaled down by `smooth` (1: gentle arcs).
+        let config = ProptestConfig::with_cases(512);
+        proptest!(config, |(turns in proptest::collection::vec((-0.6f64..0.6, 0.0f64..1.0), 1..120),
+                            smooth in 0.0f64..1.0, even in any::<bool>(), start in 0.5f64..80.0,
+                            pace in 0.05f64..3.0, wobble in 0.0f64..0.3)| {
+            // Turns scaled down by `smooth` (1: gentle arcs); lengths in [1, 1.9] m when `even`,
+            // else in [0.01, 3] m (a river rejects shorter segments).
             let mut points = vec![Vec2::ZERO];
             let mut heading = 0.0f64;
-            for &(turn, len) in &turns {
+            for &(turn, u) in &turns {
                 heading += turn * (1.0 - smooth).powi(3);
+                let len = if even { 1.0 + 0.9 * u } else { 0.01 + 2.99 * u };
                 let last = *points.last().unwrap();
                 points.push(last + crate::geom::unit(heading) * len);
             }
             let segs = segments(&points);
-            let (mut skipping, mut scanning) = (0usize, 0usize);
-            let mut p = points[0] + Vec2::new(0.0, reach);
+            let (mut hint_skip, mut hint_scan) = (0usize, 0usize);
+            let mut skipped = 0usize;
+            let mut check = |p: Vec2, hint_skip: &mut usize, hint_scan: &mut usize| {
+                let a = nearest_segment(&segs, true, p, hint_skip);
+                let b = nearest_segment(&segs, false, p, hint_scan);
+                skipped += usize::from((a.2 - p).length_squared() < segs[a.0].skip_within2);
+                (a, b)
+            };
+            let mut p = points[0] + Vec2::new(0.0, start);
             let mut dir = 0.0f64;
             for k in 0..600 {
                 dir += wobble * (k as f64 * 0.7).sin();
                 p += crate::geom::unit(dir) * pace;
-                let a = nearest_segment(&segs, true, p, &mut skipping);
-                let b = nearest_segment(&segs, false, p, &mut scanning);
+                let (a, b) = check(p, &mut hint_skip, &mut hint_scan);
                 prop_assert_eq!(a, b);
             }
+            for (k, s) in segs.iter().enumerate() {
+                // The vertex, then a point just inside the reach on the left (the side the
+                // polyline turns to when it turns left), each from the segment two back.
+                let normal = Vec2::new(-s.ab.y, s.ab.x).normalize_or_zero();
+                let inside = s.skip_within2.max(0.0).sqrt() * 0.999;
+                for q in [s.a, s.a + s.ab * 0.5 + normal * inside, s.a + s.ab * 0.5 - normal * inside] {
+                    let (mut h1, mut h2) = (k.saturating_sub(2), k.saturating_sub(2));
+                    let (a, b) = check(q, &mut h1, &mut h2);
+                    prop_assert_eq!(a, b);
+                }
+            }
+            // Even gentle arcs leave long reaches, which the walks must have used.
+            prop_assert!(!(even && smooth > 0.5 && turns.len() > 10) || skipped > 0);
         });
+    }
+
+    /// A straight line seen from very far: the rounded squared distances of its segments tie,
+    /// and the walk may stop short of the nearest; the reach is capped, so the scan runs.
+    #[test]
+    fn far_points_still_scan() {
+        let points: Vec<Vec2> = (0..=20).map(|k| Vec2::new(k as f64, 0.0)).collect();
+        let segs = segments(&points);
+        for y in [1e3, 1e5, 1e9] {
+            let p = Vec2::new(20.5, y);
+            let (mut h1, mut h2) = (0usize, 0usize);
+            assert_eq!(
+                nearest_segment(&segs, true, p, &mut h1),
+                nearest_segment(&segs, false, p, &mut h2)
+            );
+        }
     }
 
     #[test]
