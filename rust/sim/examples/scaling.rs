@@ -1,0 +1,126 @@
+//! How the batch scales with N and with threads, measured so that the host's other tenants move
+//! every figure alike: for each N and ray count, one batch is stepped in turn on a one-thread and
+//! a two-thread rayon pool, for a short slice each, many times over, and the median of each is
+//! kept. Prints a Markdown table of env-steps/s per N (one thread, two threads, their ratio) and
+//! the spread of the one-thread figures over N ≥ 64.
+//!
+//! `cargo run --release -p asv-sim --example scaling -- [SLICE_SECONDS] [REPEATS]`; every
+//! environment steered by the COLREGs-APF expert (`Batch::expert_actions`, then `Batch::step`)
+//! on the default random scenario.
+
+use asv_sim::batch::{Autoreset, Batch, StepBuffers, TERMS};
+use asv_sim::env::{Episodes, TaskConfig};
+use asv_sim::planner::Method;
+use asv_sim::scenario::RandomParams;
+use std::time::Instant;
+
+/// A batch with its buffers, stepped with the expert's actions.
+struct Run {
+    batch: Batch,
+    actions: Vec<f64>,
+    obs: Vec<f32>,
+    final_obs: Vec<f32>,
+    rewards: Vec<f64>,
+    terminated: Vec<bool>,
+    truncated: Vec<bool>,
+    terms: Vec<f64>,
+}
+
+impl Run {
+    fn new(n: usize, rays: usize) -> Run {
+        let config = TaskConfig {
+            rays,
+            ..TaskConfig::default()
+        };
+        let episodes = Episodes::random(RandomParams::default()).expect("default random family");
+        let mut batch = Batch::new(config, episodes, n, 0, Autoreset::SameStep).expect("batch");
+        let d = batch.observation_size();
+        let mut obs = vec![0.0f32; n * d];
+        let seeds: Vec<Option<u64>> = (0..n as u64).map(Some).collect();
+        batch.reset(&seeds, None, &mut obs).expect("reset");
+        Run {
+            batch,
+            actions: vec![0.0; n],
+            final_obs: obs.clone(),
+            obs,
+            rewards: vec![0.0; n],
+            terminated: vec![false; n],
+            truncated: vec![false; n],
+            terms: vec![0.0; n * TERMS],
+        }
+    }
+
+    /// Env-steps per second over about `seconds`.
+    fn rate(&mut self, seconds: f64) -> f64 {
+        let n = self.batch.len();
+        let start = Instant::now();
+        let mut steps = 0usize;
+        while steps == 0 || start.elapsed().as_secs_f64() < seconds {
+            self.batch
+                .expert_actions(Method::ColregApf, &mut self.actions)
+                .expect("expert");
+            self.batch
+                .step(
+                    &self.actions,
+                    StepBuffers {
+                        obs: &mut self.obs,
+                        rewards: &mut self.rewards,
+                        terminated: &mut self.terminated,
+                        truncated: &mut self.truncated,
+                        final_obs: &mut self.final_obs,
+                        terms: &mut self.terms,
+                    },
+                )
+                .expect("step");
+            steps += n;
+        }
+        steps as f64 / start.elapsed().as_secs_f64()
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let slice: f64 = args.get(1).map_or(0.5, |a| a.parse().expect("SLICE_SECONDS"));
+    let repeats: usize = args.get(2).map_or(7, |a| a.parse().expect("REPEATS"));
+    let pools: Vec<rayon::ThreadPool> = [1, 2]
+        .iter()
+        .map(|&t| rayon::ThreadPoolBuilder::new().num_threads(t).build().expect("pool"))
+        .collect();
+    println!("slices of {slice} s, {repeats} of each, medians\n");
+    println!("| rays | N | one thread, env-steps/s | two threads, env-steps/s | two / one |");
+    println!("|---|---|---|---|---|");
+    for rays in [0, 9] {
+        let mut per_core = Vec::new();
+        for n in [1, 64, 1024, 4096] {
+            let mut run = Run::new(n, rays);
+            pools[1].install(|| run.rate(slice));
+            let (mut one, mut two) = (Vec::new(), Vec::new());
+            for _ in 0..repeats {
+                one.push(pools[0].install(|| run.rate(slice)));
+                two.push(pools[1].install(|| run.rate(slice)));
+            }
+            let (one, two) = (median(one), median(two));
+            if n >= 64 {
+                per_core.push(one);
+            }
+            println!("| {rays} | {n} | {one:.0} | {two:.0} | {:.2} |", two / one);
+        }
+        let (lo, hi) = per_core
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+        println!(
+            "| {rays} | 64 to 4096 | one thread varies by {:.0} % | | |",
+            100.0 * (hi / lo - 1.0)
+        );
+    }
+}
