@@ -3,7 +3,7 @@
 //!
 //! `cargo bench -p asv-sim --bench batch`; `RAYON_NUM_THREADS=1` measures one core.
 
-use asv_sim::batch::{Autoreset, Batch, StepBuffers, TERMS};
+use asv_sim::batch::{Autoreset, Batch, Buffers};
 use asv_sim::env::{Episodes, TaskConfig};
 use asv_sim::scenario::RandomParams;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -25,31 +25,13 @@ fn bench_batch(c: &mut Criterion) {
             Autoreset::SameStep,
         )
         .unwrap();
-        let d = batch.observation_size();
-        let mut obs = vec![0.0f32; n * d];
-        let mut final_obs = obs.clone();
-        let (mut rewards, mut term, mut trunc, mut terms) =
-            (vec![0.0; n], vec![false; n], vec![false; n], vec![0.0; n * TERMS]);
+        let mut out = Buffers::for_batch(&batch);
         let seeds: Vec<Option<u64>> = (0..n as u64).map(Some).collect();
-        batch.reset(&seeds, None, &mut obs).unwrap();
+        batch.reset(&seeds, None, &mut out.obs).unwrap();
         let actions: Vec<f64> = (0..n).map(|i| ((i as f64) * 0.1).sin() * 0.2).collect();
         group.throughput(Throughput::Elements(n as u64));
         group.bench_function(format!("{label}_n{n}"), |b| {
-            b.iter(|| {
-                batch
-                    .step(
-                        black_box(&actions),
-                        StepBuffers {
-                            obs: &mut obs,
-                            rewards: &mut rewards,
-                            terminated: &mut term,
-                            truncated: &mut trunc,
-                            final_obs: &mut final_obs,
-                            terms: &mut terms,
-                        },
-                    )
-                    .unwrap()
-            })
+            b.iter(|| out.step(&mut batch, black_box(&actions)).unwrap())
         });
     }
     group.finish();

@@ -7,10 +7,9 @@
 //! episodes aground, and prints a 64-bit FNV-1a digest of every observation, reward, reward term,
 //! flag and finished episode's metrics (as JSON) of each run.
 
-use asv_sim::batch::{Autoreset, Batch, StepBuffers, TERMS};
-use asv_sim::env::{Episodes, TaskConfig};
+mod common;
+
 use asv_sim::planner::Method;
-use asv_sim::scenario::RandomParams;
 
 /// 64-bit FNV-1a.
 struct Fnv(u64);
@@ -24,19 +23,8 @@ impl Fnv {
 }
 
 fn run(n: usize, steps: usize, expert: bool) -> u64 {
-    let config = TaskConfig {
-        rays: if expert { 9 } else { 0 },
-        ..TaskConfig::default()
-    };
-    let episodes = Episodes::random(RandomParams::default()).expect("default random family");
-    let mut batch = Batch::new(config, episodes, n, 7, Autoreset::SameStep).expect("batch");
+    let (mut batch, mut out) = common::default_random_batch(n, if expert { 9 } else { 0 }, 7);
     let d = batch.observation_size();
-    let mut obs = vec![0.0f32; n * d];
-    let mut final_obs = obs.clone();
-    let (mut rewards, mut term, mut trunc, mut terms) =
-        (vec![0.0; n], vec![false; n], vec![false; n], vec![0.0; n * TERMS]);
-    let seeds: Vec<Option<u64>> = (0..n as u64).map(Some).collect();
-    batch.reset(&seeds, None, &mut obs).expect("reset");
     let mut h = Fnv(0xcbf2_9ce4_8422_2325);
     let mut actions = vec![0.0; n];
     for k in 0..steps {
@@ -47,26 +35,20 @@ fn run(n: usize, steps: usize, expert: bool) -> u64 {
                 *a = 0.6 * ((k as f64 + 3.0 * i as f64) * 0.05).sin();
             }
         }
-        batch
-            .step(
-                &actions,
-                StepBuffers {
-                    obs: &mut obs,
-                    rewards: &mut rewards,
-                    terminated: &mut term,
-                    truncated: &mut trunc,
-                    final_obs: &mut final_obs,
-                    terms: &mut terms,
-                },
-            )
-            .expect("step");
-        obs.iter().for_each(|x| h.bytes(&x.to_le_bytes()));
-        rewards.iter().chain(&terms).for_each(|x| h.bytes(&x.to_le_bytes()));
-        term.iter().chain(&trunc).for_each(|&b| h.bytes(&[u8::from(b)]));
+        out.step(&mut batch, &actions).expect("step");
+        out.obs.iter().for_each(|x| h.bytes(&x.to_le_bytes()));
+        out.rewards
+            .iter()
+            .chain(&out.terms)
+            .for_each(|x| h.bytes(&x.to_le_bytes()));
+        out.terminated
+            .iter()
+            .chain(&out.truncated)
+            .for_each(|&b| h.bytes(&[u8::from(b)]));
         for i in 0..n {
             if let Some(m) = batch.final_metrics(i) {
                 h.bytes(serde_json::to_string(m).expect("metrics as JSON").as_bytes());
-                final_obs[i * d..(i + 1) * d]
+                out.final_obs[i * d..(i + 1) * d]
                     .iter()
                     .for_each(|x| h.bytes(&x.to_le_bytes()));
             }

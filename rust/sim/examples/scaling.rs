@@ -8,45 +8,26 @@
 //! environment steered by the COLREGs-APF expert (`Batch::expert_actions`, then `Batch::step`)
 //! on the default random scenario.
 
-use asv_sim::batch::{Autoreset, Batch, StepBuffers, TERMS};
-use asv_sim::env::{Episodes, TaskConfig};
+mod common;
+
+use asv_sim::batch::{Batch, Buffers};
 use asv_sim::planner::Method;
-use asv_sim::scenario::RandomParams;
 use std::time::Instant;
 
 /// A batch with its buffers, stepped with the expert's actions.
 struct Run {
     batch: Batch,
     actions: Vec<f64>,
-    obs: Vec<f32>,
-    final_obs: Vec<f32>,
-    rewards: Vec<f64>,
-    terminated: Vec<bool>,
-    truncated: Vec<bool>,
-    terms: Vec<f64>,
+    out: Buffers,
 }
 
 impl Run {
     fn new(n: usize, rays: usize) -> Run {
-        let config = TaskConfig {
-            rays,
-            ..TaskConfig::default()
-        };
-        let episodes = Episodes::random(RandomParams::default()).expect("default random family");
-        let mut batch = Batch::new(config, episodes, n, 0, Autoreset::SameStep).expect("batch");
-        let d = batch.observation_size();
-        let mut obs = vec![0.0f32; n * d];
-        let seeds: Vec<Option<u64>> = (0..n as u64).map(Some).collect();
-        batch.reset(&seeds, None, &mut obs).expect("reset");
+        let (batch, out) = common::default_random_batch(n, rays, 0);
         Run {
             batch,
             actions: vec![0.0; n],
-            final_obs: obs.clone(),
-            obs,
-            rewards: vec![0.0; n],
-            terminated: vec![false; n],
-            truncated: vec![false; n],
-            terms: vec![0.0; n * TERMS],
+            out,
         }
     }
 
@@ -59,19 +40,7 @@ impl Run {
             self.batch
                 .expert_actions(Method::ColregApf, &mut self.actions)
                 .expect("expert");
-            self.batch
-                .step(
-                    &self.actions,
-                    StepBuffers {
-                        obs: &mut self.obs,
-                        rewards: &mut self.rewards,
-                        terminated: &mut self.terminated,
-                        truncated: &mut self.truncated,
-                        final_obs: &mut self.final_obs,
-                        terms: &mut self.terms,
-                    },
-                )
-                .expect("step");
+            self.out.step(&mut self.batch, &self.actions).expect("step");
             steps += n;
         }
         steps as f64 / start.elapsed().as_secs_f64()

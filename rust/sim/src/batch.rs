@@ -48,6 +48,48 @@ pub struct StepBuffers<'a> {
     pub terms: &'a mut [f64],
 }
 
+/// A batch's output buffers held in `Vec`s, for Rust callers (benchmarks, examples, tests); the
+/// Python binding lends NumPy arrays as [`StepBuffers`] instead.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Buffers {
+    pub obs: Vec<f32>,
+    pub final_obs: Vec<f32>,
+    pub rewards: Vec<f64>,
+    pub terminated: Vec<bool>,
+    pub truncated: Vec<bool>,
+    pub terms: Vec<f64>,
+}
+
+impl Buffers {
+    /// Zeroed buffers sized for `batch`.
+    pub fn for_batch(batch: &Batch) -> Buffers {
+        let (n, d) = (batch.len(), batch.observation_size());
+        Buffers {
+            obs: vec![0.0; n * d],
+            final_obs: vec![0.0; n * d],
+            rewards: vec![0.0; n],
+            terminated: vec![false; n],
+            truncated: vec![false; n],
+            terms: vec![0.0; n * TERMS],
+        }
+    }
+
+    /// [`Batch::step`] into these buffers.
+    pub fn step(&mut self, batch: &mut Batch, actions: &[f64]) -> Result<()> {
+        batch.step(
+            actions,
+            StepBuffers {
+                obs: &mut self.obs,
+                rewards: &mut self.rewards,
+                terminated: &mut self.terminated,
+                truncated: &mut self.truncated,
+                final_obs: &mut self.final_obs,
+                terms: &mut self.terms,
+            },
+        )
+    }
+}
+
 /// A batch of environments.
 #[derive(Debug, Clone)]
 pub struct Batch {
@@ -237,57 +279,19 @@ mod tests {
         .unwrap()
     }
 
-    /// Output buffers for a batch of `n` environments with `d` observation slots.
-    struct Buffers {
-        obs: Vec<f32>,
-        final_obs: Vec<f32>,
-        rewards: Vec<f64>,
-        terminated: Vec<bool>,
-        truncated: Vec<bool>,
-        terms: Vec<f64>,
-    }
-
-    impl Buffers {
-        fn new(n: usize, d: usize) -> Self {
-            Buffers {
-                obs: vec![0.0; n * d],
-                final_obs: vec![0.0; n * d],
-                rewards: vec![0.0; n],
-                terminated: vec![false; n],
-                truncated: vec![false; n],
-                terms: vec![0.0; n * TERMS],
-            }
-        }
-
-        fn step(&mut self, b: &mut Batch, actions: &[f64]) {
-            b.step(
-                actions,
-                StepBuffers {
-                    obs: &mut self.obs,
-                    rewards: &mut self.rewards,
-                    terminated: &mut self.terminated,
-                    truncated: &mut self.truncated,
-                    final_obs: &mut self.final_obs,
-                    terms: &mut self.terms,
-                },
-            )
-            .unwrap();
-        }
-    }
-
     /// The action of environment `i` at step `k` in these tests.
     fn action(k: usize, i: usize) -> f64 {
         ((k * 7 + i * 3) as f64 * 0.37).sin()
     }
 
     fn run(b: &mut Batch, steps: usize) -> (Vec<f32>, Vec<f64>) {
-        let mut buf = Buffers::new(b.len(), b.observation_size());
+        let mut buf = Buffers::for_batch(b);
         let seeds: Vec<Option<u64>> = (0..b.len()).map(|i| Some(100 + i as u64)).collect();
         b.reset(&seeds, None, &mut buf.obs).unwrap();
         let (mut all_obs, mut all_r) = (Vec::new(), Vec::new());
         for k in 0..steps {
             let actions: Vec<f64> = (0..b.len()).map(|i| action(k, i)).collect();
-            buf.step(b, &actions);
+            buf.step(b, &actions).unwrap();
             all_obs.extend_from_slice(&buf.obs);
             all_r.extend_from_slice(&buf.rewards);
         }
@@ -305,14 +309,15 @@ mod tests {
 
     #[test]
     fn an_environment_computes_the_same_in_any_batch() {
-        let (n, d) = (5, batch(1, 0, Autoreset::SameStep).observation_size());
+        let n = 5;
         let (big_obs, big_r) = run(&mut batch(n, 0, Autoreset::SameStep), 90);
         // Environment 3 of the batch, alone, with the same seeds (construction seed 3, reset 103).
         let mut alone = batch(1, 3, Autoreset::SameStep);
-        let mut buf = Buffers::new(1, d);
+        let mut buf = Buffers::for_batch(&alone);
+        let d = alone.observation_size();
         alone.reset(&[Some(103)], None, &mut buf.obs).unwrap();
         for k in 0..90 {
-            buf.step(&mut alone, &[action(k, 3)]);
+            buf.step(&mut alone, &[action(k, 3)]).unwrap();
             assert_eq!(&buf.obs[..], &big_obs[(k * n + 3) * d..(k * n + 4) * d], "step {k}");
             assert_eq!(buf.rewards[0], big_r[k * n + 3]);
         }

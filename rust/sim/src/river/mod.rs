@@ -841,9 +841,8 @@ mod tests {
     /// The walk that skips its window scan within its reach (see [`segments`]) ends where the
     /// walk and scan end, bit for bit: on random polylines of 1 to 120 segments (gentle arcs of
     /// even segments, where the reach is long; uneven segments; sharp zigzags, whose points near
-    /// the centre of curvature have many minima), for points wandering on
-    /// either side, points on the vertices, and points just inside each segment's reach towards
-    /// the centre of curvature.
+    /// the centre of curvature have many minima), for points wandering on either side, points on
+    /// the vertices, and points just inside each segment's reach on either side.
     #[test]
     fn skipped_window_scans_change_nothing() {
         use proptest::prelude::*;
@@ -879,8 +878,8 @@ mod tests {
                 prop_assert_eq!(a, b);
             }
             for (k, s) in segs.iter().enumerate() {
-                // The vertex, then a point just inside the reach on the left (the side the
-                // polyline turns to when it turns left), each from the segment two back.
+                // The segment's first vertex, then a point just inside its reach on either
+                // side, each searched from the segment two back.
                 let normal = Vec2::new(-s.ab.y, s.ab.x).normalize_or_zero();
                 let inside = s.skip_within2.max(0.0).sqrt() * 0.999;
                 for q in [s.a, s.a + s.ab * 0.5 + normal * inside, s.a + s.ab * 0.5 - normal * inside] {
