@@ -14,6 +14,10 @@ COLREGs-APF expert steering against a vectorised NumPy implementation of the sam
 environment in arrays: ``benchmarks/numpy_model.py``), the baseline a competent NumPy user
 writes, at N = 1024 and 4096; then the share of wall time
 that SB3 PPO spends in the environment when training on ``RiverVecEnv(16)``. Prints Markdown.
+
+The figures of one row (the batch and the vector env at one N; the core and NumPy at one N) are
+measured in turn, five slices each, and each is the median of its slices, so their ratios hold
+while the host's other tenants come and go.
 """
 
 from __future__ import annotations
@@ -45,9 +49,22 @@ def rate(step: Callable[[], object], per_call: int, seconds: float) -> float:
     return calls * per_call / elapsed
 
 
-def core_batch(
-    n: int, rays: int, seconds: float, random: dict[str, Any] | None = None, expert: str | None = None
-) -> float:
+#: Something to measure: a call that advances some environments, and how many it advances.
+Stepper = tuple[Callable[[], object], int]
+
+
+def alternated(steppers: list[Stepper], seconds: float, slices: int = 5) -> list[float]:
+    """Env-steps per second of each of ``steppers``, measured in turn in ``slices`` slices of
+    ``seconds / slices`` each so that the host's load, which moves a single figure on a shared
+    machine by up to a quarter, moves them alike; the median of each one's slices."""
+    samples: list[list[float]] = [[] for _ in steppers]
+    for _ in range(slices):
+        for k, (step, per_call) in enumerate(steppers):
+            samples[k].append(rate(step, per_call, seconds / slices))
+    return [float(np.median(s)) for s in samples]
+
+
+def core_batch(n: int, rays: int, random: dict[str, Any] | None = None, expert: str | None = None) -> Stepper:
     """The Rust batch alone into preallocated buffers, on the random family (``random``
     overriding its defaults), with zero actions or, when ``expert`` names a planner, its batched
     actions computed each step."""
@@ -65,21 +82,21 @@ def core_batch(
             batch.expert_actions(expert, actions)
         batch.step(actions, obs, rewards, term, trunc, final_obs, terms)
 
-    return rate(step, n, seconds)
+    return step, n
 
 
-def vector_env(n: int, rays: int, seconds: float) -> float:
+def vector_env(n: int, rays: int) -> Stepper:
     env = RiverVectorEnv(n, rays=rays)
     env.reset(seed=0)
     actions = np.zeros((n, 1), np.float32)
-    return rate(lambda: env.step(actions), n, seconds)
+    return (lambda: env.step(actions)), n
 
 
-def sync_vector_env(n: int, rays: int, seconds: float) -> float:
+def sync_vector_env(n: int, rays: int) -> Stepper:
     env = gym.vector.SyncVectorEnv([lambda: gym.make("asv_gym/River-v0", rays=rays) for _ in range(n)])
     env.reset(seed=0)
     actions = np.zeros((n, 1), np.float32)
-    return rate(lambda: env.step(actions), n, seconds)
+    return (lambda: env.step(actions)), n
 
 
 #: The random family of the comparison with the NumPy model: one static obstacle and one target
@@ -102,7 +119,7 @@ def expert_cost(name: str, n: int, seconds: float) -> float:
     return 1e6 / rate(lambda: batch.expert_actions(name, actions), n, seconds)
 
 
-def numpy_batch(n: int, seconds: float) -> float:
+def numpy_batch(n: int) -> Stepper:
     """The vectorised NumPy model (``benchmarks/numpy_model.py``) on one river of the default
     random family's kind, with placements drawn as :data:`SAME_MODEL` draws them."""
     river = _core.River.generate(length=1500.0, width_min=70.0, width_max=150.0)
@@ -121,7 +138,7 @@ def numpy_batch(n: int, seconds: float) -> float:
     o_xy = at(rng.uniform(250.0, 1300.0, n), rng.uniform(-10.0, 10.0, n))
     obstacle = np.column_stack([o_xy, rng.uniform(2.0, 6.0, n)])
     batch = numpy_model.NumpyBatch(asv, target, obstacle)
-    return rate(batch.step, n, seconds)
+    return batch.step, n
 
 
 def ppo_env_share(steps: int) -> tuple[float, float]:
@@ -154,7 +171,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("--seconds", type=float, default=3.0, help="measuring time per row")
+    parser.add_argument("--seconds", type=float, default=3.0, help="measuring time per figure")
     parser.add_argument("--quick", action="store_true", help="skip N = 4096")
     parser.add_argument(
         "--ppo-steps", type=int, default=65536, help="PPO steps for the training share (0: skip)"
@@ -165,13 +182,15 @@ def main() -> None:
     rows: list[tuple[int, int, float, float, float]] = []
     for rays in (0, 9):
         for n in sizes:
-            zero, expert = core_batch(n, rays, t), core_batch(n, rays, t, expert="colreg-apf")
-            rows.append((rays, n, zero, expert, vector_env(n, rays, t)))
-    sync = [(rays, sync_vector_env(16, rays, t)) for rays in (0, 9)]
+            steppers = [core_batch(n, rays), core_batch(n, rays, expert="colreg-apf"), vector_env(n, rays)]
+            zero, expert, vec = alternated(steppers, 3 * t)
+            rows.append((rays, n, zero, expert, vec))
+    sync = [(rays, rate(*sync_vector_env(16, rays), t)) for rays in (0, 9)]
     threads = os.environ.get("RAYON_NUM_THREADS", str(os.cpu_count()))
     print(
         f"asv-gym {asv_gym.__version__}, {platform.processor() or platform.machine()}, "
-        f"{os.cpu_count()} cores, RAYON_NUM_THREADS={threads}, {t:.0f} s per row\n"
+        f"{os.cpu_count()} cores, RAYON_NUM_THREADS={threads}, {t:g} s per figure, in five slices "
+        "taken in turn with the other figures of its row (medians)\n"
     )
     print(
         "| rays | N | Rust batch alone, zero actions | Rust batch + COLREGs-APF expert "
@@ -189,7 +208,7 @@ def main() -> None:
     print("| N | Rust batch + expert, env-steps/s | vectorised NumPy, env-steps/s | Rust / NumPy |")
     print("|---|---|---|---|")
     for n in (1024,) + (() if args.quick else (4096,)):
-        rust, numpy = core_batch(n, 0, t, SAME_MODEL, "colreg-apf"), numpy_batch(n, t)
+        rust, numpy = alternated([core_batch(n, 0, SAME_MODEL, "colreg-apf"), numpy_batch(n)], 2 * t)
         print(f"| {n} | {rust:,.0f} | {numpy:,.0f} | {rust / numpy:.2f}× |")
     print(f"\nCost of one decision per environment, N = 1024, RAYON_NUM_THREADS={threads}:\n")
     print("| planner | µs per decision |")
