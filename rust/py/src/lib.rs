@@ -645,7 +645,7 @@ impl PyTask {
     }
 
     /// The action planner `method` would take now, in [-1, 1].
-    fn expert_action(&self, method: &str) -> PyResult<f64> {
+    fn expert_action(&mut self, method: &str) -> PyResult<f64> {
         Ok(self.inner.expert_action(self::method(method)?))
     }
 
@@ -829,10 +829,10 @@ impl PyBatch {
     }
 
     /// The action `method` would take now in every environment, written into `out` (float64, (n,)).
-    fn expert_actions(&self, py: Python<'_>, method: &str, mut out: PyReadwriteArrayDyn<'_, f64>) -> PyResult<()> {
+    fn expert_actions(&mut self, py: Python<'_>, method: &str, mut out: PyReadwriteArrayDyn<'_, f64>) -> PyResult<()> {
         let m = self::method(method)?;
         let out = slice_mut("out", &mut out)?;
-        let batch = &self.inner;
+        let batch = &mut self.inner;
         py.detach(|| batch.expert_actions(m, out)).map_err(to_py)
     }
 

@@ -249,10 +249,10 @@ impl Batch {
     }
 
     /// The action `method` would take now in each environment, written into `out`.
-    pub fn expert_actions(&self, method: crate::planner::Method, out: &mut [f64]) -> Result<()> {
+    pub fn expert_actions(&mut self, method: crate::planner::Method, out: &mut [f64]) -> Result<()> {
         check_len("actions", out.len(), self.len())?;
         self.slots
-            .par_iter()
+            .par_iter_mut()
             .zip(out.par_iter_mut())
             .for_each(|(s, o)| *o = s.task.expert_action(method));
         Ok(())

@@ -513,6 +513,15 @@ impl Task {
         self.starboard_steps = 0;
         self.trail.clear();
         self.trail.push_back(self.world.asv().state.position());
+        // The observation's scratch buffers hold one entry per obstacle or ship: sized here, at
+        // the episode's start, so that stepping allocates nothing.
+        let things = self.judged.len();
+        self.circles.clear();
+        self.circles.reserve(things);
+        self.views.clear();
+        self.views.reserve(things);
+        self.order.clear();
+        self.order.reserve(things);
     }
 
     /// The ASV's recent positions, one per control step, oldest first.
@@ -531,8 +540,8 @@ impl Task {
     }
 
     /// The action `method` would take now, in [−1, 1].
-    pub fn expert_action(&self, method: Method) -> f64 {
-        let d = self.world.expert(method);
+    pub fn expert_action(&mut self, method: Method) -> f64 {
+        let d = self.world.expert_with(method, &mut self.views);
         (d.turn / deg(self.config.max_turn_deg)).clamp(-1.0, 1.0)
     }
 

@@ -333,7 +333,9 @@ impl World {
             time: 0.0,
             control_steps: 0,
             end: None,
-            events: Vec::new(),
+            // Room for every event an episode can log (one ending per ship, the ASV's
+            // grounding and collisions), so that stepping allocates nothing.
+            events: Vec::with_capacity(2 + n_things),
             records: vec![EncounterRecord::new(planner.d_0); n_things],
             obstacle_frames: Vec::new(),
             target_views: Vec::new(),
@@ -512,7 +514,14 @@ impl World {
 
     /// What `method` would command for the ASV now.
     pub fn expert(&self, method: Method) -> Decision {
-        plan(&self.planner, method, &self.asv_own_ship(), &self.obstacle_views())
+        self.expert_with(method, &mut Vec::new())
+    }
+
+    /// [`World::expert`] with `views` as the buffer of obstacle views (cleared and filled), so
+    /// that a caller deciding every step reuses one buffer.
+    pub fn expert_with(&self, method: Method, views: &mut Vec<ObstacleView>) -> Decision {
+        self.obstacle_views_into(views);
+        plan(&self.planner, method, &self.asv_own_ship(), views)
     }
 
     /// Advances one control period with the ASV steering for `heading_command` (rad).
