@@ -394,3 +394,99 @@ def test_numpy_scalars_and_paths_are_plain_values(tmp_path: os.PathLike[str]) ->
     path.write_text(polygon_geojson(river.left_bank[::5], river.right_bank[::5], len(river.left_bank[::5])))
     world = World({"river": {"kind": "geojson", "path": path}})
     assert world.river.length > 900.0
+
+
+#: Malformed ``normalization.json`` contents, each with a word the error must contain.
+BAD_NORMALIZATION = [
+    (b"\xff\xfe not text", "not JSON"),
+    (b"{not json", "not JSON"),
+    (b"[" * 100_000, "not JSON"),
+    (b"[1, 2]", "JSON object"),
+    (b'{"mean": [0.0], "var": [1.0], "epsilon": 1e-8}', "clip_obs"),
+    (b'{"mean": [0.0, 1.0], "var": [1.0], "clip_obs": 10, "epsilon": 1e-8}', "equal-length"),
+    (b'{"mean": [[0.0]], "var": [[1.0]], "clip_obs": 10, "epsilon": 1e-8}', "equal-length"),
+    (b'{"mean": ["a"], "var": [1.0], "clip_obs": 10, "epsilon": 1e-8}', "`mean`"),
+    (b'{"mean": [NaN], "var": [1.0], "clip_obs": 10, "epsilon": 1e-8}', "finite"),
+    (b'{"mean": [0.0], "var": [-1.0], "clip_obs": 10, "epsilon": 1e-8}', "not negative"),
+    (b'{"mean": [0.0], "var": [1.0], "clip_obs": 0, "epsilon": 1e-8}', "clip_obs"),
+    (b'{"mean": [0.0], "var": [1.0], "clip_obs": "inf", "epsilon": 1e-8}', "clip_obs"),
+    (b'{"mean": [0.0], "var": [1.0], "clip_obs": 10, "epsilon": -1}', "epsilon"),
+    (b'{"mean": [0.0], "var": [1.0], "clip_obs": 10, "epsilon": 0, "count": null}', "count"),
+    (b'{"mean": [1e999], "var": [1.0], "clip_obs": 10, "epsilon": 0}', "finite"),
+]
+
+
+@pytest.mark.parametrize(("content", "why"), BAD_NORMALIZATION)
+def test_malformed_normalization_files_name_the_file(
+    tmp_path: os.PathLike[str], content: bytes, why: str
+) -> None:
+    from asv_gym import sb3
+
+    path = os.path.join(os.fspath(tmp_path), sb3.NORMALIZATION_FILE)
+    with open(path, "wb") as f:
+        f.write(content)
+    error = raises_naming(why, sb3.read_normalization, path)
+    assert path in str(error)
+
+
+def test_normalization_of_the_wrong_length_is_refused_when_the_model_loads(
+    tmp_path: os.PathLike[str],
+) -> None:
+    import shutil
+
+    from asv_gym import sb3
+    from asv_gym.policies import make_policy
+
+    model = os.path.join(os.path.dirname(__file__), "..", "baselines", "models", "dagger", "seed_0")
+    folder = os.fspath(tmp_path)
+    shutil.copy(os.path.join(model, "model.zip"), folder)
+    stats = sb3.read_normalization(os.path.join(model, sb3.NORMALIZATION_FILE))
+    short = sb3.Normalization(stats.mean[:-1], stats.var[:-1], stats.count, stats.clip_obs, stats.epsilon)
+    sb3.write_normalization(os.path.join(folder, sb3.NORMALIZATION_FILE), short)
+    raises_naming("observation slots", make_policy, "sb3:" + os.path.join(folder, "model.zip"))
+
+
+def test_any_json_in_a_normalization_file_loads_or_names_the_file(tmp_path: os.PathLike[str]) -> None:
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from asv_gym import sb3
+
+    path = os.path.join(os.fspath(tmp_path), sb3.NORMALIZATION_FILE)
+    scalar = st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=5)
+    value = st.recursive(scalar, lambda inner: st.lists(inner, max_size=4), max_leaves=8)
+
+    @st.composite
+    def doc(draw: Any) -> dict[str, Any]:
+        # Nearly valid statistics (a variance, clip or epsilon may be out of range), then maybe
+        # one field replaced by any JSON value or left out.
+        n = draw(st.integers(1, 4))
+        d: dict[str, Any] = {
+            "mean": draw(st.lists(st.floats(-1e3, 1e3), min_size=n, max_size=n)),
+            "var": draw(st.lists(st.floats(-1.0, 10.0), min_size=n, max_size=n)),
+            "clip_obs": draw(st.floats(-1.0, 20.0)),
+            "epsilon": draw(st.floats(-1e-3, 1e-3)),
+            "count": draw(st.floats(-1.0, 1e6)),
+        }
+        key = draw(st.sampled_from([None, *d]))
+        if key is not None:
+            if draw(st.booleans()):
+                del d[key]
+            else:
+                d[key] = draw(value)
+        return d
+
+    @settings(max_examples=300, deadline=None)
+    @given(doc())
+    def check(d: dict[str, Any]) -> None:
+        with open(path, "w", encoding="utf-8") as f:
+            json.dump(d, f)
+        try:
+            stats = sb3.read_normalization(path)
+        except ValueError as e:
+            assert path in str(e)
+            return
+        assert np.isfinite(stats.mean).all() and (stats.var >= 0).all() and stats.clip_obs > 0
+        assert stats.epsilon >= 0 and stats.count >= 0
+
+    check()

@@ -80,7 +80,8 @@ def sb3_policy(path: str) -> Policy:
     torch.set_num_threads(1)
     model = sb3.load_model(path)
     stats = os.path.join(os.path.dirname(path), sb3.NORMALIZATION_FILE)
-    normalize = sb3.load_normalization(stats) if os.path.exists(stats) else None
+    size = model.observation_space.shape[0]
+    normalize = sb3.load_normalization(stats, size) if os.path.exists(stats) else None
 
     def act(obs: np.ndarray, venv: RiverVectorEnv) -> np.ndarray:
         x = normalize(obs) if normalize is not None else obs

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import math
 import os
 import re
 import zipfile
@@ -287,23 +288,55 @@ def write_normalization(path: str, stats: Normalization) -> None:
         json.dump(doc, f)
 
 
-def read_normalization(path: str) -> Normalization:
-    """The statistics :func:`write_normalization` wrote; ``ValueError`` naming the file if they
-    are malformed."""
-    with open(path, encoding="utf-8") as f:
-        doc = json.load(f)
+def read_normalization(path: str, size: int | None = None) -> Normalization:
+    """The statistics :func:`write_normalization` wrote, for observations of ``size`` slots when
+    given; ``ValueError`` naming the file and what is wrong if they are malformed (not JSON,
+    fields missing or of the wrong type, a mean or variance not finite, a negative variance,
+    ``clip_obs`` not positive, ``epsilon`` or ``count`` negative, or the wrong length)."""
+
+    def invalid(why: str) -> ValueError:
+        return ValueError(f"invalid normalization file {path!r}: {why}")
+
     try:
-        stats = Normalization(
-            mean=np.asarray(doc["mean"], dtype=np.float64),
-            var=np.asarray(doc["var"], dtype=np.float64),
-            count=float(doc.get("count", 0.0)),
-            clip_obs=float(doc["clip_obs"]),
-            epsilon=float(doc["epsilon"]),
-        )
-    except (KeyError, TypeError, ValueError) as e:
-        raise ValueError(f"invalid normalization file {path!r}: {e}") from None
+        with open(path, encoding="utf-8") as f:
+            doc = json.load(f)
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
+        raise invalid(f"not JSON ({type(e).__name__}: {e})") from None
+    if not isinstance(doc, dict):
+        raise invalid(f"expected a JSON object, got {type(doc).__name__}")
+
+    def field(name: str, convert: Callable[[Any], Any], default: Any = None) -> Any:
+        if name not in doc:
+            if default is None:
+                raise invalid(f"missing field `{name}`")
+            return default
+        try:
+            return convert(doc[name])
+        except (TypeError, ValueError, OverflowError) as e:
+            raise invalid(f"`{name}` = {repr(doc[name])[:60]} is not valid ({e})") from None
+
+    def numbers(v: Any) -> np.ndarray:
+        return np.asarray(v, dtype=np.float64)
+
+    stats = Normalization(
+        mean=field("mean", numbers),
+        var=field("var", numbers),
+        count=field("count", float, 0.0),
+        clip_obs=field("clip_obs", float),
+        epsilon=field("epsilon", float),
+    )
     if stats.mean.ndim != 1 or stats.mean.shape != stats.var.shape:
-        raise ValueError(f"invalid normalization file {path!r}: `mean` and `var` must be equal-length lists")
+        raise invalid("`mean` and `var` must be equal-length lists")
+    if not (np.isfinite(stats.mean).all() and np.isfinite(stats.var).all() and (stats.var >= 0).all()):
+        raise invalid("`mean` and `var` must be finite, and `var` not negative")
+    if not (math.isfinite(stats.clip_obs) and stats.clip_obs > 0):
+        raise invalid(f"`clip_obs` must be a positive number, got {stats.clip_obs}")
+    for name in ("epsilon", "count"):
+        value = getattr(stats, name)
+        if not (math.isfinite(value) and value >= 0):
+            raise invalid(f"`{name}` must be a number not below 0, got {value}")
+    if size is not None and len(stats.mean) != size:
+        raise invalid(f"statistics of {len(stats.mean)} observation slots, the model takes {size}")
     return stats
 
 
@@ -315,10 +348,11 @@ def save_normalization(vecnormalize: Any, path: str) -> None:
     )
 
 
-def load_normalization(path: str) -> Callable[[np.ndarray], np.ndarray]:
-    """The observation normalisation saved by :func:`save_normalization`, as a function; it
-    computes what ``VecNormalize.normalize_obs`` computes."""
-    stats = read_normalization(path)
+def load_normalization(path: str, size: int | None = None) -> Callable[[np.ndarray], np.ndarray]:
+    """The observation normalisation saved by :func:`save_normalization` (for ``size`` slots when
+    given, see :func:`read_normalization`), as a function; it computes what
+    ``VecNormalize.normalize_obs`` computes."""
+    stats = read_normalization(path, size)
     mean, std, clip = stats.mean, np.sqrt(stats.var + stats.epsilon), stats.clip_obs
 
     def normalize(obs: np.ndarray) -> np.ndarray:
