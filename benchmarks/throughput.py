@@ -183,7 +183,7 @@ def main() -> None:
     for rays in (0, 9):
         for n in sizes:
             steppers = [core_batch(n, rays), core_batch(n, rays, expert="colreg-apf"), vector_env(n, rays)]
-            zero, expert, vec = alternated(steppers, 3 * t)
+            zero, expert, vec = alternated(steppers, t)
             rows.append((rays, n, zero, expert, vec))
     sync = [(rays, rate(*sync_vector_env(16, rays), t)) for rays in (0, 9)]
     threads = os.environ.get("RAYON_NUM_THREADS", str(os.cpu_count()))
@@ -208,7 +208,7 @@ def main() -> None:
     print("| N | Rust batch + expert, env-steps/s | vectorised NumPy, env-steps/s | Rust / NumPy |")
     print("|---|---|---|---|")
     for n in (1024,) + (() if args.quick else (4096,)):
-        rust, numpy = alternated([core_batch(n, 0, SAME_MODEL, "colreg-apf"), numpy_batch(n)], 2 * t)
+        rust, numpy = alternated([core_batch(n, 0, SAME_MODEL, "colreg-apf"), numpy_batch(n)], t)
         print(f"| {n} | {rust:,.0f} | {numpy:,.0f} | {rust / numpy:.2f}× |")
     print(f"\nCost of one decision per environment, N = 1024, RAYON_NUM_THREADS={threads}:\n")
     print("| planner | µs per decision |")

@@ -413,6 +413,10 @@ BAD_NORMALIZATION = [
     (b'{"mean": [0.0], "var": [1.0], "clip_obs": 10, "epsilon": -1}', "epsilon"),
     (b'{"mean": [0.0], "var": [1.0], "clip_obs": 10, "epsilon": 0, "count": null}', "count"),
     (b'{"mean": [1e999], "var": [1.0], "clip_obs": 10, "epsilon": 0}', "finite"),
+    (b'{"mean": ["1.5"], "var": [1.0], "clip_obs": 10, "epsilon": 0}', "`mean`"),
+    (b'{"mean": [true], "var": [1.0], "clip_obs": 10, "epsilon": 0}', "`mean`"),
+    (b'{"mean": [0.0], "var": [1.0], "clip_obs": "10", "epsilon": 0}', "`clip_obs`"),
+    (b'{"mean": [0.0], "var": [1.0], "clip_obs": true, "epsilon": 0}', "`clip_obs`"),
 ]
 
 

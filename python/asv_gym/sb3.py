@@ -315,15 +315,23 @@ def read_normalization(path: str, size: int | None = None) -> Normalization:
         except (TypeError, ValueError, OverflowError) as e:
             raise invalid(f"`{name}` = {repr(doc[name])[:60]} is not valid ({e})") from None
 
+    def number(v: Any) -> float:
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise TypeError(f"expected a number, got {type(v).__name__}")
+        return float(v)
+
     def numbers(v: Any) -> np.ndarray:
-        return np.asarray(v, dtype=np.float64)
+        a = np.asarray(v)
+        if a.dtype.kind not in "iuf":
+            raise TypeError(f"expected a list of numbers, got elements of type {a.dtype}")
+        return a.astype(np.float64)
 
     stats = Normalization(
         mean=field("mean", numbers),
         var=field("var", numbers),
-        count=field("count", float, 0.0),
-        clip_obs=field("clip_obs", float),
-        epsilon=field("epsilon", float),
+        count=field("count", number, 0.0),
+        clip_obs=field("clip_obs", number),
+        epsilon=field("epsilon", number),
     )
     if stats.mean.ndim != 1 or stats.mean.shape != stats.var.shape:
         raise invalid("`mean` and `var` must be equal-length lists")

@@ -2,7 +2,7 @@
 //! every figure alike: for each N and ray count, one batch is stepped in turn on a one-thread and
 //! a two-thread rayon pool, for a short slice each, many times over, and the median of each is
 //! kept. Prints a Markdown table of env-steps/s per N (one thread, two threads, their ratio) and
-//! the spread of the one-thread figures over N ≥ 64.
+//! how far the fastest one-thread figure over N ≥ 64 lies above the slowest.
 //!
 //! `cargo run --release -p asv-sim --example scaling -- [SLICE_SECONDS] [REPEATS]`; every
 //! environment steered by the COLREGs-APF expert (`Batch::expert_actions`, then `Batch::step`)

@@ -333,12 +333,13 @@ impl World {
             time: 0.0,
             control_steps: 0,
             end: None,
-            // Room for every event an episode can log (one ending per ship, the ASV's
-            // grounding and collisions), so that stepping allocates nothing.
+            // Room for every event of the steps that end no episode (one ending per ship) and
+            // for the ending itself, so that stepping allocates nothing.
             events: Vec::with_capacity(2 + n_things),
             records: vec![EncounterRecord::new(planner.d_0); n_things],
             obstacle_frames: Vec::new(),
-            target_views: Vec::new(),
+            // A target sees the obstacles, the other targets and the ASV.
+            target_views: Vec::with_capacity(n_things),
             trajectory: None,
         };
         w.obstacle_frames = w.obstacles.iter().map(|o| w.river.frame(o.position)).collect();
@@ -514,7 +515,7 @@ impl World {
 
     /// What `method` would command for the ASV now.
     pub fn expert(&self, method: Method) -> Decision {
-        self.expert_with(method, &mut Vec::new())
+        self.expert_with(method, &mut Vec::with_capacity(self.records.len()))
     }
 
     /// [`World::expert`] with `views` as the buffer of obstacle views (cleared and filled), so

@@ -1,29 +1,43 @@
 //! Stepping a batch allocates nothing, the expert's decisions and the observations included:
-//! only the end of an episode (its metrics, the next episode's world) allocates. A counting
-//! allocator watches every thread; this file holds one test, so nothing else runs beside it.
+//! only the end of an episode (its metrics, the next episode's world) allocates, and a world
+//! that records its trajectory (`sim.record`). A counting allocator counts the allocations of
+//! the batch's pool threads.
 
 use asv_sim::batch::{Autoreset, Batch, Buffers};
 use asv_sim::env::{Episodes, TaskConfig};
 use asv_sim::planner::Method;
 use asv_sim::scenario::RandomParams;
+use asv_sim::scenario::Scenario;
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Set on the threads of the pool that steps the batch: only their allocations count.
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTED.with(Cell::get) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 // SAFETY: every call is passed on to the system allocator unchanged; the count is a side effect.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -31,15 +45,40 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
 
+/// A fixed scenario whose target ships avoid with APF methods (the random family's sail by
+/// balance control or keep the rules), so that their views are built every step too.
+fn apf_targets() -> Episodes {
+    let spec = serde_json::json!({
+        "river": {"kind": "generated", "seed": 5, "length": 1500.0},
+        "obstacles": [{"station": 400.0, "offset": 3.0, "radius": 4.0}],
+        "targets": [
+            {"station": 900.0, "direction": "upstream", "speed": 1.5, "avoidance": "colreg-apf"},
+            {"station": 250.0, "speed": 0.8, "avoidance": "gecui-apf"},
+        ],
+    });
+    Episodes::fixed(serde_json::from_value::<Scenario>(spec).unwrap()).unwrap()
+}
+
 #[test]
 fn steps_that_end_no_episode_allocate_nothing() {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-    for (method, rays) in [(Method::ColregApf, 0), (Method::Vo, 9), (Method::Sbmpc, 0)] {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .start_handler(|_| COUNTED.with(|c| c.set(true)))
+        .build()
+        .unwrap();
+    let random = || Episodes::random(RandomParams::default()).unwrap();
+    for (label, episodes, method, rays) in [
+        ("random, colreg-apf", random(), Method::ColregApf, 0),
+        ("random, vo, 9 rays", random(), Method::Vo, 9),
+        ("random, sbmpc", random(), Method::Sbmpc, 0),
+        ("APF targets, colreg-apf", apf_targets(), Method::ColregApf, 3),
+    ] {
+        // Short episodes, so that many steps are the first of a new world.
         let config = TaskConfig {
             rays,
+            max_steps: 40,
             ..TaskConfig::default()
         };
-        let episodes = Episodes::random(RandomParams::default()).unwrap();
         let mut batch = Batch::new(config, episodes, 16, 3, Autoreset::SameStep).unwrap();
         let mut out = Buffers::for_batch(&batch);
         let seeds: Vec<Option<u64>> = (0..16).map(Some).collect();
@@ -53,8 +92,8 @@ fn steps_that_end_no_episode_allocate_nothing() {
                 out.step(&mut batch, &actions).unwrap();
                 let made = ALLOCATIONS.load(Ordering::SeqCst) - before;
                 let ended = out.terminated.iter().chain(&out.truncated).any(|&d| d);
-                // The first steps warm up the pool's threads.
-                if !ended && k >= 5 {
+                // The first steps warm up the pool's threads (their work-stealing state).
+                if !ended && k >= 20 {
                     quiet += 1;
                     if made > 0 {
                         allocating.push((k, made));
@@ -62,7 +101,7 @@ fn steps_that_end_no_episode_allocate_nothing() {
                 }
             }
         });
-        assert!(quiet > 100, "{method:?}: only {quiet} steps ended no episode");
-        assert!(allocating.is_empty(), "{method:?}: (step, allocations) {allocating:?}");
+        assert!(quiet > 100, "{label}: only {quiet} steps ended no episode");
+        assert!(allocating.is_empty(), "{label}: (step, allocations) {allocating:?}");
     }
 }
