@@ -515,7 +515,7 @@ impl World {
 
     /// What `method` would command for the ASV now.
     pub fn expert(&self, method: Method) -> Decision {
-        self.expert_with(method, &mut Vec::with_capacity(self.records.len()))
+        plan(&self.planner, method, &self.asv_own_ship(), &self.obstacle_views())
     }
 
     /// [`World::expert`] with `views` as the buffer of obstacle views (cleared and filled), so
