@@ -100,9 +100,41 @@ def test_three_training_seeds_of_each_learned_baseline_are_committed() -> None:
             assert (folder / "normalization.json").is_file(), folder
 
 
-def test_the_stored_quick_results_of_the_committed_models_reproduce_exactly() -> None:
+#: How far a learned model's continuous results may move between machines, relative. The
+#: simulator is bit for bit the same everywhere, but torch's float32 matrix products take
+#: CPU-specific paths (MKL's AVX2 and AVX-512 kernels sum in different orders), so a policy's
+#: actions differ in their last float32 bits from one CPU to another and the episode's distances
+#: and returns by about 1e-7 of their size; a change to the simulator or the models moves them
+#: by far more, or changes a discrete outcome.
+CROSS_CPU_REL = 1e-5
+
+
+def _same_results(old: object, new: object) -> bool:
+    """``old`` and ``new`` equal, floats to :data:`CROSS_CPU_REL`, everything else exactly."""
+    if isinstance(old, float) and isinstance(new, float):
+        return math.isclose(old, new, rel_tol=CROSS_CPU_REL, abs_tol=1e-12)
+    if isinstance(old, dict) and isinstance(new, dict):
+        return old.keys() == new.keys() and all(_same_results(old[k], new[k]) for k in old)
+    if isinstance(old, list) and isinstance(new, list):
+        return len(old) == len(new) and all(_same_results(a, b) for a, b in zip(old, new))
+    return type(old) is type(new) and old == new
+
+
+def test_cross_cpu_comparison_tolerates_rounding_only() -> None:
+    row = {"hits": [True, False], "values": [11.545267207042897, 0.0], "n": 2}
+    moved = {"hits": [True, False], "values": [11.545268063101815, 0.0], "n": 2}
+    assert _same_results(row, moved)
+    assert not _same_results(row, {**moved, "values": [11.5454, 0.0]})
+    assert not _same_results(row, {**moved, "hits": [False, False]})
+    assert not _same_results(row, {**moved, "n": 3})
+    assert not _same_results(row, {**moved, "values": [11.545267207042897]})
+    assert not _same_results(row, {"hits": [True, False], "values": [11.545267207042897, 0.0]})
+
+
+def test_the_stored_quick_results_of_the_committed_models_reproduce() -> None:
     """``baselines/results/quick.json`` (the CI gate's baseline) is what the committed models
-    score now, episode for episode: the published numbers are reproducible, not just close."""
+    score now, episode for episode: every outcome exactly, every distance and return to
+    float32 rounding (exactly on the CPU that stored it; see :data:`CROSS_CPU_REL`)."""
     from asv_gym import evaluate, policies, suites
 
     stored = json.loads((BASELINES / "results" / "quick.json").read_text())
@@ -115,4 +147,5 @@ def test_the_stored_quick_results_of_the_committed_models_reproduce_exactly() ->
     for old, new in zip(
         (r for r in stored["results"] if r["policy"] in learned), fresh["results"], strict=True
     ):
-        assert (old["family"], old["data"]) == (new["family"], new["data"]), (old["policy"], old["family"])
+        assert old["family"] == new["family"]
+        assert _same_results(old["data"], new["data"]), (old["policy"], old["family"])
