@@ -4,7 +4,9 @@
 //! Each environment is a [`Task`] with its own seeded generator, so results do not depend on the
 //! number of threads or on the batch an environment sits in: environment `i` of a batch computes
 //! exactly what a single environment with the same seeds computes. Rivers are shared (`Arc`)
-//! between all environments.
+//! between all environments. Nothing is allocated after construction, resets included: each
+//! task builds its next episode into buffers sized for the largest episode its family can draw
+//! (see [`Task::reset`]), and the metrics of a finished episode go into a buffer of the slot.
 //!
 //! Autoreset, per Gymnasium's two modes (`done` = terminated or truncated):
 //!
@@ -30,8 +32,10 @@ struct Slot {
     task: Task,
     /// Next-step mode: this environment's episode ended on the previous step.
     pending_reset: bool,
-    /// The metrics of the episode that ended on the last step, if one did.
-    final_metrics: Option<EpisodeMetrics>,
+    /// Whether an episode ended on the last step.
+    ended: bool,
+    /// The metrics of the episode that ended last (in a buffer reused from episode to episode).
+    final_metrics: EpisodeMetrics,
 }
 
 /// Caller-owned output buffers of one batch step.
@@ -123,10 +127,15 @@ impl Batch {
         }
         let slots = (0..n)
             .map(|i| {
-                Task::new(config, episodes.clone(), seed.wrapping_add(i as u64)).map(|task| Slot {
-                    task,
-                    pending_reset: false,
-                    final_metrics: None,
+                Task::new(config, episodes.clone(), seed.wrapping_add(i as u64)).map(|task| {
+                    let mut final_metrics = EpisodeMetrics::default();
+                    final_metrics.encounters.reserve(task.max_things());
+                    Slot {
+                        task,
+                        pending_reset: false,
+                        ended: false,
+                        final_metrics,
+                    }
                 })
             })
             .collect::<Result<Vec<_>>>()?;
@@ -157,7 +166,8 @@ impl Batch {
 
     /// Metrics of the episode environment `i` finished on the last step, if it finished one.
     pub fn final_metrics(&self, i: usize) -> Option<&EpisodeMetrics> {
-        self.slots[i].final_metrics.as_ref()
+        let slot = &self.slots[i];
+        slot.ended.then_some(&slot.final_metrics)
     }
 
     /// Resets the environments where `mask` is true (all when `None`), reseeding environment `i`
@@ -177,7 +187,7 @@ impl Batch {
                 if mask.is_none_or(|m| m[i]) {
                     slot.task.reset(seeds[i])?;
                     slot.pending_reset = false;
-                    slot.final_metrics = None;
+                    slot.ended = false;
                 }
                 slot.task.observe(o);
                 Ok(())
@@ -209,7 +219,7 @@ impl Batch {
             .zip(actions.par_iter())
             .try_for_each(
                 |((((((slot, o), fo), terms), reward), (term, trunc)), a)| -> Result<()> {
-                    slot.final_metrics = None;
+                    slot.ended = false;
                     if slot.pending_reset {
                         slot.task.reset(None)?;
                         slot.pending_reset = false;
@@ -228,7 +238,8 @@ impl Batch {
                         *t = v;
                     }
                     if r.terminated || r.truncated {
-                        slot.final_metrics = Some(slot.task.metrics());
+                        slot.ended = true;
+                        slot.task.metrics_into(&mut slot.final_metrics);
                         match mode {
                             Autoreset::NextStep => {
                                 slot.pending_reset = true;

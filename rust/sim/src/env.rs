@@ -224,7 +224,7 @@ impl TaskConfig {
             return Err(Error::invalid("max_steps", self.max_steps, "must be at least 1"));
         }
         for (name, w) in self.reward.named() {
-            within(&format!("reward.{name}"), w, -MAX_REWARD_WEIGHT, MAX_REWARD_WEIGHT)?;
+            within(format_args!("reward.{name}"), w, -MAX_REWARD_WEIGHT, MAX_REWARD_WEIGHT)?;
         }
         Ok(())
     }
@@ -288,6 +288,32 @@ impl Episodes {
                 let (seed, river) = &pool[k];
                 Ok((scenario.build_on(river.clone())?, *seed))
             }
+        }
+    }
+
+    /// [`Episodes::draw`] into `world`, reusing its buffers and, for the random family, those of
+    /// `drawn` for the scenario drawn; returns the river's generator seed. With room for
+    /// [`Episodes::capacity`] in both, it allocates nothing.
+    fn draw_into(&self, rng: &mut Pcg64Mcg, drawn: &mut Scenario, world: &mut World) -> Result<Option<u64>> {
+        match self {
+            Episodes::Fixed { scenario, river } => {
+                scenario.build_into(river.clone(), world)?;
+                Ok(None)
+            }
+            Episodes::Random { params, pool } => {
+                let k = params.draw_into(pool, rng, drawn)?;
+                let (seed, river) = &pool[k];
+                drawn.build_into(river.clone(), world)?;
+                Ok(*seed)
+            }
+        }
+    }
+
+    /// The most static obstacles and the most target ships one episode can hold.
+    pub fn capacity(&self) -> (usize, usize) {
+        match self {
+            Episodes::Fixed { scenario, .. } => (scenario.obstacles.len(), scenario.targets.len()),
+            Episodes::Random { params, .. } => (params.static_obstacles[1], params.targets[1]),
         }
     }
 }
@@ -377,7 +403,7 @@ impl Serialize for EncounterOutcome {
 
 /// Metrics of a finished (or running) episode, serialised with the key names shown in the
 /// `serde` attributes (the names Python sees, documented in the README).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct EpisodeMetrics {
     /// Why the episode ended (`None` while it runs).
     pub end_reason: Option<EndReason>,
@@ -426,6 +452,12 @@ pub struct Task {
     episodes: Episodes,
     rng: Pcg64Mcg,
     world: World,
+    /// The next episode is built here and swapped in, so that a reset reuses buffers and a
+    /// failed one leaves the current world whole. Boxed, like `drawn`, to keep what a step
+    /// does not touch out of the batch's array of tasks.
+    spare: Box<World>,
+    /// The random family's last drawn scenario, kept for its lists.
+    drawn: Box<Scenario>,
     river_seed: Option<u64>,
     steps: u32,
     last_action: f64,
@@ -455,18 +487,29 @@ impl Task {
     pub fn new(config: TaskConfig, episodes: Episodes, seed: u64) -> Result<Task> {
         config.validate()?;
         let mut rng = Pcg64Mcg::seed_from_u64(seed);
-        let (world, river_seed) = episodes.draw(&mut rng)?;
+        let (mut world, river_seed) = episodes.draw(&mut rng)?;
+        // Every buffer is sized for the largest episode now, so that no reset allocates.
+        let (obstacles, targets) = episodes.capacity();
+        world.reserve(obstacles, targets);
+        let mut spare = Box::new(world.clone());
+        spare.reserve(obstacles, targets);
+        let mut drawn = Box::<Scenario>::default();
+        drawn.obstacles.reserve(obstacles);
+        drawn.targets.reserve(targets);
+        let things = obstacles + targets;
         let mut t = Task {
             config,
             episodes,
             rng,
             world,
+            spare,
+            drawn,
             river_seed,
             steps: 0,
             last_action: 0.0,
             start_station: 0.0,
             last_station: 0.0,
-            judged: Vec::new(),
+            judged: Vec::with_capacity(things),
             sum_sq_offset: 0.0,
             near_miss_steps: 0,
             episode_return: 0.0,
@@ -474,10 +517,10 @@ impl Task {
             step_limit: false,
             free_steps: 0,
             starboard_steps: 0,
-            circles: Vec::new(),
+            circles: Vec::with_capacity(things),
             rays: vec![0.0; config.rays],
-            views: Vec::new(),
-            order: Vec::new(),
+            views: Vec::with_capacity(things),
+            order: Vec::with_capacity(things),
             trail: VecDeque::with_capacity(TRAIL),
         };
         t.begin_episode();
@@ -503,7 +546,9 @@ impl Task {
         let s = self.world.asv_probe().frame.s;
         self.start_station = s;
         self.last_station = s;
-        self.judged = vec![false; self.world.obstacles().len() + self.world.targets().len()];
+        self.judged.clear();
+        self.judged
+            .resize(self.world.obstacles().len() + self.world.targets().len(), false);
         self.sum_sq_offset = 0.0;
         self.near_miss_steps = 0;
         self.episode_return = 0.0;
@@ -529,12 +574,17 @@ impl Task {
         &self.trail
     }
 
-    /// Starts a new episode; with `Some(seed)` the generator is reseeded first.
+    /// Starts a new episode; with `Some(seed)` the generator is reseeded first. The episode is
+    /// drawn and built into the task's spare world, reusing its buffers (so that a reset
+    /// allocates nothing), and swapped in; on an error the current world stays as it was.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<()> {
         if let Some(s) = seed {
             self.rng = Pcg64Mcg::seed_from_u64(s);
         }
-        (self.world, self.river_seed) = self.episodes.draw(&mut self.rng)?;
+        self.river_seed = self
+            .episodes
+            .draw_into(&mut self.rng, &mut self.drawn, &mut self.spare)?;
+        std::mem::swap(&mut self.world, &mut *self.spare);
         self.begin_episode();
         Ok(())
     }
@@ -780,16 +830,26 @@ impl Task {
 
     /// Metrics of the current episode so far.
     pub fn metrics(&self) -> EpisodeMetrics {
+        let mut m = EpisodeMetrics::default();
+        self.metrics_into(&mut m);
+        m
+    }
+
+    /// [`Task::metrics`] into `out`, reusing its list of encounters.
+    pub fn metrics_into(&self, out: &mut EpisodeMetrics) {
         let end = self.world.end().or(self.step_limit.then_some(EndReason::StepLimit));
         let len = self.world.river().length();
         let s = self.last_station;
-        let encounters = self
-            .world
-            .encounters()
-            .iter()
-            .map(|(thing, r)| EncounterOutcome::new(*thing, r, self.world.planner_params().d_0))
-            .collect();
-        EpisodeMetrics {
+        let d_0 = self.world.planner_params().d_0;
+        let mut encounters = std::mem::take(&mut out.encounters);
+        encounters.clear();
+        encounters.extend(
+            self.world
+                .things()
+                .zip(self.world.records())
+                .map(|(thing, r)| EncounterOutcome::new(thing, r, d_0)),
+        );
+        *out = EpisodeMetrics {
             end_reason: end,
             is_success: end == Some(EndReason::EndOfReach),
             river_seed: self.river_seed,
@@ -807,7 +867,13 @@ impl Task {
             near_miss_steps: self.near_miss_steps,
             rule_9: (self.free_steps > 0).then(|| self.starboard_steps as f64 / self.free_steps as f64),
             encounters,
-        }
+        };
+    }
+
+    /// The most obstacles and ships one of this task's episodes can hold.
+    pub fn max_things(&self) -> usize {
+        let (obstacles, targets) = self.episodes.capacity();
+        obstacles + targets
     }
 }
 
@@ -867,6 +933,26 @@ mod tests {
                 assert_eq!(oa, ob);
                 assert_eq!(ra, rb);
             }
+        }
+    }
+
+    #[test]
+    fn a_reset_builds_the_world_a_fresh_build_would() {
+        let episodes = Episodes::random(RandomParams::default()).unwrap();
+        let mut task = Task::new(TaskConfig::default(), episodes.clone(), 1).unwrap();
+        for ep in 0..12 {
+            // Part of an episode first, so that the reused buffers hold another episode's state.
+            for _ in 0..25 {
+                if task.done() {
+                    break;
+                }
+                task.step(0.4).unwrap();
+            }
+            task.reset(Some(ep)).unwrap();
+            let (fresh, seed) = episodes.draw(&mut Pcg64Mcg::seed_from_u64(ep)).unwrap();
+            // The whole state, every list and the river included (capacities aside).
+            assert_eq!(format!("{:?}", task.world()), format!("{fresh:?}"), "episode {ep}");
+            assert_eq!(task.river_seed, seed);
         }
     }
 

@@ -26,9 +26,9 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
     /// An [`Error::Invalid`] for `field` holding `value`.
-    pub fn invalid(field: impl Into<String>, value: impl Display, reason: impl Into<String>) -> Self {
+    pub fn invalid(field: impl Display, value: impl Display, reason: impl Into<String>) -> Self {
         Error::Invalid {
-            field: field.into(),
+            field: field.to_string(),
             value: value.to_string(),
             reason: reason.into(),
         }
@@ -43,8 +43,22 @@ impl Error {
     }
 }
 
+// The checks take the field's name as anything displayable, so that a name built from an index
+// or a prefix (`format_args!`) is only written out when the check fails: validation that passes
+// allocates nothing, which keeps a reset allocation-free.
+
+/// A field's name under a prefix (`planner.` and `d_0`), written out only when displayed.
+#[derive(Debug, Clone, Copy)]
+pub struct Field<'a>(pub &'a str, pub &'a str);
+
+impl Display for Field<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}{}", self.0, self.1)
+    }
+}
+
 /// Checks that `value` is finite.
-pub fn finite(field: &str, value: f64) -> Result<f64> {
+pub fn finite(field: impl Display, value: f64) -> Result<f64> {
     if value.is_finite() {
         Ok(value)
     } else {
@@ -53,7 +67,7 @@ pub fn finite(field: &str, value: f64) -> Result<f64> {
 }
 
 /// Checks that `value` is finite and strictly positive.
-pub fn positive(field: &str, value: f64) -> Result<f64> {
+pub fn positive(field: impl Display, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
@@ -62,7 +76,7 @@ pub fn positive(field: &str, value: f64) -> Result<f64> {
 }
 
 /// Checks that `value` is finite and not negative.
-pub fn non_negative(field: &str, value: f64) -> Result<f64> {
+pub fn non_negative(field: impl Display, value: f64) -> Result<f64> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)
     } else {
@@ -73,7 +87,7 @@ pub fn non_negative(field: &str, value: f64) -> Result<f64> {
 /// Checks that `value` is finite and within `[lo, hi]`. Upper bounds keep every derived quantity
 /// (squares of widths, distances travelled, rewards) finite, so a finite input never yields a
 /// non-finite observation or reward.
-pub fn within(field: &str, value: f64, lo: f64, hi: f64) -> Result<f64> {
+pub fn within(field: impl Display, value: f64, lo: f64, hi: f64) -> Result<f64> {
     if value.is_finite() && (lo..=hi).contains(&value) {
         Ok(value)
     } else {

@@ -141,16 +141,16 @@ impl Default for ApfParams {
 impl ApfParams {
     /// Checks every field, naming the first bad one.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        let f = |n: &str| format!("{prefix}{n}");
-        within(&f("k_ott"), self.k_ott, 0.0, 1e3)?;
-        within(&f("k_dott"), self.k_dott, 0.0, 1e3)?;
-        within(&f("k_a"), self.k_a, 1e-6, 1e6)?;
-        within(&f("eta"), self.eta, 0.0, 1e6)?;
-        within(&f("a_max"), self.a_max, 1e-3, 100.0)?;
-        within(&f("rho_0"), self.rho_0, 1e-3, 1e4)?;
-        within(&f("k_r"), self.k_r, 0.0, 1e6)?;
-        within(&f("d_0"), self.d_0, 0.0, 1e3)?;
-        within(&f("max_turn"), self.max_turn, 1e-6, 1e3)?;
+        let f = |n: &'static str| crate::error::Field(prefix, n);
+        within(f("k_ott"), self.k_ott, 0.0, 1e3)?;
+        within(f("k_dott"), self.k_dott, 0.0, 1e3)?;
+        within(f("k_a"), self.k_a, 1e-6, 1e6)?;
+        within(f("eta"), self.eta, 0.0, 1e6)?;
+        within(f("a_max"), self.a_max, 1e-3, 100.0)?;
+        within(f("rho_0"), self.rho_0, 1e-3, 1e4)?;
+        within(f("k_r"), self.k_r, 0.0, 1e6)?;
+        within(f("d_0"), self.d_0, 0.0, 1e3)?;
+        within(f("max_turn"), self.max_turn, 1e-6, 1e3)?;
         if !(self.d_m.is_finite() && self.d_m > self.d_0 && self.d_m <= 1e4) {
             return Err(crate::Error::invalid(
                 f("d_m"),

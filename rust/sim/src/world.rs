@@ -67,10 +67,10 @@ impl SimParams {
 
     /// Checks every field, naming the first bad one.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        within(&format!("{prefix}dt"), self.dt, 1e-4, 10.0)?;
-        within(&format!("{prefix}control_dt"), self.control_dt, 1e-4, 100.0)?;
-        within(&format!("{prefix}max_time"), self.max_time, 1e-3, MAX_TIME)?;
-        within(&format!("{prefix}end_margin"), self.end_margin, 0.0, 1e4)?;
+        within(format_args!("{prefix}dt"), self.dt, 1e-4, 10.0)?;
+        within(format_args!("{prefix}control_dt"), self.control_dt, 1e-4, 100.0)?;
+        within(format_args!("{prefix}max_time"), self.max_time, 1e-3, MAX_TIME)?;
+        within(format_args!("{prefix}end_margin"), self.end_margin, 0.0, 1e4)?;
         if self.max_time / self.dt > 1e8 {
             return Err(Error::invalid(
                 format!("{prefix}max_time"),
@@ -312,56 +312,128 @@ impl World {
         obstacles: Vec<Obstacle>,
         targets: Vec<TargetShip>,
     ) -> Result<World> {
-        sim.validate("sim.")?;
-        planner.validate("planner.")?;
-        current.validate("current.")?;
-        let n_things = obstacles.len() + targets.len();
-        let mut w = World {
-            currents: vec![Vec2::ZERO; 1 + targets.len()],
-            velocities: vec![Vec2::ZERO; 1 + targets.len()],
-            cursors: vec![Cursor::default(); 1 + targets.len()],
-            probes: Vec::with_capacity(1 + targets.len()),
-            bank_clearance: Vec::with_capacity(1 + targets.len()),
+        let mut w = World::empty(river, asv);
+        w.obstacles = obstacles;
+        w.targets = targets;
+        w.start(current, sim, planner, asv, asv_lane)?;
+        Ok(w)
+    }
+
+    /// A world with nothing in it yet, on `river`, to be filled by [`World::contacts_mut`] and
+    /// started by [`World::start`].
+    pub(crate) fn empty(river: Arc<River>, asv: Vessel) -> World {
+        World {
             river,
-            current,
-            sim,
-            planner,
+            current: Current::default(),
+            sim: SimParams::default(),
+            planner: ApfParams::default(),
             asv,
-            asv_lane,
-            obstacles,
-            targets,
+            asv_lane: 0.0,
+            obstacles: Vec::new(),
+            targets: Vec::new(),
+            currents: Vec::new(),
+            velocities: Vec::new(),
+            cursors: Vec::new(),
+            probes: Vec::new(),
+            bank_clearance: Vec::new(),
             time: 0.0,
             control_steps: 0,
             end: None,
-            // Room for every event of the steps that end no episode (one ending per ship) and
-            // for the ending itself, so that stepping allocates nothing.
-            events: Vec::with_capacity(2 + n_things),
-            records: vec![EncounterRecord::new(planner.d_0); n_things],
+            events: Vec::new(),
+            records: Vec::new(),
             obstacle_frames: Vec::new(),
-            // A target sees the obstacles, the other targets and the ASV.
-            target_views: Vec::with_capacity(n_things),
+            target_views: Vec::new(),
             trajectory: None,
-        };
-        w.obstacle_frames = w.obstacles.iter().map(|o| w.river.frame(o.position)).collect();
+        }
+    }
+
+    /// Room for `obstacles` static obstacles and `targets` target ships in every buffer, so that
+    /// episodes of up to that many built into this world ([`crate::scenario::Scenario::build_into`])
+    /// allocate nothing.
+    pub(crate) fn reserve(&mut self, obstacles: usize, targets: usize) {
+        let (vessels, things) = (1 + targets, obstacles + targets);
+        let grow = |len: usize, want: usize| want.saturating_sub(len);
+        self.obstacles.reserve(grow(self.obstacles.len(), obstacles));
+        self.targets.reserve(grow(self.targets.len(), targets));
+        self.currents.reserve(grow(self.currents.len(), vessels));
+        self.velocities.reserve(grow(self.velocities.len(), vessels));
+        self.cursors.reserve(grow(self.cursors.len(), vessels));
+        self.probes.reserve(grow(self.probes.len(), vessels));
+        self.bank_clearance.reserve(grow(self.bank_clearance.len(), vessels));
+        self.events.reserve(grow(self.events.len(), Self::event_room(things)));
+        self.records.reserve(grow(self.records.len(), things));
+        self.obstacle_frames
+            .reserve(grow(self.obstacle_frames.len(), obstacles));
+        self.target_views.reserve(grow(self.target_views.len(), things));
+    }
+
+    /// Room for every event of the steps that end no episode (one ending per ship) and for the
+    /// ending itself, so that stepping allocates nothing.
+    fn event_room(things: usize) -> usize {
+        2 + things
+    }
+
+    /// The static obstacles and target ships, to be refilled before [`World::start`].
+    pub(crate) fn contacts_mut(&mut self) -> (&mut Vec<Obstacle>, &mut Vec<TargetShip>) {
+        (&mut self.obstacles, &mut self.targets)
+    }
+
+    /// Points the world at `river` for the next [`World::start`].
+    pub(crate) fn set_river(&mut self, river: Arc<River>) {
+        self.river = river;
+    }
+
+    /// Starts an episode with the ASV `asv` and the obstacles and targets now in the world:
+    /// every other piece of state is reset, reusing its buffer.
+    pub(crate) fn start(
+        &mut self,
+        current: Current,
+        sim: SimParams,
+        planner: ApfParams,
+        asv: Vessel,
+        asv_lane: f64,
+    ) -> Result<()> {
+        sim.validate("sim.")?;
+        planner.validate("planner.")?;
+        current.validate("current.")?;
+        let (vessels, things) = (1 + self.targets.len(), self.obstacles.len() + self.targets.len());
+        (self.current, self.sim, self.planner, self.asv, self.asv_lane) = (current, sim, planner, asv, asv_lane);
+        self.time = 0.0;
+        self.control_steps = 0;
+        self.end = None;
+        refill(&mut self.currents, vessels, Vec2::ZERO);
+        refill(&mut self.velocities, vessels, Vec2::ZERO);
+        refill(&mut self.cursors, vessels, Cursor::default());
+        self.probes.clear();
+        self.probes.reserve(vessels);
+        self.bank_clearance.clear();
+        self.bank_clearance.reserve(vessels);
+        self.events.clear();
+        self.events.reserve(Self::event_room(things));
+        refill(&mut self.records, things, EncounterRecord::new(planner.d_0));
+        // A target sees the obstacles, the other targets and the ASV.
+        self.target_views.clear();
+        self.target_views.reserve(things);
+        self.obstacle_frames.clear();
+        self.obstacle_frames
+            .extend(self.obstacles.iter().map(|o| self.river.frame(o.position)));
         // A static obstacle leaving too little water to starboard of the ASV's direction of travel
         // (downstream: the right bank) for its hull plus d_0 blocks the starboard passage.
-        let need = 2.0 * w.asv.radius + w.planner.d_0;
-        for (k, f) in w.obstacle_frames.iter().enumerate() {
-            let r = w.obstacles[k].radius;
-            w.records[k].starboard_blocked = f.offset - r + f.half_right < need;
+        let need = 2.0 * self.asv.radius + self.planner.d_0;
+        for (k, f) in self.obstacle_frames.iter().enumerate() {
+            let r = self.obstacles[k].radius;
+            self.records[k].starboard_blocked = f.offset - r + f.half_right < need;
         }
-        w.probe_vessels(true);
-        w.sample_currents();
-        w.update_velocities();
-        if sim.record {
-            w.trajectory = Some(Trajectory {
-                targets: vec![Vec::new(); w.targets.len()],
-                ..Trajectory::default()
-            });
-        }
-        w.update_records();
-        w.record();
-        Ok(w)
+        self.probe_vessels(true);
+        self.sample_currents();
+        self.update_velocities();
+        self.trajectory = sim.record.then(|| Trajectory {
+            targets: vec![Vec::new(); self.targets.len()],
+            ..Trajectory::default()
+        });
+        self.update_records();
+        self.record();
+        Ok(())
     }
 
     pub fn river(&self) -> &Arc<River> {
@@ -410,12 +482,16 @@ impl World {
         &self.records
     }
 
+    /// What each record of [`World::records`] is about: static obstacles first, then target ships.
+    pub fn things(&self) -> impl Iterator<Item = Thing> + use<> {
+        (0..self.obstacles.len())
+            .map(Thing::Obstacle)
+            .chain((0..self.targets.len()).map(Thing::Target))
+    }
+
     /// Encounter records, static obstacles first, then target ships.
     pub fn encounters(&self) -> Vec<(Thing, EncounterRecord)> {
-        let things = (0..self.obstacles.len())
-            .map(Thing::Obstacle)
-            .chain((0..self.targets.len()).map(Thing::Target));
-        things.zip(self.records.iter().copied()).collect()
+        self.things().zip(self.records.iter().copied()).collect()
     }
 
     /// Ground velocity of the ASV, m/s.
@@ -856,6 +932,12 @@ impl World {
             tr.targets[k].push(t.vessel.state.position());
         }
     }
+}
+
+/// `v` holding `n` copies of `x`, in its own buffer.
+fn refill<T: Clone>(v: &mut Vec<T>, n: usize, x: T) {
+    v.clear();
+    v.resize(n, x);
 }
 
 /// Distance from a probed point to the nearer of its bank points, m.

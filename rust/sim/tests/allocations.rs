@@ -1,7 +1,7 @@
-//! Stepping a batch allocates nothing, the expert's decisions and the observations included:
-//! only the end of an episode (its metrics, the next episode's world) allocates, and a world
-//! that records its trajectory (`sim.record`). A counting allocator counts the allocations of
-//! the batch's pool threads.
+//! Stepping a batch allocates nothing, the expert's decisions, the observations and the ends of
+//! episodes included (their metrics and the next episode, drawn and built into buffers kept
+//! from construction); only a world that records its trajectory (`sim.record`) allocates. A
+//! counting allocator counts the allocations of the batch's pool threads.
 
 use asv_sim::batch::{Autoreset, Batch, Buffers};
 use asv_sim::env::{Episodes, TaskConfig};
@@ -60,7 +60,7 @@ fn apf_targets() -> Episodes {
 }
 
 #[test]
-fn steps_that_end_no_episode_allocate_nothing() {
+fn stepping_allocates_nothing() {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
         .start_handler(|_| COUNTED.with(|c| c.set(true)))
@@ -84,24 +84,22 @@ fn steps_that_end_no_episode_allocate_nothing() {
         let seeds: Vec<Option<u64>> = (0..16).map(Some).collect();
         batch.reset(&seeds, None, &mut out.obs).unwrap();
         let mut actions = vec![0.0; batch.len()];
-        let (mut quiet, mut allocating) = (0, Vec::new());
+        let (mut ends, mut allocating) = (0, Vec::new());
         pool.install(|| {
             for k in 0..300 {
                 let before = ALLOCATIONS.load(Ordering::SeqCst);
                 batch.expert_actions(method, &mut actions).unwrap();
                 out.step(&mut batch, &actions).unwrap();
                 let made = ALLOCATIONS.load(Ordering::SeqCst) - before;
-                let ended = out.terminated.iter().chain(&out.truncated).any(|&d| d);
+                ends += out.terminated.iter().chain(&out.truncated).filter(|&&d| d).count();
                 // The first steps warm up the pool's threads (their work-stealing state).
-                if !ended && k >= 20 {
-                    quiet += 1;
-                    if made > 0 {
-                        allocating.push((k, made));
-                    }
+                if k >= 20 && made > 0 {
+                    allocating.push((k, made));
                 }
             }
         });
-        assert!(quiet > 100, "{label}: only {quiet} steps ended no episode");
+        // Every environment ends an episode at least every 40 steps, and resets at once.
+        assert!(ends >= 16 * (300 / 40), "{label}: only {ends} episodes ended");
         assert!(allocating.is_empty(), "{label}: (step, allocations) {allocating:?}");
     }
 }

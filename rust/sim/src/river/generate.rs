@@ -61,16 +61,16 @@ impl Default for GeneratorParams {
 impl GeneratorParams {
     /// Checks every field, naming the first bad one.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        let f = |name: &str| format!("{prefix}{name}");
-        within(&f("length"), self.length, 1.0, MAX_LENGTH)?;
-        within(&f("width_min"), self.width_min, 0.1, MAX_WIDTH)?;
-        within(&f("width_max"), self.width_max, 0.1, MAX_WIDTH)?;
-        within(&f("max_curvature"), self.max_curvature, 1e-9, 10.0)?;
-        within(&f("spacing"), self.spacing, 1e-3, MAX_LENGTH)?;
+        let f = |name: &'static str| crate::error::Field(prefix, name);
+        within(f("length"), self.length, 1.0, MAX_LENGTH)?;
+        within(f("width_min"), self.width_min, 0.1, MAX_WIDTH)?;
+        within(f("width_max"), self.width_max, 0.1, MAX_WIDTH)?;
+        within(f("max_curvature"), self.max_curvature, 1e-9, 10.0)?;
+        within(f("spacing"), self.spacing, 1e-3, MAX_LENGTH)?;
         // One width knot per centreline point at most: the knot count stays bounded by the
         // point count, which is bounded below.
         within(
-            &f("width_knot_spacing"),
+            f("width_knot_spacing"),
             self.width_knot_spacing,
             self.spacing,
             MAX_LENGTH,

@@ -52,7 +52,7 @@ impl Current {
     /// Checks the fields, naming the first bad one.
     pub fn validate(&self, prefix: &str) -> Result<()> {
         let max = crate::error::MAX_SPEED;
-        crate::error::within(&format!("{prefix}max_speed"), self.max_speed, -max, max)?;
+        crate::error::within(format_args!("{prefix}max_speed"), self.max_speed, -max, max)?;
         if !(self.exponent.is_finite() && (1.0..=100.0).contains(&self.exponent)) {
             return Err(Error::invalid(
                 format!("{prefix}exponent"),

@@ -36,6 +36,7 @@ use crate::vessel::{Autopilot, Model, ModelKind, Vessel};
 use crate::world::{SimParams, World};
 pub use random::{RandomParams, Split};
 use serde::{Deserialize, Serialize};
+use std::fmt::Display;
 use std::sync::Arc;
 
 /// Where the river comes from.
@@ -103,23 +104,22 @@ fn place(position: Option<[f64; 2]>, station: Option<f64>, offset: f64) -> Place
 impl Placement {
     /// The fields that placed the point, for an error about where it lies: `position`, or
     /// `station` and `offset`.
-    fn fields(&self, field: &str) -> String {
-        if self.position.is_some() {
-            format!("{field}.position")
-        } else {
-            format!("{field}.station`, `{field}.offset")
+    fn fields<F: Display>(&self, field: F) -> PlacedBy<F> {
+        PlacedBy {
+            field,
+            position: self.position.is_some(),
         }
     }
 
-    fn resolve(&self, field: &str, river: &River, default_station: f64) -> Result<Vec2> {
+    fn resolve(&self, field: impl Display, river: &River, default_station: f64) -> Result<Vec2> {
         if let Some([x, y]) = self.position {
-            within(&format!("{field}.position[0]"), x, -MAX_COORDINATE, MAX_COORDINATE)?;
-            within(&format!("{field}.position[1]"), y, -MAX_COORDINATE, MAX_COORDINATE)?;
+            within(format_args!("{field}.position[0]"), x, -MAX_COORDINATE, MAX_COORDINATE)?;
+            within(format_args!("{field}.position[1]"), y, -MAX_COORDINATE, MAX_COORDINATE)?;
             return Ok(Vec2::new(x, y));
         }
         let s = self.station.unwrap_or(default_station);
-        within(&format!("{field}.station"), s, -MAX_COORDINATE, MAX_COORDINATE)?;
-        within(&format!("{field}.offset"), self.offset, -1e4, 1e4)?;
+        within(format_args!("{field}.station"), s, -MAX_COORDINATE, MAX_COORDINATE)?;
+        within(format_args!("{field}.offset"), self.offset, -1e4, 1e4)?;
         if !(0.0..=river.length()).contains(&s) {
             return Err(Error::invalid(
                 format!("{field}.station"),
@@ -128,6 +128,23 @@ impl Placement {
             ));
         }
         Ok(river.point_at(s, self.offset))
+    }
+}
+
+/// The fields that placed a point (see [`Placement::fields`]), written out only when displayed.
+struct PlacedBy<F> {
+    field: F,
+    position: bool,
+}
+
+impl<F: Display> Display for PlacedBy<F> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let field = &self.field;
+        if self.position {
+            write!(f, "{field}.position")
+        } else {
+            write!(f, "{field}.station`, `{field}.offset")
+        }
     }
 }
 
@@ -291,8 +308,8 @@ fn heading_along(river: &River, p: Vec2, direction: Direction) -> f64 {
     }
 }
 
-fn check_in_water(field: &str, river: &River, p: Vec2, clearance: f64) -> Result<()> {
-    let value = format!("[{:.3}, {:.3}]", p.x, p.y);
+fn check_in_water(field: impl Display, river: &River, p: Vec2, clearance: f64) -> Result<()> {
+    let value = format_args!("[{:.3}, {:.3}]", p.x, p.y);
     let probe = river.probe_global(p);
     let f = probe.frame;
     if !(f.between_banks() && f.s >= 0.0 && f.s <= river.length()) {
@@ -416,14 +433,14 @@ impl Scenario {
             within("asv.heading_deg", h, -1e4, 1e4)?;
         }
         for (i, o) in self.obstacles.iter().enumerate() {
-            within(&format!("obstacles[{i}].radius"), o.radius, 1e-3, 1e4)?;
+            within(format_args!("obstacles[{i}].radius"), o.radius, 1e-3, 1e4)?;
         }
         for (i, t) in self.targets.iter().enumerate() {
-            within(&format!("targets[{i}].speed"), t.speed, 0.0, MAX_SPEED)?;
-            within(&format!("targets[{i}].radius"), t.radius, 1e-3, 1e3)?;
-            within(&format!("targets[{i}].lane_offset"), t.lane_offset, -1e4, 1e4)?;
+            within(format_args!("targets[{i}].speed"), t.speed, 0.0, MAX_SPEED)?;
+            within(format_args!("targets[{i}].radius"), t.radius, 1e-3, 1e3)?;
+            within(format_args!("targets[{i}].lane_offset"), t.lane_offset, -1e4, 1e4)?;
             if let Some(o) = t.landing_offset {
-                within(&format!("targets[{i}].landing_offset"), o, -1e4, 1e4)?;
+                within(format_args!("targets[{i}].landing_offset"), o, -1e4, 1e4)?;
             }
             if t.landing_offset.is_some() && t.avoidance != Method::Balance {
                 return Err(Error::invalid(
@@ -440,7 +457,7 @@ impl Scenario {
                 ));
             }
             if let Some(h) = t.heading_deg {
-                within(&format!("targets[{i}].heading_deg"), h, -1e4, 1e4)?;
+                within(format_args!("targets[{i}].heading_deg"), h, -1e4, 1e4)?;
             }
         }
         if self.obstacles.len() > MAX_CONTACTS || self.targets.len() > MAX_CONTACTS {
@@ -466,27 +483,30 @@ impl Scenario {
 
     /// Builds the world on an already built river (which must be the one `river` describes).
     pub fn build_on(&self, river: Arc<River>) -> Result<World> {
-        self.validate()?;
-        let a = &self.asv;
-        let at = place(a.position, a.station, a.offset);
-        let p = at.resolve("asv", &river, 10.0)?;
-        check_in_water(&at.fields("asv"), &river, p, a.radius)?;
-        let psi = a
-            .heading_deg
-            .map(deg)
-            .unwrap_or_else(|| heading_along(&river, p, Direction::Downstream));
-        let mut asv = Vessel::new(Model::of_kind(a.model), p, psi, a.speed, a.radius)?;
-        asv.autopilot = a.autopilot;
+        let asv = self.place_asv(&river)?;
+        let mut world = World::empty(river.clone(), asv);
+        world.reserve(self.obstacles.len(), self.targets.len());
+        self.build_into(river, &mut world)?;
+        Ok(world)
+    }
 
-        let mut obstacles = Vec::with_capacity(self.obstacles.len());
+    /// [`Scenario::build_on`] into `world`, reusing its buffers: with room for this scenario's
+    /// obstacles and ships (see [`World::reserve`]) it allocates nothing. On an error the world
+    /// is left half-built and must not be stepped.
+    pub(crate) fn build_into(&self, river: Arc<River>, world: &mut World) -> Result<()> {
+        let asv = self.place_asv(&river)?;
+        let p = asv.state.position();
+        let a = &self.asv;
+        let (obstacles, targets) = world.contacts_mut();
+        obstacles.clear();
         for (i, o) in self.obstacles.iter().enumerate() {
-            let field = format!("obstacles[{i}]");
+            let field = Indexed("obstacles", i);
             let at = place(o.position, o.station, o.offset);
-            let q = at.resolve(&field, &river, river.length() / 2.0)?;
-            check_in_water(&at.fields(&field), &river, q, 0.0)?;
+            let q = at.resolve(field, &river, river.length() / 2.0)?;
+            check_in_water(at.fields(field), &river, q, 0.0)?;
             if (q - p).length() <= o.radius + a.radius {
                 return Err(Error::invalid(
-                    at.fields(&field),
+                    at.fields(field),
                     format!("[{:.3}, {:.3}]", q.x, q.y),
                     "overlaps the ASV at the start",
                 ));
@@ -497,15 +517,15 @@ impl Scenario {
             });
         }
 
-        let mut targets = Vec::with_capacity(self.targets.len());
+        targets.clear();
         for (i, t) in self.targets.iter().enumerate() {
-            let field = format!("targets[{i}]");
+            let field = Indexed("targets", i);
             let at = place(t.position, t.station, t.offset);
-            let q = at.resolve(&field, &river, river.length() / 2.0)?;
-            check_in_water(&at.fields(&field), &river, q, t.radius)?;
+            let q = at.resolve(field, &river, river.length() / 2.0)?;
+            check_in_water(at.fields(field), &river, q, t.radius)?;
             if (q - p).length() <= t.radius + a.radius {
                 return Err(Error::invalid(
-                    at.fields(&field),
+                    at.fields(field),
                     format!("[{:.3}, {:.3}]", q.x, q.y),
                     "overlaps the ASV at the start",
                 ));
@@ -513,7 +533,7 @@ impl Scenario {
             let landing = match t.landing_offset {
                 Some(o) => {
                     let l = river.point_at(river.frame(q).s, o);
-                    check_in_water(&format!("{field}.landing_offset"), &river, l, t.radius)?;
+                    check_in_water(format_args!("{field}.landing_offset"), &river, l, t.radius)?;
                     Some(l)
                 }
                 None => None,
@@ -535,16 +555,34 @@ impl Scenario {
                 gone: false,
             });
         }
-        World::new(
-            river,
-            self.current,
-            self.sim,
-            self.planner,
-            asv,
-            a.lane_offset,
-            obstacles,
-            targets,
-        )
+        world.set_river(river);
+        world.start(self.current, self.sim, self.planner, asv, a.lane_offset)
+    }
+
+    /// The scenario checked and its ASV placed on `river`.
+    fn place_asv(&self, river: &River) -> Result<Vessel> {
+        self.validate()?;
+        let a = &self.asv;
+        let at = place(a.position, a.station, a.offset);
+        let p = at.resolve("asv", river, 10.0)?;
+        check_in_water(at.fields("asv"), river, p, a.radius)?;
+        let psi = a
+            .heading_deg
+            .map(deg)
+            .unwrap_or_else(|| heading_along(river, p, Direction::Downstream));
+        let mut asv = Vessel::new(Model::of_kind(a.model), p, psi, a.speed, a.radius)?;
+        asv.autopilot = a.autopilot;
+        Ok(asv)
+    }
+}
+
+/// The name of entry `i` of a list field, `obstacles[2]`, written out only when displayed.
+#[derive(Debug, Clone, Copy)]
+struct Indexed(&'static str, usize);
+
+impl Display for Indexed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}[{}]", self.0, self.1)
     }
 }
 

@@ -176,7 +176,7 @@ impl RandomParams {
         range_usize(&f("static_obstacles"), self.static_obstacles)?;
         range_usize(&f("targets"), self.targets)?;
         for (i, w) in self.encounter_weights.iter().enumerate() {
-            within(&format!("{}[{i}]", f("encounter_weights")), *w, 0.0, 1e6)?;
+            within(format_args!("{}[{i}]", f("encounter_weights")), *w, 0.0, 1e6)?;
         }
         if self.targets[1] > 0 && self.encounter_weights.iter().sum::<f64>() <= 0.0 {
             return Err(Error::invalid(
@@ -185,9 +185,9 @@ impl RandomParams {
                 "needs a positive weight",
             ));
         }
-        within(&f("rule_keeping"), self.rule_keeping, 0.0, 1.0)?;
-        within(&f("max_current"), self.max_current, 0.0, MAX_SPEED)?;
-        within(&f("obstacle_radius[0]"), self.obstacle_radius[0], 1e-3, 1e3)?;
+        within(f("rule_keeping"), self.rule_keeping, 0.0, 1.0)?;
+        within(f("max_current"), self.max_current, 0.0, MAX_SPEED)?;
+        within(f("obstacle_radius[0]"), self.obstacle_radius[0], 1e-3, 1e3)?;
         if !(self.obstacle_radius[1].is_finite()
             && self.obstacle_radius[1] >= self.obstacle_radius[0]
             && self.obstacle_radius[1] <= 1e3)
@@ -198,7 +198,7 @@ impl RandomParams {
                 "must be from obstacle_radius[0] to 1000",
             ));
         }
-        within(&f("starboard_clearance"), self.starboard_clearance, 0.0, 1e4)?;
+        within(f("starboard_clearance"), self.starboard_clearance, 0.0, 1e4)?;
         if let Some([lo, hi]) = self.starboard_gap
             && !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi >= lo && hi <= 1e4)
         {
@@ -208,8 +208,8 @@ impl RandomParams {
                 "must be [min, max] with 0 <= min <= max <= 10000",
             ));
         }
-        within(&f("asv_speed"), self.asv_speed, 1e-3, MAX_SPEED)?;
-        within(&f("asv_station"), self.asv_station, 0.0, crate::river::MAX_LENGTH)?;
+        within(f("asv_speed"), self.asv_speed, 1e-3, MAX_SPEED)?;
+        within(f("asv_station"), self.asv_station, 0.0, crate::river::MAX_LENGTH)?;
         if self.fixed_river.is_none() && self.river.length < self.asv_station + 400.0 {
             return Err(Error::invalid(
                 f("river.length"),
@@ -250,6 +250,19 @@ impl RandomParams {
 
     /// Draws one episode: the index of its river in `pool`, and the scenario to build on it.
     pub fn draw<R: Rng>(&self, pool: &[(Option<u64>, Arc<River>)], rng: &mut R) -> Result<(usize, Scenario)> {
+        let mut scenario = Scenario::default();
+        let k = self.draw_into(pool, rng, &mut scenario)?;
+        Ok((k, scenario))
+    }
+
+    /// [`RandomParams::draw`] into `scenario`, reusing its lists: once they have room for
+    /// `static_obstacles[1]` obstacles and `targets[1]` ships, a draw allocates nothing.
+    pub fn draw_into<R: Rng>(
+        &self,
+        pool: &[(Option<u64>, Arc<River>)],
+        rng: &mut R,
+        scenario: &mut Scenario,
+    ) -> Result<usize> {
         let k = rng.random_range(0..pool.len());
         let current = Current {
             max_speed: self.max_current * rng.random::<f64>(),
@@ -260,7 +273,8 @@ impl RandomParams {
         let s0 = self.asv_station;
         let clear = self.starboard_clearance;
 
-        let mut obstacles: Vec<ObstacleSpec> = Vec::new();
+        let mut obstacles = std::mem::take(&mut scenario.obstacles);
+        obstacles.clear();
         let n_static = rng.random_range(self.static_obstacles[0]..=self.static_obstacles[1]);
         for _ in 0..n_static {
             for _try in 0..20 {
@@ -300,7 +314,8 @@ impl RandomParams {
             }
         }
 
-        let mut targets: Vec<TargetSpec> = Vec::new();
+        let mut targets = std::mem::take(&mut scenario.targets);
+        targets.clear();
         let n_targets = rng.random_range(self.targets[0]..=self.targets[1]);
         let total: f64 = self.encounter_weights.iter().sum();
         for _ in 0..n_targets {
@@ -377,8 +392,11 @@ impl RandomParams {
             }
         }
 
-        let scenario = Scenario {
-            name: "random".into(),
+        let mut name = std::mem::take(&mut scenario.name);
+        name.clear();
+        name.push_str("random");
+        *scenario = Scenario {
+            name,
             current,
             asv: AsvSpec {
                 station: Some(s0),
@@ -395,7 +413,7 @@ impl RandomParams {
             },
             ..Scenario::default()
         };
-        Ok((k, scenario))
+        Ok(k)
     }
 
     /// A ferry ahead of the ASV, from a point [`FERRY_BANK_MARGIN`] off one bank to the same off

@@ -194,8 +194,8 @@ impl Autopilot {
 
     /// Checks the gains.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        crate::error::within(&format!("{prefix}kp"), self.kp, 0.0, 1e3)?;
-        crate::error::within(&format!("{prefix}kd"), self.kd, 0.0, 1e3)?;
+        crate::error::within(format_args!("{prefix}kp"), self.kp, 0.0, 1e3)?;
+        crate::error::within(format_args!("{prefix}kd"), self.kd, 0.0, 1e3)?;
         Ok(())
     }
 }
