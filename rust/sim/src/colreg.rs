@@ -75,10 +75,34 @@ impl Seen {
 
 /// The unit course over ground of `v` (its heading when it barely moves).
 pub fn course_of(v: &Seen) -> Vec2 {
-    if v.velocity.length() > STATIC_SPEED {
-        v.velocity.normalize_or_zero()
+    course(v.velocity, v.heading)
+}
+
+/// [`course_of`] a vessel with this velocity over ground and heading.
+fn course(velocity: Vec2, heading: f64) -> Vec2 {
+    if velocity.length() > STATIC_SPEED {
+        velocity.normalize_or_zero()
     } else {
-        unit(v.heading)
+        unit(heading)
+    }
+}
+
+/// What the verdicts read of a vessel at the CPA: its position, velocity over ground and
+/// heading (a [`Seen`] without its river frame, which is most of its size).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Fix {
+    position: Vec2,
+    velocity: Vec2,
+    heading: f64,
+}
+
+impl Fix {
+    fn of(v: &Seen) -> Fix {
+        Fix {
+            position: v.position,
+            velocity: v.velocity,
+            heading: v.heading,
+        }
     }
 }
 
@@ -263,7 +287,7 @@ pub struct EncounterRecord {
     pub cpa_time: f64,
     /// The two as seen at the CPA, from which the side, the open-water type and whether the ASV
     /// was astern are judged when asked (not every physics step of an approach).
-    at_cpa: Option<(Seen, Seen)>,
+    at_cpa: Option<(Fix, Fix)>,
 }
 
 impl Default for EncounterRecord {
@@ -336,7 +360,7 @@ impl EncounterRecord {
             self.passed_cpa = false;
             self.min_distance = gap;
             self.cpa_time = t;
-            self.at_cpa = Some((*own, *ob));
+            self.at_cpa = Some((Fix::of(own), Fix::of(ob)));
             self.departure_at_cpa = self.departure;
         }
     }
@@ -354,7 +378,7 @@ impl EncounterRecord {
     /// ground (it did not cross ahead).
     pub fn astern_at_cpa(&self) -> bool {
         self.at_cpa
-            .is_some_and(|(own, ob)| (own.position - ob.position).dot(course_of(&ob)) < 0.0)
+            .is_some_and(|(own, ob)| (own.position - ob.position).dot(course(ob.velocity, ob.heading)) < 0.0)
     }
 
     /// The other vessel has left the reach: nothing is near any more. An encounter it left
