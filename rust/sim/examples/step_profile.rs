@@ -2,7 +2,10 @@
 //! `cargo run --release -p asv-sim --example step_profile -- [N] [SECONDS] [RAYS] [ACTIONS]`,
 //! e.g. under `perf record -g` with `RAYON_NUM_THREADS=1`. ACTIONS is `expert` (the COLREGs-APF
 //! expert's, computed each step by the batch, the default) or `sine` (a fixed small turn per
-//! environment). Prints env-steps per second.
+//! environment). Prints env-steps per second. SECONDS written as `200steps` runs that many batch
+//! steps instead, whatever they take: the same work every run, for counting tools such as
+//! `valgrind --tool=cachegrind`, whose instruction and cache-miss counts the host's load does
+//! not move.
 
 mod common;
 
@@ -12,14 +15,17 @@ use std::time::Instant;
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let n: usize = args.get(1).map_or(1024, |a| a.parse().expect("N"));
-    let seconds: f64 = args.get(2).map_or(5.0, |a| a.parse().expect("SECONDS"));
+    let (seconds, max_steps) = match args.get(2) {
+        Some(a) if a.ends_with("steps") => (f64::INFINITY, a.trim_end_matches("steps").parse().expect("STEPS")),
+        a => (a.map_or(5.0, |a| a.parse().expect("SECONDS")), u64::MAX),
+    };
     let rays: usize = args.get(3).map_or(0, |a| a.parse().expect("RAYS"));
     let expert = args.get(4).is_none_or(|a| a == "expert");
     let (mut batch, mut out) = common::default_random_batch(n, rays, 0);
     let mut actions: Vec<f64> = (0..n).map(|i| ((i as f64) * 0.1).sin() * 0.2).collect();
     let start = Instant::now();
     let mut steps = 0u64;
-    while start.elapsed().as_secs_f64() < seconds {
+    while start.elapsed().as_secs_f64() < seconds && steps < max_steps.saturating_mul(n as u64) {
         if expert {
             batch.expert_actions(Method::ColregApf, &mut actions).expect("expert");
         }
