@@ -103,10 +103,10 @@ def test_three_training_seeds_of_each_learned_baseline_are_committed() -> None:
 #: How far a learned model's continuous results may move between machines, relative. The
 #: simulator is bit for bit the same everywhere, but torch's float32 matrix products take
 #: CPU-specific paths (MKL's AVX2 and AVX-512 kernels sum in different orders), so a policy's
-#: actions differ in their last float32 bits from one CPU to another and the episode's distances
-#: and returns by about 1e-7 of their size; a change to the simulator or the models moves them
-#: by far more, or changes a discrete outcome.
-CROSS_CPU_REL = 1e-5
+#: actions differ in their last float32 bits from one CPU to another, and the episodes'
+#: distances and returns by about 1e-7 of their size (7.4e-8 at most, seen); a change to the
+#: simulator or the models moves them by far more, or changes a discrete outcome.
+CROSS_CPU_REL = 1e-6
 
 
 def _same_results(old: object, new: object) -> bool:
@@ -116,7 +116,7 @@ def _same_results(old: object, new: object) -> bool:
     if isinstance(old, dict) and isinstance(new, dict):
         return old.keys() == new.keys() and all(_same_results(old[k], new[k]) for k in old)
     if isinstance(old, list) and isinstance(new, list):
-        return len(old) == len(new) and all(_same_results(a, b) for a, b in zip(old, new))
+        return len(old) == len(new) and all(_same_results(a, b) for a, b in zip(old, new, strict=True))
     return type(old) is type(new) and old == new
 
 
@@ -147,5 +147,5 @@ def test_the_stored_quick_results_of_the_committed_models_reproduce() -> None:
     for old, new in zip(
         (r for r in stored["results"] if r["policy"] in learned), fresh["results"], strict=True
     ):
-        assert old["family"] == new["family"]
+        assert (old["policy"], old["family"]) == (new["policy"].replace(str(root) + "/", ""), new["family"])
         assert _same_results(old["data"], new["data"]), (old["policy"], old["family"])

@@ -27,7 +27,7 @@ pub enum Autoreset {
 }
 
 /// One environment of the batch with its per-step bookkeeping.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 struct Slot {
     task: Task,
     /// Next-step mode: this environment's episode ended on the previous step.
@@ -36,6 +36,22 @@ struct Slot {
     ended: bool,
     /// The metrics of the episode that ended last (in a buffer reused from episode to episode).
     final_metrics: EpisodeMetrics,
+}
+
+/// The same state, the metrics' buffer sized again (as the task's buffers are).
+impl Clone for Slot {
+    fn clone(&self) -> Slot {
+        let mut final_metrics = self.final_metrics.clone();
+        final_metrics
+            .encounters
+            .reserve(self.task.max_things().saturating_sub(final_metrics.encounters.len()));
+        Slot {
+            task: self.task.clone(),
+            pending_reset: self.pending_reset,
+            ended: self.ended,
+            final_metrics,
+        }
+    }
 }
 
 /// Caller-owned output buffers of one batch step.

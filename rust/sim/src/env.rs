@@ -446,7 +446,7 @@ pub struct StepResult {
 }
 
 /// One environment: the episodes, the current world and the reward bookkeeping.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Task {
     config: TaskConfig,
     episodes: Episodes,
@@ -482,34 +482,60 @@ pub struct Task {
     trail: VecDeque<Vec2>,
 }
 
+/// The same state, with every buffer sized again as [`Task::new`] sizes it.
+impl Clone for Task {
+    fn clone(&self) -> Task {
+        let mut t = Task {
+            config: self.config,
+            episodes: self.episodes.clone(),
+            rng: self.rng.clone(),
+            world: self.world.clone(),
+            spare: self.spare.clone(),
+            drawn: self.drawn.clone(),
+            river_seed: self.river_seed,
+            steps: self.steps,
+            last_action: self.last_action,
+            start_station: self.start_station,
+            last_station: self.last_station,
+            judged: self.judged.clone(),
+            sum_sq_offset: self.sum_sq_offset,
+            near_miss_steps: self.near_miss_steps,
+            episode_return: self.episode_return,
+            done: self.done,
+            step_limit: self.step_limit,
+            free_steps: self.free_steps,
+            starboard_steps: self.starboard_steps,
+            circles: self.circles.clone(),
+            rays: self.rays.clone(),
+            views: self.views.clone(),
+            order: self.order.clone(),
+            trail: self.trail.clone(),
+        };
+        t.reserve_buffers();
+        t
+    }
+}
+
 impl Task {
     /// A task over `episodes`, seeded with `seed` (further resets continue its stream).
     pub fn new(config: TaskConfig, episodes: Episodes, seed: u64) -> Result<Task> {
         config.validate()?;
         let mut rng = Pcg64Mcg::seed_from_u64(seed);
-        let (mut world, river_seed) = episodes.draw(&mut rng)?;
-        // Every buffer is sized for the largest episode now, so that no reset allocates.
-        let (obstacles, targets) = episodes.capacity();
-        world.reserve(obstacles, targets);
-        let mut spare = Box::new(world.clone());
-        spare.reserve(obstacles, targets);
-        let mut drawn = Box::<Scenario>::default();
-        drawn.obstacles.reserve(obstacles);
-        drawn.targets.reserve(targets);
-        let things = obstacles + targets;
+        let (world, river_seed) = episodes.draw(&mut rng)?;
+        let spare = Box::new(world.clone());
         let mut t = Task {
             config,
             episodes,
             rng,
             world,
             spare,
-            drawn,
+            drawn: Box::default(),
             river_seed,
             steps: 0,
             last_action: 0.0,
             start_station: 0.0,
             last_station: 0.0,
-            judged: Vec::with_capacity(things),
+            judged: Vec::new(),
             sum_sq_offset: 0.0,
             near_miss_steps: 0,
             episode_return: 0.0,
@@ -517,14 +543,37 @@ impl Task {
             step_limit: false,
             free_steps: 0,
             starboard_steps: 0,
-            circles: Vec::with_capacity(things),
+            circles: Vec::new(),
             rays: vec![0.0; config.rays],
-            views: Vec::with_capacity(things),
-            order: Vec::with_capacity(things),
-            trail: VecDeque::with_capacity(TRAIL),
+            views: Vec::new(),
+            order: Vec::new(),
+            trail: VecDeque::new(),
         };
+        t.reserve_buffers();
         t.begin_episode();
         Ok(t)
+    }
+
+    /// Sizes every buffer for the largest episode the task's family can draw, so that neither a
+    /// step nor a reset allocates (a `Vec`'s clone keeps its contents but not its spare room,
+    /// so a clone of a task does this again).
+    fn reserve_buffers(&mut self) {
+        let (obstacles, targets) = self.episodes.capacity();
+        let things = obstacles + targets;
+        self.world.reserve(obstacles, targets);
+        self.spare.reserve(obstacles, targets);
+        let grow = |len: usize| things.saturating_sub(len);
+        self.drawn
+            .obstacles
+            .reserve(obstacles.saturating_sub(self.drawn.obstacles.len()));
+        self.drawn
+            .targets
+            .reserve(targets.saturating_sub(self.drawn.targets.len()));
+        self.judged.reserve(grow(self.judged.len()));
+        self.circles.reserve(grow(self.circles.len()));
+        self.views.reserve(grow(self.views.len()));
+        self.order.reserve(grow(self.order.len()));
+        self.trail.reserve(TRAIL.saturating_sub(self.trail.len()));
     }
 
     pub fn config(&self) -> &TaskConfig {
@@ -558,15 +607,9 @@ impl Task {
         self.starboard_steps = 0;
         self.trail.clear();
         self.trail.push_back(self.world.asv().state.position());
-        // The observation's scratch buffers hold one entry per obstacle or ship: sized here, at
-        // the episode's start, so that stepping allocates nothing.
-        let things = self.judged.len();
         self.circles.clear();
-        self.circles.reserve(things);
         self.views.clear();
-        self.views.reserve(things);
         self.order.clear();
-        self.order.reserve(things);
     }
 
     /// The ASV's recent positions, one per control step, oldest first.
@@ -938,8 +981,26 @@ mod tests {
 
     #[test]
     fn a_reset_builds_the_world_a_fresh_build_would() {
+        // A fixed scenario that records its trajectory, each episode run aground first (an early
+        // end, with an event logged).
+        let mut scenario = Scenario::builtin("paper-head-on").unwrap();
+        scenario.sim.record = true;
+        let fixed = Episodes::fixed(scenario.clone()).unwrap();
+        let mut task = Task::new(TaskConfig::default(), fixed, 0).unwrap();
+        for _ in 0..3 {
+            // Turn 90° to port, then straight on into the bank.
+            while !task.done() {
+                task.step(if task.steps < 9 { 1.0 } else { 0.0 }).unwrap();
+            }
+            assert!(task.metrics().grounding && !task.world().events().is_empty());
+            task.reset(None).unwrap();
+            let fresh = scenario.build().unwrap();
+            assert_eq!(format!("{:?}", task.world()), format!("{fresh:?}"));
+        }
+
         let episodes = Episodes::random(RandomParams::default()).unwrap();
-        let mut task = Task::new(TaskConfig::default(), episodes.clone(), 1).unwrap();
+        // A copy, so that its buffers are the ones a clone sized.
+        let mut task = Task::new(TaskConfig::default(), episodes.clone(), 1).unwrap().clone();
         for ep in 0..12 {
             // Part of an episode first, so that the reused buffers hold another episode's state.
             for _ in 0..25 {
@@ -950,8 +1011,9 @@ mod tests {
             }
             task.reset(Some(ep)).unwrap();
             let (fresh, seed) = episodes.draw(&mut Pcg64Mcg::seed_from_u64(ep)).unwrap();
-            // The whole state, every list and the river included (capacities aside).
+            // The whole state, every list included (capacities aside), on the same pool river.
             assert_eq!(format!("{:?}", task.world()), format!("{fresh:?}"), "episode {ep}");
+            assert!(Arc::ptr_eq(task.world().river(), fresh.river()));
             assert_eq!(task.river_seed, seed);
         }
     }

@@ -360,17 +360,20 @@ impl World {
         self.cursors.reserve(grow(self.cursors.len(), vessels));
         self.probes.reserve(grow(self.probes.len(), vessels));
         self.bank_clearance.reserve(grow(self.bank_clearance.len(), vessels));
-        self.events.reserve(grow(self.events.len(), Self::event_room(things)));
+        self.events
+            .reserve(grow(self.events.len(), Self::event_room(obstacles, targets)));
         self.records.reserve(grow(self.records.len(), things));
         self.obstacle_frames
             .reserve(grow(self.obstacle_frames.len(), obstacles));
         self.target_views.reserve(grow(self.target_views.len(), things));
     }
 
-    /// Room for every event of the steps that end no episode (one ending per ship) and for the
-    /// ending itself, so that stepping allocates nothing.
-    fn event_room(things: usize) -> usize {
-        2 + things
+    /// Room for every event an episode can log, so that stepping allocates nothing: each target
+    /// ship stops at most once (a collision, a grounding, mooring or leaving the reach), and the
+    /// physics step that ends the episode can log the ASV's grounding and a collision with every
+    /// obstacle and every ship at once.
+    fn event_room(obstacles: usize, targets: usize) -> usize {
+        targets + 1 + obstacles + targets
     }
 
     /// The static obstacles and target ships, to be refilled before [`World::start`].
@@ -409,7 +412,8 @@ impl World {
         self.bank_clearance.clear();
         self.bank_clearance.reserve(vessels);
         self.events.clear();
-        self.events.reserve(Self::event_room(things));
+        self.events
+            .reserve(Self::event_room(self.obstacles.len(), self.targets.len()));
         refill(&mut self.records, things, EncounterRecord::new(planner.d_0));
         // A target sees the obstacles, the other targets and the ASV.
         self.target_views.clear();

@@ -67,24 +67,38 @@ fn stepping_allocates_nothing() {
         .build()
         .unwrap();
     let random = || Episodes::random(RandomParams::default()).unwrap();
-    for (label, episodes, method, rays) in [
-        ("random, colreg-apf", random(), Method::ColregApf, 0),
-        ("random, vo, 9 rays", random(), Method::Vo, 9),
-        ("random, sbmpc", random(), Method::Sbmpc, 0),
-        ("APF targets, colreg-apf", apf_targets(), Method::ColregApf, 3),
+    for (label, episodes, method, rays, mode) in [
+        (
+            "random, colreg-apf",
+            random(),
+            Method::ColregApf,
+            0,
+            Autoreset::SameStep,
+        ),
+        ("random, vo, 9 rays", random(), Method::Vo, 9, Autoreset::NextStep),
+        ("random, sbmpc", random(), Method::Sbmpc, 0, Autoreset::SameStep),
+        (
+            "APF targets, colreg-apf",
+            apf_targets(),
+            Method::ColregApf,
+            3,
+            Autoreset::NextStep,
+        ),
     ] {
+        let (most_obstacles, most_targets) = episodes.capacity();
         // Short episodes, so that many steps are the first of a new world.
         let config = TaskConfig {
             rays,
             max_steps: 40,
             ..TaskConfig::default()
         };
-        let mut batch = Batch::new(config, episodes, 16, 3, Autoreset::SameStep).unwrap();
+        // A copy: its buffers are sized by the clone, not by the constructor.
+        let mut batch = Batch::new(config, episodes, 16, 3, mode).unwrap().clone();
         let mut out = Buffers::for_batch(&batch);
         let seeds: Vec<Option<u64>> = (0..16).map(Some).collect();
         batch.reset(&seeds, None, &mut out.obs).unwrap();
         let mut actions = vec![0.0; batch.len()];
-        let (mut ends, mut allocating) = (0, Vec::new());
+        let (mut ends, mut allocating, mut largest) = (0, Vec::new(), (0, 0));
         pool.install(|| {
             for k in 0..300 {
                 let before = ALLOCATIONS.load(Ordering::SeqCst);
@@ -92,6 +106,10 @@ fn stepping_allocates_nothing() {
                 out.step(&mut batch, &actions).unwrap();
                 let made = ALLOCATIONS.load(Ordering::SeqCst) - before;
                 ends += out.terminated.iter().chain(&out.truncated).filter(|&&d| d).count();
+                for i in 0..batch.len() {
+                    let w = batch.task(i).world();
+                    largest = largest.max((w.obstacles().len(), w.targets().len()));
+                }
                 // The first steps warm up the pool's threads (their work-stealing state).
                 if k >= 20 && made > 0 {
                     allocating.push((k, made));
@@ -100,6 +118,8 @@ fn stepping_allocates_nothing() {
         });
         // Every environment ends an episode at least every 40 steps, and resets at once.
         assert!(ends >= 16 * (300 / 40), "{label}: only {ends} episodes ended");
+        // Episodes as large as the family draws were among them.
+        assert_eq!(largest, (most_obstacles, most_targets), "{label}");
         assert!(allocating.is_empty(), "{label}: (step, allocations) {allocating:?}");
     }
 }

@@ -486,7 +486,7 @@ impl Scenario {
         let asv = self.place_asv(&river)?;
         let mut world = World::empty(river.clone(), asv);
         world.reserve(self.obstacles.len(), self.targets.len());
-        self.build_into(river, &mut world)?;
+        self.fill(asv, river, &mut world)?;
         Ok(world)
     }
 
@@ -495,6 +495,12 @@ impl Scenario {
     /// is left half-built and must not be stepped.
     pub(crate) fn build_into(&self, river: Arc<River>, world: &mut World) -> Result<()> {
         let asv = self.place_asv(&river)?;
+        self.fill(asv, river, world)
+    }
+
+    /// Places the obstacles and target ships on `river` into `world` and starts it with `asv`
+    /// (the scenario checked and its ASV placed by [`Scenario::place_asv`]).
+    fn fill(&self, asv: Vessel, river: Arc<River>, world: &mut World) -> Result<()> {
         let p = asv.state.position();
         let a = &self.asv;
         let (obstacles, targets) = world.contacts_mut();
