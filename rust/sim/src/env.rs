@@ -43,7 +43,7 @@ use crate::planner::{Method, ObstacleView};
 use crate::river::River;
 use crate::scenario::{RandomParams, Scenario};
 use crate::sensors::{Rangefinder, measure_banks};
-use crate::world::{EndReason, Thing, World};
+use crate::world::{Contacts, EndReason, Thing, World};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
@@ -291,19 +291,26 @@ impl Episodes {
         }
     }
 
-    /// [`Episodes::draw`] into `world`, reusing its buffers and, for the random family, those of
-    /// `drawn` for the scenario drawn; returns the river's generator seed. With room for
-    /// [`Episodes::capacity`] in both, it allocates nothing.
-    fn draw_into(&self, rng: &mut Pcg64Mcg, drawn: &mut Scenario, world: &mut World) -> Result<Option<u64>> {
+    /// [`Episodes::draw`] into `world`, reusing its buffers, those of `contacts` for placing the
+    /// obstacles and ships and, for the random family, those of `drawn` for the scenario drawn;
+    /// returns the river's generator seed. With room for [`Episodes::capacity`] in all three, it
+    /// allocates nothing. On an error the world is as it was.
+    fn draw_into(
+        &self,
+        rng: &mut Pcg64Mcg,
+        drawn: &mut Scenario,
+        contacts: &mut Contacts,
+        world: &mut World,
+    ) -> Result<Option<u64>> {
         match self {
             Episodes::Fixed { scenario, river } => {
-                scenario.build_into(river.clone(), world)?;
+                scenario.build_into(river.clone(), world, contacts)?;
                 Ok(None)
             }
             Episodes::Random { params, pool } => {
                 let k = params.draw_into(pool, rng, drawn)?;
                 let (seed, river) = &pool[k];
-                drawn.build_into(river.clone(), world)?;
+                drawn.build_into(river.clone(), world, contacts)?;
                 Ok(*seed)
             }
         }
@@ -452,11 +459,11 @@ pub struct Task {
     episodes: Episodes,
     rng: Pcg64Mcg,
     world: World,
-    /// The next episode is built here and swapped in, so that a reset reuses buffers and a
-    /// failed one leaves the current world whole. Boxed, like `drawn`, to keep what a step
-    /// does not touch out of the batch's array of tasks.
-    spare: Box<World>,
-    /// The random family's last drawn scenario, kept for its lists.
+    /// Where the next episode's obstacles and ships are placed before they are swapped into
+    /// the world, so that a reset that fails leaves the world whole.
+    contacts: Contacts,
+    /// The random family's last drawn scenario, kept for its lists (boxed: a step never reads
+    /// it, and it stays out of the batch's array of tasks).
     drawn: Box<Scenario>,
     river_seed: Option<u64>,
     steps: u32,
@@ -490,7 +497,7 @@ impl Clone for Task {
             episodes: self.episodes.clone(),
             rng: self.rng.clone(),
             world: self.world.clone(),
-            spare: self.spare.clone(),
+            contacts: self.contacts.clone(),
             drawn: self.drawn.clone(),
             river_seed: self.river_seed,
             steps: self.steps,
@@ -522,13 +529,12 @@ impl Task {
         config.validate()?;
         let mut rng = Pcg64Mcg::seed_from_u64(seed);
         let (world, river_seed) = episodes.draw(&mut rng)?;
-        let spare = Box::new(world.clone());
         let mut t = Task {
             config,
             episodes,
             rng,
             world,
-            spare,
+            contacts: Contacts::default(),
             drawn: Box::default(),
             river_seed,
             steps: 0,
@@ -561,7 +567,7 @@ impl Task {
         let (obstacles, targets) = self.episodes.capacity();
         let things = obstacles + targets;
         self.world.reserve(obstacles, targets);
-        self.spare.reserve(obstacles, targets);
+        self.contacts.reserve(obstacles, targets);
         let grow = |len: usize| things.saturating_sub(len);
         self.drawn
             .obstacles
@@ -618,16 +624,16 @@ impl Task {
     }
 
     /// Starts a new episode; with `Some(seed)` the generator is reseeded first. The episode is
-    /// drawn and built into the task's spare world, reusing its buffers (so that a reset
-    /// allocates nothing), and swapped in; on an error the current world stays as it was.
+    /// drawn and built into the world in place, reusing every buffer (a reset allocates
+    /// nothing); its obstacles and ships are placed aside first, so that on an error the world
+    /// stays as it was.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<()> {
         if let Some(s) = seed {
             self.rng = Pcg64Mcg::seed_from_u64(s);
         }
-        self.river_seed = self
-            .episodes
-            .draw_into(&mut self.rng, &mut self.drawn, &mut self.spare)?;
-        std::mem::swap(&mut self.world, &mut *self.spare);
+        self.river_seed =
+            self.episodes
+                .draw_into(&mut self.rng, &mut self.drawn, &mut self.contacts, &mut self.world)?;
         self.begin_episode();
         Ok(())
     }

@@ -265,6 +265,22 @@ impl Trajectory {
     }
 }
 
+/// The static obstacles and target ships of an episode being built, placed here first and
+/// swapped into the world only once every one of them is placed (see [`World::start`]).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Contacts {
+    pub obstacles: Vec<Obstacle>,
+    pub targets: Vec<TargetShip>,
+}
+
+impl Contacts {
+    /// Room for `obstacles` static obstacles and `targets` target ships.
+    pub fn reserve(&mut self, obstacles: usize, targets: usize) {
+        self.obstacles.reserve(obstacles.saturating_sub(self.obstacles.len()));
+        self.targets.reserve(targets.saturating_sub(self.targets.len()));
+    }
+}
+
 /// One episode's state.
 #[derive(Debug, Clone)]
 pub struct World {
@@ -312,15 +328,13 @@ impl World {
         obstacles: Vec<Obstacle>,
         targets: Vec<TargetShip>,
     ) -> Result<World> {
-        let mut w = World::empty(river, asv);
-        w.obstacles = obstacles;
-        w.targets = targets;
-        w.start(current, sim, planner, asv, asv_lane)?;
+        let mut w = World::empty(river.clone(), asv);
+        let mut contacts = Contacts { obstacles, targets };
+        w.start(river, current, sim, planner, asv, asv_lane, &mut contacts)?;
         Ok(w)
     }
 
-    /// A world with nothing in it yet, on `river`, to be filled by [`World::contacts_mut`] and
-    /// started by [`World::start`].
+    /// A world with nothing in it yet, on `river`, for [`World::start`].
     pub(crate) fn empty(river: Arc<River>, asv: Vessel) -> World {
         World {
             river,
@@ -376,29 +390,27 @@ impl World {
         targets + 1 + obstacles + targets
     }
 
-    /// The static obstacles and target ships, to be refilled before [`World::start`].
-    pub(crate) fn contacts_mut(&mut self) -> (&mut Vec<Obstacle>, &mut Vec<TargetShip>) {
-        (&mut self.obstacles, &mut self.targets)
-    }
-
-    /// Points the world at `river` for the next [`World::start`].
-    pub(crate) fn set_river(&mut self, river: Arc<River>) {
-        self.river = river;
-    }
-
-    /// Starts an episode with the ASV `asv` and the obstacles and targets now in the world:
-    /// every other piece of state is reset, reusing its buffer.
+    /// Starts an episode on `river` with the ASV `asv` and the obstacles and target ships of
+    /// `contacts`, which are swapped in (`contacts` gets the last episode's lists back, for their
+    /// buffers); every other piece of state is reset in its own buffer. On an error nothing has
+    /// changed.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn start(
         &mut self,
+        river: Arc<River>,
         current: Current,
         sim: SimParams,
         planner: ApfParams,
         asv: Vessel,
         asv_lane: f64,
+        contacts: &mut Contacts,
     ) -> Result<()> {
         sim.validate("sim.")?;
         planner.validate("planner.")?;
         current.validate("current.")?;
+        self.river = river;
+        std::mem::swap(&mut self.obstacles, &mut contacts.obstacles);
+        std::mem::swap(&mut self.targets, &mut contacts.targets);
         let (vessels, things) = (1 + self.targets.len(), self.obstacles.len() + self.targets.len());
         (self.current, self.sim, self.planner, self.asv, self.asv_lane) = (current, sim, planner, asv, asv_lane);
         self.time = 0.0;

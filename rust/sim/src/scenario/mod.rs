@@ -33,7 +33,7 @@ use crate::river::{Current, GeneratorParams, River, kerian_reach};
 mod random;
 use crate::traffic::{Conduct, Obstacle, TargetShip};
 use crate::vessel::{Autopilot, Model, ModelKind, Vessel};
-use crate::world::{SimParams, World};
+use crate::world::{Contacts, SimParams, World};
 pub use random::{RandomParams, Split};
 use serde::{Deserialize, Serialize};
 use std::fmt::Display;
@@ -486,24 +486,26 @@ impl Scenario {
         let asv = self.place_asv(&river)?;
         let mut world = World::empty(river.clone(), asv);
         world.reserve(self.obstacles.len(), self.targets.len());
-        self.fill(asv, river, &mut world)?;
+        let mut contacts = Contacts::default();
+        contacts.reserve(self.obstacles.len(), self.targets.len());
+        self.fill(asv, river, &mut world, &mut contacts)?;
         Ok(world)
     }
 
-    /// [`Scenario::build_on`] into `world`, reusing its buffers: with room for this scenario's
-    /// obstacles and ships (see [`World::reserve`]) it allocates nothing. On an error the world
-    /// is left half-built and must not be stepped.
-    pub(crate) fn build_into(&self, river: Arc<River>, world: &mut World) -> Result<()> {
+    /// [`Scenario::build_on`] into `world`, reusing its buffers, the obstacles and ships placed
+    /// in `contacts` first: with room for this scenario's obstacles and ships in both (see
+    /// [`World::reserve`]) it allocates nothing. On an error the world is as it was.
+    pub(crate) fn build_into(&self, river: Arc<River>, world: &mut World, contacts: &mut Contacts) -> Result<()> {
         let asv = self.place_asv(&river)?;
-        self.fill(asv, river, world)
+        self.fill(asv, river, world, contacts)
     }
 
-    /// Places the obstacles and target ships on `river` into `world` and starts it with `asv`
-    /// (the scenario checked and its ASV placed by [`Scenario::place_asv`]).
-    fn fill(&self, asv: Vessel, river: Arc<River>, world: &mut World) -> Result<()> {
+    /// Places the obstacles and target ships on `river` in `contacts` and starts `world` with
+    /// them and `asv` (the scenario checked and its ASV placed by [`Scenario::place_asv`]).
+    fn fill(&self, asv: Vessel, river: Arc<River>, world: &mut World, contacts: &mut Contacts) -> Result<()> {
         let p = asv.state.position();
         let a = &self.asv;
-        let (obstacles, targets) = world.contacts_mut();
+        let Contacts { obstacles, targets } = contacts;
         obstacles.clear();
         for (i, o) in self.obstacles.iter().enumerate() {
             let field = Indexed("obstacles", i);
@@ -561,8 +563,15 @@ impl Scenario {
                 gone: false,
             });
         }
-        world.set_river(river);
-        world.start(self.current, self.sim, self.planner, asv, a.lane_offset)
+        world.start(
+            river,
+            self.current,
+            self.sim,
+            self.planner,
+            asv,
+            a.lane_offset,
+            contacts,
+        )
     }
 
     /// The scenario checked and its ASV placed on `river`.
@@ -602,5 +611,44 @@ fn span_hint(text: &str, span: Option<std::ops::Range<usize>>) -> String {
             format!(" (line {line}, column {col})")
         }
         None => String::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_build_that_fails_leaves_the_world_as_it_was() {
+        let good = Scenario::builtin("paper-head-on").unwrap();
+        let mut world = good.build().unwrap();
+        for _ in 0..20 {
+            world.step(world.asv().state.psi + 0.1).unwrap();
+        }
+        let before = format!("{world:?}");
+        let river = world.river().clone();
+        // The second obstacle lies on the bank: placing it fails after the first is placed.
+        let mut bad = good.clone();
+        bad.obstacles = vec![
+            ObstacleSpec {
+                position: None,
+                station: Some(300.0),
+                offset: 0.0,
+                radius: 3.0,
+            },
+            ObstacleSpec {
+                position: None,
+                station: Some(400.0),
+                offset: 5e3,
+                radius: 3.0,
+            },
+        ];
+        let mut contacts = Contacts::default();
+        let err = bad.build_into(river.clone(), &mut world, &mut contacts).unwrap_err();
+        assert!(err.to_string().contains("obstacles[1]"), "{err}");
+        assert_eq!(format!("{world:?}"), before);
+        // And the world still builds and steps.
+        good.build_into(river, &mut world, &mut contacts).unwrap();
+        assert_eq!(format!("{world:?}"), format!("{:?}", good.build().unwrap()));
     }
 }
