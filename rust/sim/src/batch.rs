@@ -17,6 +17,7 @@
 
 use crate::env::{EpisodeMetrics, Episodes, StepResult, Task, TaskConfig};
 use crate::error::{Error, Result};
+use crate::world::reserve_total;
 use rayon::prelude::*;
 
 /// Gymnasium's autoreset modes.
@@ -42,9 +43,7 @@ struct Slot {
 impl Clone for Slot {
     fn clone(&self) -> Slot {
         let mut final_metrics = self.final_metrics.clone();
-        final_metrics
-            .encounters
-            .reserve(self.task.max_things().saturating_sub(final_metrics.encounters.len()));
+        reserve_total(&mut final_metrics.encounters, self.task.max_things());
         Slot {
             task: self.task.clone(),
             pending_reset: self.pending_reset,

@@ -43,7 +43,7 @@ use crate::planner::{Method, ObstacleView};
 use crate::river::River;
 use crate::scenario::{RandomParams, Scenario};
 use crate::sensors::{Rangefinder, measure_banks};
-use crate::world::{Contacts, EndReason, Thing, World};
+use crate::world::{Contacts, EndReason, Thing, World, reserve_total};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
@@ -568,17 +568,12 @@ impl Task {
         let things = obstacles + targets;
         self.world.reserve(obstacles, targets);
         self.contacts.reserve(obstacles, targets);
-        let grow = |len: usize| things.saturating_sub(len);
-        self.drawn
-            .obstacles
-            .reserve(obstacles.saturating_sub(self.drawn.obstacles.len()));
-        self.drawn
-            .targets
-            .reserve(targets.saturating_sub(self.drawn.targets.len()));
-        self.judged.reserve(grow(self.judged.len()));
-        self.circles.reserve(grow(self.circles.len()));
-        self.views.reserve(grow(self.views.len()));
-        self.order.reserve(grow(self.order.len()));
+        reserve_total(&mut self.drawn.obstacles, obstacles);
+        reserve_total(&mut self.drawn.targets, targets);
+        reserve_total(&mut self.judged, things);
+        reserve_total(&mut self.circles, things);
+        reserve_total(&mut self.views, things);
+        reserve_total(&mut self.order, things);
         self.trail.reserve(TRAIL.saturating_sub(self.trail.len()));
     }
 
@@ -613,9 +608,6 @@ impl Task {
         self.starboard_steps = 0;
         self.trail.clear();
         self.trail.push_back(self.world.asv().state.position());
-        self.circles.clear();
-        self.views.clear();
-        self.order.clear();
     }
 
     /// The ASV's recent positions, one per control step, oldest first.

@@ -276,8 +276,8 @@ pub(crate) struct Contacts {
 impl Contacts {
     /// Room for `obstacles` static obstacles and `targets` target ships.
     pub fn reserve(&mut self, obstacles: usize, targets: usize) {
-        self.obstacles.reserve(obstacles.saturating_sub(self.obstacles.len()));
-        self.targets.reserve(targets.saturating_sub(self.targets.len()));
+        reserve_total(&mut self.obstacles, obstacles);
+        reserve_total(&mut self.targets, targets);
     }
 }
 
@@ -329,6 +329,7 @@ impl World {
         targets: Vec<TargetShip>,
     ) -> Result<World> {
         let mut w = World::empty(river.clone(), asv);
+        w.reserve(obstacles.len(), targets.len());
         let mut contacts = Contacts { obstacles, targets };
         w.start(river, current, sim, planner, asv, asv_lane, &mut contacts)?;
         Ok(w)
@@ -366,20 +367,18 @@ impl World {
     /// allocate nothing.
     pub(crate) fn reserve(&mut self, obstacles: usize, targets: usize) {
         let (vessels, things) = (1 + targets, obstacles + targets);
-        let grow = |len: usize, want: usize| want.saturating_sub(len);
-        self.obstacles.reserve(grow(self.obstacles.len(), obstacles));
-        self.targets.reserve(grow(self.targets.len(), targets));
-        self.currents.reserve(grow(self.currents.len(), vessels));
-        self.velocities.reserve(grow(self.velocities.len(), vessels));
-        self.cursors.reserve(grow(self.cursors.len(), vessels));
-        self.probes.reserve(grow(self.probes.len(), vessels));
-        self.bank_clearance.reserve(grow(self.bank_clearance.len(), vessels));
-        self.events
-            .reserve(grow(self.events.len(), Self::event_room(obstacles, targets)));
-        self.records.reserve(grow(self.records.len(), things));
-        self.obstacle_frames
-            .reserve(grow(self.obstacle_frames.len(), obstacles));
-        self.target_views.reserve(grow(self.target_views.len(), things));
+        reserve_total(&mut self.obstacles, obstacles);
+        reserve_total(&mut self.targets, targets);
+        reserve_total(&mut self.currents, vessels);
+        reserve_total(&mut self.velocities, vessels);
+        reserve_total(&mut self.cursors, vessels);
+        reserve_total(&mut self.probes, vessels);
+        reserve_total(&mut self.bank_clearance, vessels);
+        reserve_total(&mut self.events, Self::event_room(obstacles, targets));
+        reserve_total(&mut self.records, things);
+        reserve_total(&mut self.obstacle_frames, obstacles);
+        // A target sees the obstacles, the other targets and the ASV.
+        reserve_total(&mut self.target_views, things);
     }
 
     /// Room for every event an episode can log, so that stepping allocates nothing: each target
@@ -392,8 +391,8 @@ impl World {
 
     /// Starts an episode on `river` with the ASV `asv` and the obstacles and target ships of
     /// `contacts`, which are swapped in (`contacts` gets the last episode's lists back, for their
-    /// buffers); every other piece of state is reset in its own buffer. On an error nothing has
-    /// changed.
+    /// buffers); every other piece of state is reset in its own buffer, which
+    /// [`World::reserve`] sized. On an error nothing has changed.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn start(
         &mut self,
@@ -420,16 +419,10 @@ impl World {
         refill(&mut self.velocities, vessels, Vec2::ZERO);
         refill(&mut self.cursors, vessels, Cursor::default());
         self.probes.clear();
-        self.probes.reserve(vessels);
         self.bank_clearance.clear();
-        self.bank_clearance.reserve(vessels);
         self.events.clear();
-        self.events
-            .reserve(Self::event_room(self.obstacles.len(), self.targets.len()));
         refill(&mut self.records, things, EncounterRecord::new(planner.d_0));
-        // A target sees the obstacles, the other targets and the ASV.
         self.target_views.clear();
-        self.target_views.reserve(things);
         self.obstacle_frames.clear();
         self.obstacle_frames
             .extend(self.obstacles.iter().map(|o| self.river.frame(o.position)));
@@ -948,6 +941,11 @@ impl World {
             tr.targets[k].push(t.vessel.state.position());
         }
     }
+}
+
+/// Room in `v` for `n` elements in all (a `Vec`'s own `reserve` counts beyond its length).
+pub(crate) fn reserve_total<T>(v: &mut Vec<T>, n: usize) {
+    v.reserve(n.saturating_sub(v.len()));
 }
 
 /// `v` holding `n` copies of `x`, in its own buffer.
