@@ -4,14 +4,15 @@ One ASV steered by the COLREGs-APF planner (balance control on closest-point ban
 Ge & Cui's repulsion with eq. 10's starboard offset, or without it for ``gecui-apf``), one static
 obstacle and one target ship keeping its lane by balance control, in still water. Each control
 period (1 s) holds the commanded headings over ten 0.1 s physics steps: PD autopilot, first-order
-Nomoto yaw (K = 1, T = 1 s, 10°/s), classical RK4 and the collision checks after each step; the
-bank probes and the grounding check once per control period (the core makes its grounding check
-every physics step). The nearest bank points are found as the core finds them: a window of
-segments about each vessel's last nearest segment. The equations and parameters are
-those of ``rust/sim/src/planner.rs`` and ``rust/sim/src/vessel`` (the source paper: Mei Jian Hong
-and Mohd Rizal Arshad, "A modified artificial potential field method for riverine obstacles
-avoidance", Jurnal Teknologi, about 2016; S. S. Ge and Y. J. Cui, "Dynamic motion planning for
-mobile robots using potential field method", Autonomous Robots 13(3), 2002).
+Nomoto yaw (K = 1, T = 1 s, 10°/s) in closed form with Simpson's rule on the kinematics (as the
+core integrates it) and the collision checks after each step; the bank probes and the grounding
+check once per control period (the core makes its grounding check every physics step). The
+nearest bank points are found as the core finds them: a window of segments about each vessel's
+last nearest segment. The equations and parameters are those of ``rust/sim/src/planner.rs`` and
+``rust/sim/src/vessel`` (the source paper: Mei Jian Hong and Mohd Rizal Arshad, "A modified
+artificial potential field method for riverine obstacles avoidance", Jurnal Teknologi, about
+2016; S. S. Ge and Y. J. Cui, "Dynamic motion planning for mobile robots using potential field
+method", Autonomous Robots 13(3), 2002).
 
 It does less than the core's env-step: no current, no COLREGs bookkeeping, no observation or
 reward, so a ratio against it understates the core. ``python -m benchmarks.numpy_model`` checks
@@ -29,6 +30,8 @@ KP, KD, R_MAX = 3.0, 1.5, np.radians(10.0)
 K_OTT, K_DOTT, K_A = np.radians(0.3), np.radians(4.0), 1.0
 ETA, A_MAX, RHO_0, MAX_TURN = 20.0, 0.3, 20.0, np.radians(10.0)
 WINDOW = 4
+# e^(−dt/2T) − 1 of the Nomoto yaw (T = 1 s), the same every step.
+HALF_DECAY = float(np.expm1(-0.5 * DT))
 
 
 def wrap(a: np.ndarray) -> np.ndarray:
@@ -76,6 +79,7 @@ class Vessels:
     ) -> None:
         self.x, self.y = xy[:, 0].copy(), xy[:, 1].copy()
         self.psi, self.r = psi.astype(np.float64), np.zeros(len(xy))
+        self.cos, self.sin = np.cos(self.psi), np.sin(self.psi)
         self.speed, self.lane, self.downstream = speed, lane, downstream
         self.radius = 2.0
         self.left, self.right = Bank(river.left_bank, xy), Bank(river.right_bank, xy)
@@ -87,7 +91,7 @@ class Vessels:
         return np.column_stack([self.x, self.y])
 
     def velocity(self) -> np.ndarray:
-        return np.column_stack([self.speed * np.cos(self.psi), self.speed * np.sin(self.psi)])
+        return np.column_stack([self.speed * self.cos, self.speed * self.sin])
 
     def probe_banks(self) -> None:
         xy = self.xy
@@ -106,22 +110,20 @@ class Vessels:
         return turn
 
     def physics_step(self) -> None:
-        """One RK4 step of the autopilot and Nomoto yaw, the demand held over it."""
+        """One physics step as the core takes a Nomoto vessel's, the autopilot's demand held over
+        it: the yaw in closed form, the position by Simpson's rule at the exact headings."""
         psi, r, h = self.psi, self.r, DT
         delta = np.clip(KP * wrap(self.command - psi) - KD * r, -R_MAX, R_MAX)
-        # ψ' = r, r' = δ − r; x' = u cos ψ, y' = u sin ψ (the positions do not feed back).
-        r2 = r + 0.5 * h * (delta - r)
-        psi2 = psi + 0.5 * h * r
-        r3 = r + 0.5 * h * (delta - r2)
-        psi3 = psi + 0.5 * h * r2
-        r4 = r + h * (delta - r3)
-        psi4 = psi + h * r3
-        cos_sum = np.cos(psi) + 2.0 * np.cos(psi2) + 2.0 * np.cos(psi3) + np.cos(psi4)
-        sin_sum = np.sin(psi) + 2.0 * np.sin(psi2) + 2.0 * np.sin(psi3) + np.sin(psi4)
-        self.x = self.x + h / 6.0 * self.speed * cos_sum
-        self.y = self.y + h / 6.0 * self.speed * sin_sum
-        self.psi = psi + h / 6.0 * (r + 2.0 * r2 + 2.0 * r3 + r4)
-        self.r = r + h / 6.0 * ((delta - r) + 2.0 * (delta - r2) + 2.0 * (delta - r3) + (delta - r4))
+        # K = 1, T = 1 s: r(t) = δ + (r₀ − δ) e^(−t), ψ(t) = ψ₀ + δ t + (r₀ − δ)(1 − e^(−t)).
+        d = r - delta
+        psi_half = psi + (0.5 * h * delta - d * HALF_DECAY)
+        psi_end = psi + (h * delta - d * HALF_DECAY * (2.0 + HALF_DECAY))
+        cos_half, sin_half = np.cos(psi_half), np.sin(psi_half)
+        cos_end, sin_end = np.cos(psi_end), np.sin(psi_end)
+        self.x = self.x + h * self.speed * (self.cos + 4.0 * cos_half + cos_end) / 6.0
+        self.y = self.y + h * self.speed * (self.sin + 4.0 * sin_half + sin_end) / 6.0
+        self.psi, self.r = psi_end, delta + d * (1.0 + HALF_DECAY) ** 2
+        self.cos, self.sin = cos_end, sin_end
 
     def aground(self) -> np.ndarray:
         p = self.xy

@@ -104,8 +104,10 @@ def test_three_training_seeds_of_each_learned_baseline_are_committed() -> None:
 #: simulator is bit for bit the same everywhere, but torch's float32 matrix products take
 #: CPU-specific paths (MKL's AVX2 and AVX-512 kernels sum in different orders), so a policy's
 #: actions differ in their last float32 bits from one CPU to another, and the episodes'
-#: distances and returns by about 1e-7 of their size (7.4e-8 at most, seen); a change to the
-#: simulator or the models moves them by far more, or changes a discrete outcome.
+#: distances and returns by about 1e-7 of their size (7.4e-8 at most, seen). A change to the
+#: simulator's numerics can move them by as little (the Nomoto step in closed form instead of
+#: RK4 moved them by 4.9e-7 at most and no outcome), so the stored results are refreshed with
+#: every change to the simulator or the models; the outcomes are compared exactly.
 CROSS_CPU_REL = 1e-6
 
 

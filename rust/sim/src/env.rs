@@ -794,8 +794,10 @@ impl Task {
         let lane_offset = f.offset - world.asv_lane();
         let half = if lane_offset >= 0.0 { f.half_left } else { f.half_right };
         let err = wrap_angle(st.psi - f.tangent_heading);
-        let current = world.asv_velocity() - st.ground_velocity(Vec2::ZERO);
-        let (sn, cs) = st.psi.sin_cos();
+        // The same cosine and sine as the velocity's, so that still water reads exactly zero.
+        let current = world.asv_velocity() - asv.ground_velocity(Vec2::ZERO);
+        let bearing = asv.bearing();
+        let (sn, cs) = (bearing.sin(), bearing.cos());
         let to_body = |v: Vec2| Vec2::new(v.x * cs + v.y * sn, -v.x * sn + v.y * cs);
         let c_body = to_body(current);
         let stand_on = world.stand_on_track();

@@ -2,10 +2,10 @@
 //! time.
 //!
 //! [`World::step`] takes the ASV's commanded heading, holds it for `control_dt` seconds and
-//! integrates every vessel in physics steps of `dt` (RK4). At the start of each control period the
-//! target ships choose their own headings (balance control along their lanes, a ferry's course
-//! for its landing, the give-way manoeuvres of a ship that keeps the rules, or an APF method;
-//! see [`crate::traffic`]).
+//! integrates every vessel in physics steps of `dt` ([`Vessel::step`]). At the start of each
+//! control period the target ships choose their own headings (balance control along their
+//! lanes, a ferry's course for its landing, the give-way manoeuvres of a ship that keeps the
+//! rules, or an APF method; see [`crate::traffic`]).
 //! After every physics step the world checks, in this order: ASV grounding, ASV collision with an
 //! obstacle or a target ship, target ships hitting obstacles or the banks, the ASV reaching the
 //! end of the reach; then, after the control period, the time limit. The first ending found ends
@@ -519,10 +519,10 @@ impl World {
 
     /// Each vessel's ground velocity in its current, once per physics step.
     fn update_velocities(&mut self) {
-        self.velocities[0] = self.asv.state.ground_velocity(self.currents[0]);
+        self.velocities[0] = self.asv.ground_velocity(self.currents[0]);
         for (i, t) in self.targets.iter().enumerate() {
             if t.active {
-                self.velocities[i + 1] = t.vessel.state.ground_velocity(self.currents[i + 1]);
+                self.velocities[i + 1] = t.vessel.ground_velocity(self.currents[i + 1]);
             }
         }
     }
@@ -787,10 +787,10 @@ impl World {
     /// One physics step; `last` marks the last of a control period.
     fn physics_step(&mut self, last: bool) {
         let dt = self.sim.dt;
-        self.asv.step_from(dt, self.currents[0], self.velocities[0]);
+        self.asv.step(dt, self.currents[0]);
         for (i, t) in self.targets.iter_mut().enumerate() {
             if t.active {
-                t.vessel.step_from(dt, self.currents[i + 1], self.velocities[i + 1]);
+                t.vessel.step(dt, self.currents[i + 1]);
             }
         }
         self.time += dt;

@@ -1,7 +1,7 @@
 //! Vessel dynamics against closed forms.
 
 use asv_sim::geom::Vec2;
-use asv_sim::vessel::{ControlInput, Model, Nomoto, Otter, VesselModel, VesselState, rk4};
+use asv_sim::vessel::{Bearing, ControlInput, Model, Nomoto, Otter, VesselModel, VesselState, rk4};
 
 fn integrate<M: VesselModel>(
     m: &M,
@@ -124,4 +124,69 @@ fn yaw_rate_stays_within_the_limit_under_the_autopilot() {
             v.state.psi
         );
     }
+}
+
+/// `Nomoto::advance` from a state with a yaw rate, under a constant demand, `steps` times.
+fn advance_nomoto(m: &Nomoto, s0: VesselState, delta: f64, current: Vec2, dt: f64, steps: usize) -> VesselState {
+    let (mut s, mut b) = (s0, Bearing::of(s0.psi));
+    for _ in 0..steps {
+        (s, b) = m.advance(&s, b, delta, current, dt, m.half_decay(dt));
+        assert_eq!(b.psi().to_bits(), s.psi.to_bits(), "the bearing is the state's heading");
+    }
+    s
+}
+
+#[test]
+fn nomoto_closed_form_yaw_is_exact_and_its_position_converges() {
+    let m = Nomoto::default();
+    let (delta, r0, dt) = (-0.15, 0.12, 0.1);
+    let s0 = VesselState {
+        x: 5.0,
+        y: -2.0,
+        psi: 0.4,
+        u: 2.5,
+        r: r0,
+        ..Default::default()
+    };
+    let current = Vec2::new(0.3, -0.2);
+    let s = advance_nomoto(&m, s0, delta, current, dt, 300);
+    // The yaw: the model's own solution, to rounding.
+    let (a, t) = (m.gain * delta, 30.0);
+    let e = (-t / m.time_constant).exp();
+    assert!((s.r - (a + (r0 - a) * e)).abs() < 1e-15, "r {}", s.r);
+    let psi = 0.4 + a * t + (r0 - a) * m.time_constant * (1.0 - e);
+    assert!((s.psi - psi).abs() < 1e-12, "psi {} vs {psi}", s.psi);
+    // The position: RK4 at a hundredth of the step as the reference; the closed-form step is
+    // closer to it than RK4 at the same step is.
+    let input = ControlInput { delta, surge: 2.5 };
+    let fine = *integrate(&m, s0, input, current, dt / 100.0, 30_000).last().unwrap();
+    let rk4_coarse = *integrate(&m, s0, input, current, dt, 300).last().unwrap();
+    let err = (s.position() - fine.position()).length();
+    let err_rk4 = (rk4_coarse.position() - fine.position()).length();
+    assert!(
+        err < 1e-7 && err <= err_rk4,
+        "closed form off by {err} m, RK4 by {err_rk4} m"
+    );
+}
+
+#[test]
+fn a_bearing_turned_in_small_steps_keeps_to_its_heading() {
+    // Turns like a vessel's at 10°/s in 0.1 s steps and larger ones, both ways, over many refreshes.
+    for by in [1e-3, -0.0174, 0.05, -1.0 / 16.0, 0.2, -3.0] {
+        let mut b = Bearing::of(1.0);
+        for _ in 0..1000 {
+            b = b.turned(by);
+            let (sin, cos) = b.psi().sin_cos();
+            // Each turn's sum `psi + by` is rounded, by half a unit in the last place of `psi`,
+            // and the rotation is not: over the 16 turns between refreshes they part by that much.
+            let tol = 16.0 * b.psi().abs().max(1.0) * f64::EPSILON;
+            assert!(
+                (b.cos() - cos).abs() < tol && (b.sin() - sin).abs() < tol,
+                "{by}: {b:?}"
+            );
+        }
+    }
+    let b = Bearing::of(0.3);
+    assert_eq!(b.at(0.3), b);
+    assert_eq!(b.at(0.7), Bearing::of(0.7), "a stale bearing is computed afresh");
 }

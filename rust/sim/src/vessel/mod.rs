@@ -1,4 +1,5 @@
-//! Vessel dynamics behind one trait, the heading autopilot, and RK4 integration.
+//! Vessel dynamics behind one trait, the heading autopilot, and their integration: the Nomoto
+//! model in closed form ([`Nomoto::advance`]), any other model by classical RK4.
 //!
 //! Every model shares the state `[x, y, ψ, u, v, r]`: position (m), heading (rad), surge and sway
 //! speed through the water (m/s) and yaw rate (rad/s). The water itself moves with the river
@@ -61,6 +62,84 @@ impl VesselState {
             u: a[3],
             v: a[4],
             r: a[5],
+        }
+    }
+}
+
+/// A heading with its cosine and sine, so that a vessel turning in small steps rotates them by
+/// each turn ([`Bearing::turned`]) instead of computing them again.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bearing {
+    psi: f64,
+    cos: f64,
+    sin: f64,
+    /// Turns since `cos` and `sin` were last computed from `psi` itself.
+    turns: u8,
+}
+
+impl Bearing {
+    /// Largest turn, rad, that [`Bearing::turned`] rotates by (a physics step of the default
+    /// models turns at most 10°/s × `dt`); a larger one computes the sine and cosine.
+    const MAX_ROTATION: f64 = 1.0 / 16.0;
+    /// Rotations in a row before the sine and cosine are computed afresh, which bounds the
+    /// rounding they gather: each turn rounds `psi + by` and the rotation does not, so they
+    /// part from the stored heading's by at most about this many half units in its last place.
+    const REFRESH: u8 = 16;
+
+    /// `psi` with its cosine and sine.
+    pub fn of(psi: f64) -> Bearing {
+        let (sin, cos) = psi.sin_cos();
+        Bearing {
+            psi,
+            cos,
+            sin,
+            turns: 0,
+        }
+    }
+
+    /// This bearing if it is `psi`'s (bit for bit), else [`Bearing::of`] `psi`.
+    pub fn at(self, psi: f64) -> Bearing {
+        if self.psi.to_bits() == psi.to_bits() {
+            self
+        } else {
+            Bearing::of(psi)
+        }
+    }
+
+    /// The heading, rad.
+    pub fn psi(&self) -> f64 {
+        self.psi
+    }
+
+    /// Its cosine.
+    pub fn cos(&self) -> f64 {
+        self.cos
+    }
+
+    /// Its sine.
+    pub fn sin(&self) -> f64 {
+        self.sin
+    }
+
+    /// The bearing `by` radians on, `psi + by`: for a small turn, this one's cosine and sine
+    /// rotated by `by`, whose own are Taylor polynomials (truncation below 10⁻¹⁹ for
+    /// `|by| ≤ 1/16`); otherwise, and every [`Bearing::REFRESH`] turns, computed afresh.
+    pub fn turned(self, by: f64) -> Bearing {
+        let psi = self.psi + by;
+        if by.abs() > Self::MAX_ROTATION || self.turns >= Self::REFRESH {
+            return Bearing::of(psi);
+        }
+        // Horner's form in z = by², by the reciprocals of the factors (no division).
+        let z = by * by;
+        let h = |k: f64, rest: f64| 1.0 - z * (1.0 / k) * rest;
+        let sin_by = by * h(6.0, h(20.0, h(42.0, h(72.0, 1.0))));
+        // cos(by) − 1, so that the rotation adds a small correction to the start's values.
+        let cos_by_m1 = -0.5 * z * h(12.0, h(30.0, h(56.0, h(90.0, 1.0))));
+        Bearing {
+            psi,
+            cos: self.cos + (self.cos * cos_by_m1 - self.sin * sin_by),
+            sin: self.sin + (self.sin * cos_by_m1 + self.cos * sin_by),
+            turns: self.turns + 1,
         }
     }
 }
@@ -205,6 +284,12 @@ impl Autopilot {
 pub struct Vessel {
     pub model: Model,
     pub state: VesselState,
+    /// The state's heading with its cosine and sine, as the last step left them (stale when
+    /// the state was set since; [`Bearing::at`] tells).
+    bearing: Bearing,
+    /// A physics step's length (s) and a Nomoto time constant (s), and the yaw's
+    /// [`Nomoto::half_decay`] for them, kept from the last step (all zero before the first).
+    decay: (f64, f64, f64),
     pub autopilot: Autopilot,
     /// Surge-speed setpoint, m/s.
     pub speed: f64,
@@ -242,6 +327,8 @@ impl Vessel {
                 v: 0.0,
                 r: 0.0,
             },
+            bearing: Bearing::of(psi),
+            decay: (0.0, 0.0, 0.0),
             autopilot: Autopilot::default(),
             speed,
             radius,
@@ -249,20 +336,42 @@ impl Vessel {
         })
     }
 
-    /// Advances one physics step of `dt` seconds in water moving at `current`.
-    pub fn step(&mut self, dt: f64, current: Vec2) {
-        self.step_from(dt, current, self.state.ground_velocity(current));
+    /// The state's heading with its cosine and sine.
+    pub fn bearing(&self) -> Bearing {
+        self.bearing.at(self.state.psi)
     }
 
-    /// [`Vessel::step`] given the vessel's present ground velocity in `current`.
-    pub fn step_from(&mut self, dt: f64, current: Vec2, velocity: Vec2) {
+    /// Velocity over ground when the water moves with `current`.
+    pub fn ground_velocity(&self, current: Vec2) -> Vec2 {
+        let b = self.bearing();
+        let s = &self.state;
+        Vec2::new(s.u * b.cos - s.v * b.sin, s.u * b.sin + s.v * b.cos) + current
+    }
+
+    /// Advances one physics step of `dt` seconds in water moving at `current`, the autopilot's
+    /// demand held over it: the Nomoto model in closed form ([`Nomoto::advance`]), the Otter by RK4.
+    pub fn step(&mut self, dt: f64, current: Vec2) {
         let delta = self
             .autopilot
             .demand(&self.state, self.heading_command, self.model.max_yaw_rate());
-        let input = ControlInput {
-            delta,
-            surge: self.speed,
+        let bearing = self.bearing();
+        (self.state, self.bearing) = match &self.model {
+            Model::Nomoto(m) => {
+                let (step, t, _) = self.decay;
+                if step.to_bits() != dt.to_bits() || t.to_bits() != m.time_constant.to_bits() {
+                    self.decay = (dt, m.time_constant, m.half_decay(dt));
+                }
+                m.advance(&self.state, bearing, delta, current, dt, self.decay.2)
+            }
+            Model::Otter(m) => {
+                let input = ControlInput {
+                    delta,
+                    surge: self.speed,
+                };
+                let velocity = self.ground_velocity(current);
+                let next = rk4_from(m, &self.state, &input, current, dt, velocity);
+                (next, Bearing::of(next.psi))
+            }
         };
-        self.state = rk4_from(&self.model, &self.state, &input, current, dt, velocity);
     }
 }
