@@ -46,7 +46,12 @@ impl VesselState {
 
     /// Velocity over ground when the water moves with `current`.
     pub fn ground_velocity(&self, current: Vec2) -> Vec2 {
-        let (s, c) = self.psi.sin_cos();
+        self.ground_velocity_on(Bearing::of(self.psi), current)
+    }
+
+    /// [`VesselState::ground_velocity`] with the heading's cosine and sine given as `bearing`.
+    fn ground_velocity_on(&self, bearing: Bearing, current: Vec2) -> Vec2 {
+        let (c, s) = (bearing.cos, bearing.sin);
         Vec2::new(self.u * c - self.v * s, self.u * s + self.v * c) + current
     }
 
@@ -343,9 +348,7 @@ impl Vessel {
 
     /// Velocity over ground when the water moves with `current`.
     pub fn ground_velocity(&self, current: Vec2) -> Vec2 {
-        let b = self.bearing();
-        let s = &self.state;
-        Vec2::new(s.u * b.cos - s.v * b.sin, s.u * b.sin + s.v * b.cos) + current
+        self.state.ground_velocity_on(self.bearing(), current)
     }
 
     /// Advances one physics step of `dt` seconds in water moving at `current`, the autopilot's
