@@ -299,7 +299,7 @@ pub struct World {
     /// Where each vessel (ASV first) is on the river, tracked across physics steps.
     cursors: Vec<Cursor>,
     /// Frame of each vessel (ASV first) at the last physics step, and its nearest bank points
-    /// at the end of the last control period (see [`World::probe_vessels`]).
+    /// at the end of the last control period (see [`World::track`]).
     probes: Vec<Probe>,
     /// Where each vessel's banks were last probed, and its distance to the nearer bank there.
     bank_clearance: Vec<(Vec2, f64)>,
@@ -433,9 +433,9 @@ impl World {
             let r = self.obstacles[k].radius;
             self.records[k].starboard_blocked = f.offset - r + f.half_right < need;
         }
-        self.probe_vessels(true);
-        self.sample_currents();
-        self.update_velocities();
+        for k in 0..=self.targets.len() {
+            self.track(k, true);
+        }
         self.trajectory = sim.record.then(|| Trajectory {
             targets: vec![Vec::new(); self.targets.len()],
             ..Trajectory::default()
@@ -514,16 +514,6 @@ impl World {
             self.velocities[i + 1]
         } else {
             Vec2::ZERO
-        }
-    }
-
-    /// Each vessel's ground velocity in its current, once per physics step.
-    fn update_velocities(&mut self) {
-        self.velocities[0] = self.asv.ground_velocity(self.currents[0]);
-        for (i, t) in self.targets.iter().enumerate() {
-            if t.active {
-                self.velocities[i + 1] = t.vessel.ground_velocity(self.currents[i + 1]);
-            }
         }
     }
 
@@ -635,7 +625,7 @@ impl World {
             if self.end.is_some() {
                 if k + 1 < n {
                     // The period ends early: its probes still need their bank points.
-                    self.probe_vessels(true);
+                    self.track_active(true);
                 }
                 break;
             }
@@ -730,32 +720,25 @@ impl World {
         self.target_views = views;
     }
 
-    /// Probes every vessel's place on the river (stopped targets keep their last probe). The
-    /// frame is probed every physics step; the bank points when `banks` is set (the last
-    /// physics step of a control period, whose probes the planners and observations read) and
-    /// otherwise only when the vessel may be touching a bank: the distance to a bank shrinks
-    /// by at most the distance travelled, so a vessel that has moved less than its clearance at
-    /// the last bank probe cannot have reached one, and the grounding check is unchanged.
-    fn probe_vessels(&mut self, banks: bool) {
-        let first = self.probes.is_empty();
-        for k in 0..=self.targets.len() {
-            let (p, radius) = if k == 0 {
-                (self.asv.state.position(), self.asv.radius)
-            } else {
-                let t = &self.targets[k - 1];
-                if !first && !t.active {
-                    continue;
-                }
-                (t.vessel.state.position(), t.vessel.radius)
-            };
-            if first {
-                let probe = self.river.probe(p, &mut self.cursors[k]);
-                self.bank_clearance.push((p, clearance(&probe)));
-                self.probes.push(probe);
-                continue;
-            }
+    /// Tracks vessel `k` (the ASV, then the target ships) where it is now: its place on the
+    /// river, the current there and its ground velocity in that current. The frame is probed
+    /// every physics step; the bank points when `banks` is set (the last physics step of a
+    /// control period, whose probes the planners and observations read), for a vessel not yet
+    /// probed this episode, and otherwise only when the vessel may be touching a bank: the
+    /// distance to a bank shrinks by at most the distance travelled, so a vessel that has moved
+    /// less than its clearance at the last bank probe cannot have reached one, and the
+    /// grounding check is unchanged. Each vessel's track depends on nothing but its own state,
+    /// so a physics step tracks each vessel straight after moving it.
+    fn track(&mut self, k: usize, banks: bool) {
+        let v = if k == 0 { &self.asv } else { &self.targets[k - 1].vessel };
+        let p = v.state.position();
+        if k == self.probes.len() {
+            let probe = self.river.probe(p, &mut self.cursors[k]);
+            self.bank_clearance.push((p, clearance(&probe)));
+            self.probes.push(probe);
+        } else {
             let (at, clear) = self.bank_clearance[k];
-            if banks || (p - at).length() >= clear - radius {
+            if banks || (p - at).length() >= clear - v.radius {
                 let probe = self.river.probe(p, &mut self.cursors[k]);
                 self.bank_clearance[k] = (p, clearance(&probe));
                 self.probes[k] = probe;
@@ -763,19 +746,19 @@ impl World {
                 self.probes[k].frame = self.river.probe_frame(p, &mut self.cursors[k]);
             }
         }
+        if self.current.max_speed != 0.0 {
+            self.currents[k] = self.river.current_in_frame(&self.current, &self.probes[k].frame);
+        }
+        self.velocities[k] = v.ground_velocity(self.currents[k]);
     }
 
-    fn sample_currents(&mut self) {
-        if self.current.max_speed == 0.0 {
-            return;
-        }
-        self.currents[0] = self.river.current_in_frame(&self.current, &self.probes[0].frame);
-        for (i, t) in self.targets.iter().enumerate() {
-            self.currents[i + 1] = if t.active {
-                self.river.current_in_frame(&self.current, &self.probes[i + 1].frame)
-            } else {
-                Vec2::ZERO
-            };
+    /// [`World::track`] for every vessel still under way (stopped targets keep their last
+    /// track: nothing reads a stopped target's current, and its velocity reads as zero).
+    fn track_active(&mut self, banks: bool) {
+        for k in 0..=self.targets.len() {
+            if k == 0 || self.targets[k - 1].active {
+                self.track(k, banks);
+            }
         }
     }
 
@@ -787,16 +770,18 @@ impl World {
     /// One physics step; `last` marks the last of a control period.
     fn physics_step(&mut self, last: bool) {
         let dt = self.sim.dt;
-        self.asv.step(dt, self.currents[0]);
-        for (i, t) in self.targets.iter_mut().enumerate() {
-            if t.active {
-                t.vessel.step(dt, self.currents[i + 1]);
-            }
+        for k in 0..=self.targets.len() {
+            let vessel = if k == 0 {
+                &mut self.asv
+            } else if self.targets[k - 1].active {
+                &mut self.targets[k - 1].vessel
+            } else {
+                continue;
+            };
+            vessel.step(dt, self.currents[k]);
+            self.track(k, last);
         }
         self.time += dt;
-        self.probe_vessels(last);
-        self.sample_currents();
-        self.update_velocities();
         self.check_events();
         self.update_records();
         self.record();
