@@ -292,9 +292,11 @@ pub struct World {
     asv_lane: f64,
     obstacles: Vec<Obstacle>,
     targets: Vec<TargetShip>,
-    /// Current at each vessel (ASV first), sampled at the last physics step.
+    /// Current at each vessel (ASV first), sampled at the last physics step that tracked it
+    /// ([`World::track`]; a stopped target's is never read).
     currents: Vec<Vec2>,
-    /// Ground velocity of each vessel (ASV first) at the last physics step, in that current.
+    /// Ground velocity of each vessel (ASV first) in that current, from the same step (a
+    /// stopped target's reads as zero, see [`World::target_velocity`]).
     velocities: Vec<Vec2>,
     /// Where each vessel (ASV first) is on the river, tracked across physics steps.
     cursors: Vec<Cursor>,
