@@ -8,6 +8,14 @@
 //! task builds its next episode into buffers sized for the largest episode its family can draw
 //! (see [`Task::reset`]), and the metrics of a finished episode go into a buffer of the slot.
 //!
+//! A loop that asks for a planner's actions before every step (an expert driving, or labelling
+//! the states a learner visits) gets them computed by the step before, in its pass over the
+//! environments while each one's state is still in cache, instead of in a second pass: once
+//! [`Batch::expert_actions`] has been called for a planner, each step computes that planner's
+//! next decisions too, for as long as every step's are asked for. They are the same numbers a
+//! pass of their own computes, bit for bit; the saving is the second walk through every
+//! environment's memory, which at N = 4096 no longer fits the cache.
+//!
 //! Autoreset, per Gymnasium's two modes (`done` = terminated or truncated):
 //!
 //! | mode | step where an episode ends | next step |
@@ -17,6 +25,7 @@
 
 use crate::env::{EpisodeMetrics, Episodes, StepResult, Task, TaskConfig};
 use crate::error::{Error, Result};
+use crate::planner::Method;
 use crate::world::reserve_total;
 use rayon::prelude::*;
 
@@ -115,6 +124,14 @@ pub struct Batch {
     slots: Vec<Slot>,
     obs_size: usize,
     mode: Autoreset,
+    /// The planner whose decisions each step computes for the states it leaves (see the
+    /// module docs), and whether [`Batch::expert_actions`] was called since the last step.
+    ahead: Option<Method>,
+    asked: bool,
+    /// The decisions of the planner `ready` names for every environment's present state, when
+    /// the last step computed them and nothing has changed a state since.
+    decisions: Vec<f64>,
+    ready: Option<Method>,
 }
 
 /// Most environments in one batch (each holds its own world and scratch buffers).
@@ -158,6 +175,10 @@ impl Batch {
             obs_size: config.observation_size(),
             slots,
             mode,
+            ahead: None,
+            asked: false,
+            decisions: vec![0.0; n],
+            ready: None,
         })
     }
 
@@ -194,6 +215,7 @@ impl Batch {
         if let Some(m) = mask {
             check_len("reset_mask", m.len(), n)?;
         }
+        self.ready = None;
         self.slots
             .par_iter_mut()
             .zip(obs.par_chunks_mut(self.obs_size))
@@ -224,6 +246,9 @@ impl Batch {
             return Err(Error::invalid(format!("actions[{i}]"), a, "must be a finite number"));
         }
         let mode = self.mode;
+        // Decisions are computed ahead only while every step's are asked for.
+        let ahead = if self.asked { self.ahead } else { None };
+        (self.ahead, self.asked, self.ready) = (ahead, false, None);
         self.slots
             .par_iter_mut()
             .zip(out.obs.par_chunks_mut(d))
@@ -231,9 +256,9 @@ impl Batch {
             .zip(out.terms.par_chunks_mut(TERMS))
             .zip(out.rewards.par_iter_mut())
             .zip(out.terminated.par_iter_mut().zip(out.truncated.par_iter_mut()))
-            .zip(actions.par_iter())
+            .zip(actions.par_iter().zip(self.decisions.par_iter_mut()))
             .try_for_each(
-                |((((((slot, o), fo), terms), reward), (term, trunc)), a)| -> Result<()> {
+                |((((((slot, o), fo), terms), reward), (term, trunc)), (a, decision))| -> Result<()> {
                     slot.ended = false;
                     if slot.pending_reset {
                         slot.task.reset(None)?;
@@ -243,44 +268,56 @@ impl Batch {
                         *term = false;
                         *trunc = false;
                         terms.fill(0.0);
-                        return Ok(());
-                    }
-                    let r: StepResult = slot.task.step(*a)?;
-                    *reward = r.reward;
-                    *term = r.terminated;
-                    *trunc = r.truncated;
-                    for (t, (_, v)) in terms.iter_mut().zip(r.terms.named()) {
-                        *t = v;
-                    }
-                    if r.terminated || r.truncated {
-                        slot.ended = true;
-                        slot.task.metrics_into(&mut slot.final_metrics);
-                        match mode {
-                            Autoreset::NextStep => {
-                                slot.pending_reset = true;
-                                slot.task.observe(o);
-                            }
-                            Autoreset::SameStep => {
-                                slot.task.observe(fo);
-                                slot.task.reset(None)?;
-                                slot.task.observe(o);
-                            }
-                        }
                     } else {
-                        slot.task.observe(o);
+                        let r: StepResult = slot.task.step(*a)?;
+                        *reward = r.reward;
+                        *term = r.terminated;
+                        *trunc = r.truncated;
+                        for (t, (_, v)) in terms.iter_mut().zip(r.terms.named()) {
+                            *t = v;
+                        }
+                        if r.terminated || r.truncated {
+                            slot.ended = true;
+                            slot.task.metrics_into(&mut slot.final_metrics);
+                            match mode {
+                                Autoreset::NextStep => {
+                                    slot.pending_reset = true;
+                                    slot.task.observe(o);
+                                }
+                                Autoreset::SameStep => {
+                                    slot.task.observe(fo);
+                                    slot.task.reset(None)?;
+                                    slot.task.observe(o);
+                                }
+                            }
+                        } else {
+                            slot.task.observe(o);
+                        }
+                    }
+                    if let Some(m) = ahead {
+                        *decision = slot.task.expert_action(m);
                     }
                     Ok(())
                 },
-            )
+            )?;
+        self.ready = ahead;
+        Ok(())
     }
 
-    /// The action `method` would take now in each environment, written into `out`.
-    pub fn expert_actions(&mut self, method: crate::planner::Method, out: &mut [f64]) -> Result<()> {
+    /// The action `method` would take now in each environment, written into `out`: the
+    /// decisions the last step computed when it was asked to (see the module docs), else
+    /// computed now.
+    pub fn expert_actions(&mut self, method: Method, out: &mut [f64]) -> Result<()> {
         check_len("actions", out.len(), self.len())?;
-        self.slots
-            .par_iter_mut()
-            .zip(out.par_iter_mut())
-            .for_each(|(s, o)| *o = s.task.expert_action(method));
+        if self.ready == Some(method) {
+            out.copy_from_slice(&self.decisions);
+        } else {
+            self.slots
+                .par_iter_mut()
+                .zip(out.par_iter_mut())
+                .for_each(|(s, o)| *o = s.task.expert_action(method));
+        }
+        (self.ahead, self.asked) = (Some(method), true);
         Ok(())
     }
 }
@@ -346,6 +383,49 @@ mod tests {
             buf.step(&mut alone, &[action(k, 3)]).unwrap();
             assert_eq!(&buf.obs[..], &big_obs[(k * n + 3) * d..(k * n + 4) * d], "step {k}");
             assert_eq!(buf.rewards[0], big_r[k * n + 3]);
+        }
+    }
+    /// Steps with the expert's decisions asked for before most steps, computed ahead by the step
+    /// before, and checks each against a pass of its own over a copy: through episode ends in
+    /// both autoreset modes, a change of planner, steps not asked for (which stop the
+    /// computing ahead) and a partial reset.
+    #[test]
+    fn decisions_computed_ahead_are_those_a_pass_of_their_own_computes() {
+        for mode in [Autoreset::NextStep, Autoreset::SameStep] {
+            let mut b = batch(5, 0, mode);
+            let mut buf = Buffers::for_batch(&b);
+            let seeds: Vec<Option<u64>> = (0..b.len()).map(|i| Some(200 + i as u64)).collect();
+            b.reset(&seeds, None, &mut buf.obs).unwrap();
+            let (mut asked, mut ahead) = (0, 0);
+            for k in 0..150 {
+                if k == 62 {
+                    let mask = [false, false, true, false, false];
+                    b.reset(&[None; 5], Some(&mask), &mut buf.obs).unwrap();
+                }
+                let mut actions: Vec<f64> = (0..b.len()).map(|i| action(k, i)).collect();
+                if k % 7 != 3 {
+                    let method = if k % 11 == 5 {
+                        Method::Balance
+                    } else {
+                        Method::ColregApf
+                    };
+                    let mut fresh = b.clone();
+                    fresh.ready = None;
+                    let mut want = vec![0.0; b.len()];
+                    fresh.expert_actions(method, &mut want).unwrap();
+                    asked += 1;
+                    ahead += usize::from(b.ready == Some(method));
+                    let mut got = vec![0.0; b.len()];
+                    b.expert_actions(method, &mut got).unwrap();
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&got), bits(&want), "{mode:?}, step {k}");
+                    // The expert steers three of the five, so the states follow its decisions.
+                    actions[..3].copy_from_slice(&got[..3]);
+                }
+                buf.step(&mut b, &actions).unwrap();
+            }
+            assert!(ahead * 10 >= asked * 6, "{mode:?}: {ahead} of {asked} computed ahead");
+            assert!(ahead < asked, "{mode:?}: some were computed in a pass of their own");
         }
     }
 }
