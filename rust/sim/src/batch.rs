@@ -44,8 +44,9 @@ struct Slot {
     pending_reset: bool,
     /// Whether an episode ended on the last step.
     ended: bool,
-    /// The metrics of the episode that ended last (in a buffer reused from episode to episode).
-    final_metrics: EpisodeMetrics,
+    /// The metrics of the episode that ended last (in a buffer reused from episode to episode;
+    /// boxed, so that the batch's array of slots holds only what a step reads).
+    final_metrics: Box<EpisodeMetrics>,
 }
 
 /// The same state, the metrics' buffer sized again (as the task's buffers are).
@@ -166,7 +167,7 @@ impl Batch {
                         task,
                         pending_reset: false,
                         ended: false,
-                        final_metrics,
+                        final_metrics: Box::new(final_metrics),
                     }
                 })
             })
@@ -203,7 +204,7 @@ impl Batch {
     /// Metrics of the episode environment `i` finished on the last step, if it finished one.
     pub fn final_metrics(&self, i: usize) -> Option<&EpisodeMetrics> {
         let slot = &self.slots[i];
-        slot.ended.then_some(&slot.final_metrics)
+        slot.ended.then_some(&*slot.final_metrics)
     }
 
     /// Resets the environments where `mask` is true (all when `None`), reseeding environment `i`

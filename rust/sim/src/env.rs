@@ -460,8 +460,9 @@ pub struct Task {
     rng: Pcg64Mcg,
     world: World,
     /// Where the next episode's obstacles and ships are placed before they are swapped into
-    /// the world, so that a reset that fails leaves the world whole.
-    contacts: Contacts,
+    /// the world, so that a reset that fails leaves the world whole (boxed, as `drawn`: only a
+    /// reset reads it).
+    contacts: Box<Contacts>,
     /// The random family's last drawn scenario, kept for its lists (boxed: a step never reads
     /// it, and it stays out of the batch's array of tasks).
     drawn: Box<Scenario>,
@@ -534,7 +535,7 @@ impl Task {
             episodes,
             rng,
             world,
-            contacts: Contacts::default(),
+            contacts: Box::default(),
             drawn: Box::default(),
             river_seed,
             steps: 0,

@@ -314,7 +314,8 @@ pub struct World {
     obstacle_frames: Vec<Frame>,
     /// What a target ship's planner sees, rebuilt each control period in this reused buffer.
     target_views: Vec<ObstacleView>,
-    trajectory: Option<Trajectory>,
+    /// Kept only when [`SimParams::record`] asks (boxed: a step without it reads only the tag).
+    trajectory: Option<Box<Trajectory>>,
 }
 
 impl World {
@@ -438,9 +439,11 @@ impl World {
         for k in 0..=self.targets.len() {
             self.track(k, true);
         }
-        self.trajectory = sim.record.then(|| Trajectory {
-            targets: vec![Vec::new(); self.targets.len()],
-            ..Trajectory::default()
+        self.trajectory = sim.record.then(|| {
+            Box::new(Trajectory {
+                targets: vec![Vec::new(); self.targets.len()],
+                ..Trajectory::default()
+            })
         });
         self.update_records();
         self.record();
@@ -485,7 +488,7 @@ impl World {
         &self.events
     }
     pub fn trajectory(&self) -> Option<&Trajectory> {
-        self.trajectory.as_ref()
+        self.trajectory.as_deref()
     }
 
     /// Encounter records in the order of [`World::encounters`], without their labels.
