@@ -10,11 +10,14 @@
 //!
 //! A loop that asks for a planner's actions before every step (an expert driving, or labelling
 //! the states a learner visits) gets them computed by the step before, in its pass over the
-//! environments while each one's state is still in cache, instead of in a second pass: once
-//! [`Batch::expert_actions`] has been called for a planner, each step computes that planner's
-//! next decisions too, for as long as every step's are asked for. They are the same numbers a
-//! pass of their own computes, bit for bit; the saving is the second walk through every
-//! environment's memory, which at N = 4096 no longer fits the cache.
+//! environments while each one's state is still in cache, instead of in a second pass: a step
+//! that follows a call of [`Batch::expert_actions`] computes that planner's decisions for the
+//! states it leaves, and the next call for the same planner copies them, unless a reset came
+//! between. They are the same numbers a pass of their own computes, bit for bit; the saving is
+//! the second walk through every environment's memory, which counts once the batch outgrows
+//! the cache (N = 4096 on this project's machine). A step not preceded by a call computes
+//! nothing ahead, so a loop that asks only now and then pays for one unused pass after each
+//! call (about twice the decisions' cost when it asks every other step).
 //!
 //! Autoreset, per Gymnasium's two modes (`done` = terminated or truncated):
 //!
@@ -125,13 +128,15 @@ pub struct Batch {
     slots: Vec<Slot>,
     obs_size: usize,
     mode: Autoreset,
-    /// The planner whose decisions each step computes for the states it leaves (see the
-    /// module docs), and whether [`Batch::expert_actions`] was called since the last step.
+    /// The planner [`Batch::expert_actions`] was last called for (see the module docs).
     ahead: Option<Method>,
+    /// Whether it was called since the last step: the next step then computes `ahead`'s
+    /// decisions for the states it leaves.
     asked: bool,
-    /// The decisions of the planner `ready` names for every environment's present state, when
-    /// the last step computed them and nothing has changed a state since.
+    /// Those decisions, one per environment.
     decisions: Vec<f64>,
+    /// The planner whose decisions `decisions` holds for every environment's present state:
+    /// set by a step that computed them, cleared by any step or reset that did not.
     ready: Option<Method>,
 }
 
@@ -305,9 +310,10 @@ impl Batch {
         Ok(())
     }
 
-    /// The action `method` would take now in each environment, written into `out`: the
-    /// decisions the last step computed when it was asked to (see the module docs), else
-    /// computed now.
+    /// The action `method` would take now in each environment, written into `out`: copied
+    /// when the last step computed them (it followed a call for `method`, and no reset came
+    /// since), else computed now. Either way the next step computes `method`'s decisions for
+    /// the states it leaves (see the module docs).
     pub fn expert_actions(&mut self, method: Method, out: &mut [f64]) -> Result<()> {
         check_len("actions", out.len(), self.len())?;
         if self.ready == Some(method) {
@@ -405,7 +411,8 @@ mod tests {
                 }
                 let mut actions: Vec<f64> = (0..b.len()).map(|i| action(k, i)).collect();
                 if k % 7 != 3 {
-                    let method = if k % 11 == 5 {
+                    // Balance on two steps in a row, so that its decisions are copied too.
+                    let method = if k % 11 == 5 || k % 11 == 6 {
                         Method::Balance
                     } else {
                         Method::ColregApf
