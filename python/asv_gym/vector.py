@@ -190,8 +190,8 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         """The action planner ``name`` would take now in every environment, in the batched
         action space, from one Rust call. Asked before every step, as an expert steering or
         labelling does, the decisions are computed by the step before, in its own pass over the
-        environments (the same numbers, bit for bit, without a second walk through their memory);
-        each call makes the next step compute them."""
+        environments (the same numbers, bit for bit, without a second walk through their memory)
+        once two steps in a row were asked for."""
         out = np.zeros(self.num_envs, dtype=np.float64)
         self._batch.expert_actions(name, out)
         levels = self._levels

@@ -11,13 +11,14 @@
 //! A loop that asks for a planner's actions before every step (an expert driving, or labelling
 //! the states a learner visits) gets them computed by the step before, in its pass over the
 //! environments while each one's state is still in cache, instead of in a second pass: a step
-//! that follows a call of [`Batch::expert_actions`] computes that planner's decisions for the
-//! states it leaves, and the next call for the same planner copies them, unless a reset came
-//! between. They are the same numbers a pass of their own computes, bit for bit; the saving is
-//! the second walk through every environment's memory, which counts once the batch outgrows
-//! the cache (N = 4096 on this project's machine). A step not preceded by a call computes
-//! nothing ahead, so a loop that asks only now and then pays for one unused pass after each
-//! call (about twice the decisions' cost when it asks every other step).
+//! that follows a call of [`Batch::expert_actions`], as the step before it did, computes the
+//! last-called planner's decisions for the states it leaves, and the next call for the same
+//! planner copies them, unless a reset came between. They are the same numbers a pass of their
+//! own computes, bit for bit; the saving is the second walk through every environment's
+//! memory, which counts once the batch outgrows the cache (N = 4096 on this project's machine).
+//! Asking for two steps in a row before anything is computed ahead keeps a loop that asks
+//! only now and then from paying for unused passes: one that asks every other step pays none,
+//! and the worst, two steps asked and one not, pays one for every two calls.
 //!
 //! Autoreset, per Gymnasium's two modes (`done` = terminated or truncated):
 //!
@@ -130,9 +131,10 @@ pub struct Batch {
     mode: Autoreset,
     /// The planner [`Batch::expert_actions`] was last called for (see the module docs).
     ahead: Option<Method>,
-    /// Whether it was called since the last step: the next step then computes `ahead`'s
-    /// decisions for the states it leaves.
+    /// Whether it was called since the last step, and before the last step: the next step
+    /// computes `ahead`'s decisions for the states it leaves when both hold.
     asked: bool,
+    asked_last: bool,
     /// Those decisions, one per environment.
     decisions: Vec<f64>,
     /// The planner whose decisions `decisions` holds for every environment's present state:
@@ -183,6 +185,7 @@ impl Batch {
             mode,
             ahead: None,
             asked: false,
+            asked_last: false,
             decisions: vec![0.0; n],
             ready: None,
         })
@@ -252,9 +255,13 @@ impl Batch {
             return Err(Error::invalid(format!("actions[{i}]"), a, "must be a finite number"));
         }
         let mode = self.mode;
-        // Decisions are computed ahead only while every step's are asked for.
-        let ahead = if self.asked { self.ahead } else { None };
-        (self.ahead, self.asked, self.ready) = (ahead, false, None);
+        // Decisions are computed ahead once two steps in a row were asked for (module docs).
+        let ahead = if self.asked && self.asked_last {
+            self.ahead
+        } else {
+            None
+        };
+        (self.asked_last, self.asked, self.ready) = (self.asked, false, None);
         self.slots
             .par_iter_mut()
             .zip(out.obs.par_chunks_mut(d))
@@ -311,9 +318,8 @@ impl Batch {
     }
 
     /// The action `method` would take now in each environment, written into `out`: copied
-    /// when the last step computed them (it followed a call for `method`, and no reset came
-    /// since), else computed now. Either way the next step computes `method`'s decisions for
-    /// the states it leaves (see the module docs).
+    /// when the last step computed them (it and the step before followed calls, the last for
+    /// `method`, and no reset came since), else computed now (see the module docs).
     pub fn expert_actions(&mut self, method: Method, out: &mut [f64]) -> Result<()> {
         check_len("actions", out.len(), self.len())?;
         if self.ready == Some(method) {
@@ -392,6 +398,7 @@ mod tests {
             assert_eq!(buf.rewards[0], big_r[k * n + 3]);
         }
     }
+
     /// Steps with the expert's decisions asked for before most steps, computed ahead by the step
     /// before, and checks each against a pass of its own over a copy: through episode ends in
     /// both autoreset modes, a change of planner, steps not asked for (which stop the
@@ -403,37 +410,67 @@ mod tests {
             let mut buf = Buffers::for_batch(&b);
             let seeds: Vec<Option<u64>> = (0..b.len()).map(|i| Some(200 + i as u64)).collect();
             b.reset(&seeds, None, &mut buf.obs).unwrap();
-            let (mut asked, mut ahead) = (0, 0);
+            // Copies that a copy of the other planner's decisions would not match, per planner.
+            let (mut asked, mut ahead, mut told_apart) = (0, 0, [0, 0]);
             for k in 0..150 {
-                if k == 62 {
+                // After two steps asked for the same planner, so the copy is ready to be stale.
+                if k == 69 {
                     let mask = [false, false, true, false, false];
                     b.reset(&[None; 5], Some(&mask), &mut buf.obs).unwrap();
                 }
                 let mut actions: Vec<f64> = (0..b.len()).map(|i| action(k, i)).collect();
                 if k % 7 != 3 {
-                    // Balance on two steps in a row, so that its decisions are copied too.
-                    let method = if k % 11 == 5 || k % 11 == 6 {
-                        Method::Balance
+                    // The planners take turns in runs of eight steps, so each one's are copied.
+                    let (method, other) = if (k / 8) % 2 == 1 {
+                        (Method::Balance, Method::ColregApf)
                     } else {
-                        Method::ColregApf
+                        (Method::ColregApf, Method::Balance)
                     };
-                    let mut fresh = b.clone();
-                    fresh.ready = None;
-                    let mut want = vec![0.0; b.len()];
-                    fresh.expert_actions(method, &mut want).unwrap();
+                    let fresh = |m: Method| {
+                        let mut c = b.clone();
+                        c.ready = None;
+                        let mut v = vec![0.0; b.len()];
+                        c.expert_actions(m, &mut v).unwrap();
+                        v.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+                    };
+                    let (want, others) = (fresh(method), fresh(other));
+                    let copied = b.ready == Some(method);
                     asked += 1;
-                    ahead += usize::from(b.ready == Some(method));
+                    ahead += usize::from(copied);
+                    told_apart[usize::from(method == Method::Balance)] += usize::from(copied && want != others);
                     let mut got = vec![0.0; b.len()];
                     b.expert_actions(method, &mut got).unwrap();
-                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                    assert_eq!(bits(&got), bits(&want), "{mode:?}, step {k}");
+                    let bits: Vec<u64> = got.iter().map(|x| x.to_bits()).collect();
+                    assert_eq!(bits, want, "{mode:?}, step {k}");
                     // The expert steers three of the five, so the states follow its decisions.
                     actions[..3].copy_from_slice(&got[..3]);
                 }
                 buf.step(&mut b, &actions).unwrap();
             }
-            assert!(ahead * 10 >= asked * 6, "{mode:?}: {ahead} of {asked} computed ahead");
+            assert!(ahead * 2 >= asked, "{mode:?}: {ahead} of {asked} computed ahead");
             assert!(ahead < asked, "{mode:?}: some were computed in a pass of their own");
+            assert!(told_apart.iter().all(|&t| t > 0), "{mode:?}: {told_apart:?} told apart");
+        }
+    }
+
+    /// A loop asking for the expert's decisions before every other step gets none computed
+    /// ahead (which it would not use), and one asking before every step gets them from the
+    /// third call on.
+    #[test]
+    fn decisions_are_computed_ahead_only_for_a_loop_that_asks_every_step() {
+        for every in [1, 2] {
+            let mut b = batch(3, 0, Autoreset::SameStep);
+            let mut buf = Buffers::for_batch(&b);
+            b.reset(&[Some(1), Some(2), Some(3)], None, &mut buf.obs).unwrap();
+            let mut out = vec![0.0; b.len()];
+            for k in 0..12 {
+                if k % every == 0 {
+                    let want = every == 1 && k >= 2;
+                    assert_eq!(b.ready == Some(Method::ColregApf), want, "every {every}, step {k}");
+                    b.expert_actions(Method::ColregApf, &mut out).unwrap();
+                }
+                buf.step(&mut b, &[0.1, -0.2, 0.3]).unwrap();
+            }
         }
     }
 }
