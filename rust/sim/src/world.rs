@@ -761,10 +761,16 @@ impl World {
     /// track: nothing reads a stopped target's current, and its velocity reads as zero).
     fn track_active(&mut self, banks: bool) {
         for k in 0..=self.targets.len() {
-            if k == 0 || self.targets[k - 1].active {
+            if self.under_way(k) {
                 self.track(k, banks);
             }
         }
+    }
+
+    /// Whether vessel `k` (the ASV, then the target ships) still moves: the ASV always, a
+    /// target ship until it stops.
+    fn under_way(&self, k: usize) -> bool {
+        k == 0 || self.targets[k - 1].active
     }
 
     /// Frame and nearest bank points of the ASV at the end of the last control period.
@@ -776,12 +782,13 @@ impl World {
     fn physics_step(&mut self, last: bool) {
         let dt = self.sim.dt;
         for k in 0..=self.targets.len() {
+            if !self.under_way(k) {
+                continue;
+            }
             let vessel = if k == 0 {
                 &mut self.asv
-            } else if self.targets[k - 1].active {
-                &mut self.targets[k - 1].vessel
             } else {
-                continue;
+                &mut self.targets[k - 1].vessel
             };
             vessel.step(dt, self.currents[k]);
             self.track(k, last);

@@ -371,7 +371,7 @@ impl Vessel {
                     delta,
                     surge: self.speed,
                 };
-                let velocity = self.ground_velocity(current);
+                let velocity = self.state.ground_velocity_on(bearing, current);
                 let next = rk4_from(m, &self.state, &input, current, dt, velocity);
                 (next, Bearing::of(next.psi))
             }
