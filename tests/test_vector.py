@@ -14,7 +14,7 @@ import pytest
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 import asv_gym
-from asv_gym.vector import RiverVectorEnv
+from asv_gym.vector import RiverVectorEnv, merge_infos
 
 SETTINGS: dict[str, Any] = {"max_steps": 60, "static_obstacles": [1, 3], "targets": [1, 2]}
 
@@ -28,8 +28,34 @@ def random_actions(rng: np.random.Generator, n: int) -> np.ndarray:
     return rng.uniform(-1.2, 1.2, (n, 1)).astype(np.float32)
 
 
+def assert_same_infos(a: Any, b: Any, path: str = "infos") -> None:
+    """``a`` and ``b`` are the same infos: the same keys in the same order, arrays of the same
+    dtype and shape with the same entries (NaN equal to NaN), values of the same type."""
+    if isinstance(b, dict):
+        assert isinstance(a, dict) and list(a) == list(b), f"{path}: keys {list(a)} against {list(b)}"
+        for key in b:
+            assert_same_infos(a[key], b[key], f"{path}[{key!r}]")
+    elif isinstance(b, np.ndarray):
+        assert isinstance(a, np.ndarray) and (a.dtype, a.shape) == (b.dtype, b.shape), (
+            f"{path}: {a!r} against {b!r}"
+        )
+        if b.dtype == object:
+            for k, (x, y) in enumerate(zip(a, b, strict=True)):
+                assert_same_infos(x, y, f"{path}[{k}]")
+        else:
+            np.testing.assert_array_equal(a, b, err_msg=path)
+    elif isinstance(b, list):
+        assert isinstance(a, list) and len(a) == len(b), f"{path}: {a!r} against {b!r}"
+        for k, (x, y) in enumerate(zip(a, b, strict=True)):
+            assert_same_infos(x, y, f"{path}[{k}]")
+    else:
+        both_nan = isinstance(a, float) and isinstance(b, float) and np.isnan(a) and np.isnan(b)
+        assert type(a) is type(b) and (a == b or both_nan), f"{path}: {a!r} against {b!r}"
+
+
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
 def test_vector_env_equals_sync_vector_env_bit_for_bit(mode: AutoresetMode) -> None:
+    """Observations, rewards, flags and every info, through episode ends and a partial reset."""
     n = 4
     native = gym.make_vec("asv_gym/River-v0", num_envs=n, autoreset_mode=mode, **SETTINGS)
     assert isinstance(native, RiverVectorEnv)
@@ -42,25 +68,111 @@ def test_vector_env_equals_sync_vector_env_bit_for_bit(mode: AutoresetMode) -> N
     np.testing.assert_array_equal(a, b)
     rng = np.random.default_rng(0)
     episodes = 0
-    for _ in range(200):
+    done = np.zeros(n, dtype=np.bool_)
+    partial = False
+    for step in range(200):
+        if step >= 100 and done.any() and not partial:
+            # Reset the environments due a reset on the next step, and one more.
+            mask = done | (np.arange(n) == int(np.argmin(done)))
+            partial = True
+            (a, ia), (b, ib) = (
+                native.reset(options={"reset_mask": mask}),
+                sync.reset(options={"reset_mask": mask}),
+            )
+            np.testing.assert_array_equal(a, b)
+            assert_same_infos(ia, ib)
         actions = random_actions(rng, n)
         ra, rb = native.step(actions), sync.step(actions)
         for x, y in zip(ra[:4], rb[:4], strict=True):
             np.testing.assert_array_equal(x, y)
         assert ra[1].dtype == rb[1].dtype and ra[2].dtype == np.bool_
+        assert_same_infos(ra[4], rb[4])
         done = ra[2] | ra[3]
         episodes += int(done.sum())
-        if mode == AutoresetMode.SAME_STEP and done.any():
-            for i in np.flatnonzero(done):
-                np.testing.assert_array_equal(ra[4]["final_obs"][i], rb[4]["final_obs"][i])
-                assert ra[4]["_final_obs"][i] and rb[4]["_final_obs"][i]
-                assert row(ra[4]["final_info"]["episode_metrics"], i) == row(
-                    rb[4]["final_info"]["episode_metrics"], i
-                )
-        elif done.any():
-            for i in np.flatnonzero(done):
-                assert row(ra[4]["episode_metrics"], i) == row(rb[4]["episode_metrics"], i)
     assert episodes >= 8, "the run must cross several resets"
+    assert partial, "the run must reset environments whose episode just ended"
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_infos_equal_sync_when_every_episode_ends_on_one_step(mode: AutoresetMode) -> None:
+    """Every environment truncated on the same step: no environment reports ``reward_terms``
+    then (``SAME_STEP``) or on the step after (``NEXT_STEP``), and the infos' keys come in the
+    order of the first environment's; and a full reset straight after such a step."""
+    n, steps = 3, 4
+    native = RiverVectorEnv(n, autoreset_mode=mode, max_steps=steps)
+    sync = SyncVectorEnv(
+        [lambda: gym.make("asv_gym/River-v0", max_steps=steps) for _ in range(n)], autoreset_mode=mode
+    )
+    native.reset(seed=5)
+    sync.reset(seed=5)
+    seen = set()
+    together = 0
+    for _ in range(3 * steps):
+        ra, rb = native.step(np.zeros((n, 1), np.float32)), sync.step(np.zeros((n, 1), np.float32))
+        np.testing.assert_array_equal(ra[0], rb[0])
+        assert_same_infos(ra[4], rb[4])
+        seen.add(tuple(ra[4]))
+        together += int((ra[2] | ra[3]).all())
+        if (ra[2] | ra[3]).all() and together == 2:
+            # A full reset straight after: nothing is left due a reset.
+            np.testing.assert_array_equal(native.reset(seed=9)[0], sync.reset(seed=9)[0])
+    assert seen == (
+        {
+            ("reward_terms", "_reward_terms"),
+            (),
+            (
+                "reward_terms",
+                "_reward_terms",
+                "episode_metrics",
+                "_episode_metrics",
+                "is_success",
+                "_is_success",
+            ),
+        }
+        if mode == AutoresetMode.NEXT_STEP
+        else {("reward_terms", "_reward_terms"), ("final_obs", "_final_obs", "final_info", "_final_info")}
+    )
+
+
+def test_merged_infos_are_what_gymnasium_merges() -> None:
+    """``merge_infos`` against ``VectorEnv._add_info`` called environment by environment, on infos
+    whose first value sets an array's dtype for the others (a None before a float, a float before
+    a None, a NumPy scalar, a bool), strings, lists, arrays, nested dicts, ``final_obs``, and
+    keys that only some environments report."""
+    n = 6
+    entries: list[tuple[int, dict[str, Any]]] = [
+        (1, {"a": None, "b": 1.5, "c": "x", "d": {"e": 1, "f": [1, {"g": 2}]}, "final_obs": np.ones(2)}),
+        (
+            2,
+            {
+                "a": 2.0,
+                "b": None,
+                "c": "y",
+                "d": {"e": 2, "f": []},
+                "h": np.float32(3.5),
+                "final_obs": np.zeros(2),
+            },
+        ),
+        (
+            4,
+            {
+                "b": 2.5,
+                "d": {"e": 3},
+                "h": np.float32(4.5),
+                "i": True,
+                "j": np.arange(3.0),
+                "k": np.bool_(True),
+            },
+        ),
+        (5, {"i": False, "j": np.ones(3), "a": 1.0, "k": np.bool_(False), "final_obs": np.full(2, 3.0)}),
+    ]
+    reference = SyncVectorEnv([lambda: gym.make("asv_gym/River-v0", max_steps=2)] * 1)
+    reference.num_envs = n
+    expected: dict[str, Any] = {}
+    for i, info in entries:
+        expected = reference._add_info(expected, info, i)
+    assert_same_infos(merge_infos(n, entries), expected)
+    assert merge_infos(n, []) == {}
 
 
 def test_discrete_vector_env_equals_sync() -> None:
@@ -95,7 +207,7 @@ def trajectory_digest(threads: int, expert: str | None = None) -> str:
     act = f"env.expert_actions({expert!r})" if expert else "rng.uniform(-1, 1, (16, 1)).astype(np.float32)"
     code = (
         "import hashlib, numpy as np\n"
-        "from asv_gym.vector import RiverVectorEnv\n"
+        "from asv_gym.vector import RiverVectorEnv, merge_infos\n"
         "env = RiverVectorEnv(16, max_steps=50)\n"
         "h = hashlib.sha256(env.reset(seed=3)[0].tobytes())\n"
         "rng = np.random.default_rng(0)\n"
@@ -163,3 +275,15 @@ def test_bad_actions_raise() -> None:
         env.step(np.array([["a"], ["b"]]))
     with pytest.raises(ValueError, match="num_envs"):
         RiverVectorEnv(0)
+
+
+@pytest.mark.parametrize("name", ["NEXT_STEP", "NextStep", "SAME_STEP", "SameStep"])
+def test_autoreset_mode_is_taken_by_name_or_value(name: str) -> None:
+    expected = AutoresetMode.NEXT_STEP if name.lower().startswith("next") else AutoresetMode.SAME_STEP
+    assert RiverVectorEnv(1, autoreset_mode=name).metadata["autoreset_mode"] == expected
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.DISABLED, "Disabled", "next-step", ["NextStep"], None, 1])
+def test_bad_autoreset_modes_raise_naming_the_field(mode: Any) -> None:
+    with pytest.raises(ValueError, match="autoreset_mode"):
+        RiverVectorEnv(1, autoreset_mode=mode)

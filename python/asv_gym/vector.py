@@ -13,8 +13,11 @@ with the same seeds (tested bit for bit), in both of Gymnasium's autoreset modes
 
 ``reset(seed=s)`` seeds environment ``i`` with ``s + i`` (a list gives one seed per environment);
 ``reset(options={"reset_mask": mask})`` resets only the environments where ``mask`` is true.
-Infos are dicts of arrays with ``_key`` masks, per Gymnasium's conventions: ``reward_terms`` every
-step, and for environments whose episode ended ``episode_metrics`` and ``is_success``.
+Infos are those a ``SyncVectorEnv`` returns, key for key (tested): dicts of arrays with ``_key``
+masks, per Gymnasium's conventions. ``reward_terms`` holds the terms of every environment that
+stepped (masked out, and zero, for one the step reset under ``NEXT_STEP`` and for one whose
+episode ended under ``SAME_STEP``, whose terms are in ``final_info``); for environments whose
+episode ended, ``episode_metrics`` and ``is_success``.
 """
 
 from __future__ import annotations
@@ -50,7 +53,8 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         num_envs: number of environments.
         scenario, render_mode, discrete_actions, render_size, render_view_m, **settings: as for
             :class:`asv_gym.RiverEnv`; ``render()`` returns a frame per environment.
-        autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default) or ``SAME_STEP`` (or their names).
+        autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default) or ``SAME_STEP``, or the name or
+            value of either (``"NEXT_STEP"`` or ``"NextStep"``).
         copy: return fresh arrays from ``reset``/``step`` (default); ``False`` returns the
             environment's own buffers, which the next call overwrites.
         reward_terms: report ``infos["reward_terms"]`` every step (default); ``False`` skips it.
@@ -79,14 +83,18 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
                 f"invalid `max_episode_steps` = {max_episode_steps!r}: RiverVectorEnv truncates episodes "
                 "by its own `max_steps` setting; pass max_steps= instead"
             )
-        try:
-            mode = AutoresetMode(autoreset_mode)
-        except ValueError:
+        modes = {AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP}
+        names = {m.name: m for m in modes} | {m.value: m for m in modes}
+        mode: AutoresetMode | None = None
+        if isinstance(autoreset_mode, AutoresetMode):
+            mode = autoreset_mode if autoreset_mode in modes else None
+        elif isinstance(autoreset_mode, str):
+            mode = names.get(autoreset_mode)
+        if mode is None:
             raise ValueError(
-                f"invalid `autoreset_mode` = {autoreset_mode!r}: expected NEXT_STEP or SAME_STEP"
-            ) from None
-        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
-            raise ValueError(f"invalid `autoreset_mode` = {mode}: expected NEXT_STEP or SAME_STEP")
+                f"invalid `autoreset_mode` = {autoreset_mode!r}: expected AutoresetMode.NEXT_STEP or "
+                f"SAME_STEP, or one of their names or values {sorted(names)}"
+            )
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or not 1 <= num_envs <= _core.MAX_ENVS:
             raise ValueError(
                 f"invalid `num_envs` = {num_envs!r}: expected an integer from 1 to {_core.MAX_ENVS}"
@@ -124,6 +132,8 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._truncated = np.zeros(num_envs, dtype=np.bool_)
         self._terms = np.zeros((num_envs, len(REWARD_TERMS)), dtype=np.float64)
         self._actions = np.zeros(num_envs, dtype=np.float64)
+        # NEXT_STEP: the environments the next step resets (their episode ended on the last).
+        self._resetting = np.zeros(num_envs, dtype=np.bool_)
         self._seeded = False
 
     # -- the Gymnasium API -------------------------------------------------------------------------
@@ -155,6 +165,10 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
                 raise ValueError(f"invalid `reset_mask`: expected a bool array of shape ({self.num_envs},)")
             mask = np.ascontiguousarray(mask)
         self._batch.reset(seeds, self._obs, mask)
+        if mask is None:
+            self._resetting[:] = False
+        else:
+            self._resetting[mask] = False
         return self._out(self._obs), {}
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
@@ -169,6 +183,7 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             self._terms,
         )
         infos = self._infos()
+        np.logical_or(self._terminated, self._truncated, out=self._resetting)
         return (
             self._out(self._obs),
             self._out(self._rewards),
@@ -238,32 +253,81 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         refuse_pickle(type(self).__name__)
 
     def _infos(self) -> dict[str, Any]:
-        infos: dict[str, Any] = {}
-        if self.reward_terms:
-            every = np.ones(self.num_envs, dtype=np.bool_)
-            terms: dict[str, Any] = {}
-            for k, name in enumerate(REWARD_TERMS):
-                terms[name] = self._terms[:, k].copy()
-                terms[f"_{name}"] = every.copy()
-            infos = {"reward_terms": terms, "_reward_terms": every}
-        ended = np.flatnonzero(self._terminated | self._truncated)
-        same_step = self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
-        for i in ended:
-            metrics = self.final_metrics(int(i))
-            env_info: dict[str, Any] = {
-                "reward_terms": {name: float(self._terms[i, k]) for k, name in enumerate(REWARD_TERMS)},
-                "episode_metrics": metrics,
-                "is_success": metrics is not None and metrics["is_success"],
-            }
-            if same_step:
-                infos = self._add_info(
-                    infos, {"final_obs": self._final_obs[i].copy(), "final_info": env_info}, int(i)
-                )
+        """This step's infos exactly as a ``SyncVectorEnv`` of ``River-v0`` merges them: the same
+        keys in the same order, dtypes and masks. ``reward_terms`` is built from the batch's
+        columns; only the environments whose episode ended go through the per-environment merge."""
+        ended = self._terminated | self._truncated
+        if self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP:
+            # An ending environment reports its step in final_info; its own info is the reset's.
+            stepped = ~ended
+            entries = [
+                (int(i), {"final_obs": self._final_obs[i].copy(), "final_info": self._env_info(i)})
+                for i in np.flatnonzero(ended)
+            ]
+        else:
+            # An environment reset by this step reports nothing; an ending one adds its metrics.
+            stepped = ~self._resetting
+            entries = [(int(i), self._env_info(i, terms=False)) for i in np.flatnonzero(ended)]
+        merged = merge_infos(self.num_envs, entries)
+        if not self.reward_terms or not stepped.any():
+            return merged
+        terms = {}
+        for k, name in enumerate(REWARD_TERMS):
+            terms[name] = np.where(stepped, self._terms[:, k], 0.0)
+            terms[f"_{name}"] = stepped.copy()
+        infos = {"reward_terms": terms, "_reward_terms": stepped.copy()}
+        if entries and entries[0][0] < int(np.argmax(stepped)):
+            # The first environment to report ended: its keys come first.
+            return merged | infos
+        return infos | merged
+
+    def _env_info(self, i: np.integer[Any] | int, terms: bool = True) -> dict[str, Any]:
+        """The info ``River-v0`` returns for environment ``i``'s step that ended its episode
+        (without its ``reward_terms`` when ``terms`` is false)."""
+        metrics = self.final_metrics(int(i))
+        info: dict[str, Any] = {}
+        if terms:
+            info["reward_terms"] = {name: float(self._terms[i, k]) for k, name in enumerate(REWARD_TERMS)}
+        info["episode_metrics"] = metrics
+        info["is_success"] = metrics is not None and metrics["is_success"]
+        return info
+
+
+def merge_infos(num_envs: int, entries: list[tuple[int, dict[str, Any]]]) -> dict[str, Any]:
+    """What successive calls of Gymnasium's ``VectorEnv._add_info(infos, info, i)`` make of
+    ``entries`` (environment index, its info), in order: each key an array over the environments
+    with a ``_key`` mask, a dict merged key by key, ``final_obs`` an object array; a value's array
+    takes the dtype of the first environment's value. Key by key rather than environment by
+    environment, so that each array and mask is made once."""
+    values: dict[str, list[tuple[int, Any]]] = {}
+    for i, info in entries:
+        for key, value in info.items():
+            values.setdefault(key, []).append((i, value))
+    infos: dict[str, Any] = {}
+    for key, pairs in values.items():
+        first = pairs[0][1]
+        array: Any
+        if key != "final_obs" and isinstance(first, dict):
+            array = merge_infos(num_envs, pairs)
+        else:
+            if key == "final_obs":
+                array = np.full(num_envs, fill_value=None, dtype=object)
+            elif type(first) in (int, float, bool) or issubclass(type(first), np.number):
+                array = np.zeros(num_envs, dtype=type(first))
+            elif isinstance(first, np.ndarray):
+                array = np.zeros((num_envs, *first.shape), dtype=first.dtype)
             else:
-                infos = self._add_info(
-                    infos, {"episode_metrics": metrics, "is_success": env_info["is_success"]}, int(i)
-                )
-        return infos
+                array = np.full(num_envs, fill_value=None, dtype=object)
+            kind = type(first)
+            if array.dtype != object and all(type(v) is kind for _, v in pairs):
+                array[[i for i, _ in pairs]] = [v for _, v in pairs]
+            else:
+                for i, value in pairs:
+                    array[i] = value
+        mask = np.zeros(num_envs, dtype=np.bool_)
+        mask[[i for i, _ in pairs]] = True
+        infos[key], infos[f"_{key}"] = array, mask
+    return infos
 
 
 def make_discrete_vector(num_envs: int = 1, **kwargs: Any) -> RiverVectorEnv:
