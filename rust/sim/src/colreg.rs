@@ -324,9 +324,18 @@ impl EncounterRecord {
     }
 
     /// Updates the record with the state at time `t`; `in_influence` tells whether the
-    /// planner's field acts on the ASV from this obstacle now.
-    pub fn update(&mut self, t: f64, own: &Seen, ob: &Seen, in_influence: bool) {
-        self.in_influence = in_influence;
+    /// planner's field acts on the ASV from this obstacle now. It is asked only where its answer
+    /// counts: while the encounter is undecided or the range not yet entered, and when `settle`
+    /// marks an instant whose [`EncounterRecord::in_influence`] is read afterwards (the world's
+    /// last physics step of a control period, or the one that ended the episode); otherwise
+    /// that field keeps its last answer. `ob.frame` is read only while the encounter is
+    /// undecided.
+    pub fn update(&mut self, t: f64, own: &Seen, ob: &Seen, settle: bool, in_influence: impl FnOnce() -> bool) {
+        let asked = settle || self.decided_at.is_none() || self.entered_at.is_none();
+        let in_influence = asked && in_influence();
+        if asked {
+            self.in_influence = in_influence;
+        }
         if self.decided_at.is_none() && (in_influence || meeting_soon(own, ob)) {
             self.encounter = Some(
                 classify_in_river(own, ob)
@@ -560,7 +569,8 @@ mod tests {
                 t,
                 &seen(own, Vec2::new(1.0, 0.0)),
                 &seen(Vec2::new(50.0, 6.0), Vec2::ZERO),
-                false,
+                true,
+                || false,
             );
         }
         assert_eq!(rec.evaded_to(), Side::Starboard);
@@ -582,7 +592,8 @@ mod tests {
                 t,
                 &seen(own, Vec2::new(1.0, 0.0)),
                 &seen(Vec2::new(50.0, -6.0), Vec2::ZERO),
-                inside,
+                true,
+                || inside,
             );
             if t < 30.0 {
                 assert_eq!(rec.decided_at, None, "t = {t}");
@@ -591,5 +602,48 @@ mod tests {
         assert_eq!(rec.decided_at, Some(30.0));
         assert_eq!(rec.encounter_type(), Encounter::Static);
         assert_eq!(rec.evaded_to(), Side::Port);
+    }
+
+    #[test]
+    fn the_influence_range_is_asked_at_every_instant_a_record_hangs_on_it() {
+        // On a straight reach along x: decided at once (closing along the channel within the
+        // horizon, tracks overlapping), entering the influence range at t = 33 and leaving it at
+        // t = 47, with `settle` only every tenth instant.
+        let framed = |position: Vec2, velocity: Vec2| Seen {
+            frame: Some(Frame {
+                s: position.x,
+                offset: position.y,
+                tangent_heading: 0.0,
+                tangent: Vec2::X,
+                half_left: 100.0,
+                half_right: 100.0,
+            }),
+            ..seen(position, velocity)
+        };
+        let mut rec = EncounterRecord::default();
+        let (mut asked, mut kept) = (Vec::new(), false);
+        for k in 0..60 {
+            let t = k as f64;
+            let inside = (33.0..47.0).contains(&t);
+            if k % 10 == 0 || k <= 33 {
+                kept = inside;
+            }
+            rec.update(
+                t,
+                &framed(Vec2::new(t, 0.0), Vec2::new(1.0, 0.0)),
+                &framed(Vec2::new(80.0, 6.0), Vec2::ZERO),
+                k % 10 == 0,
+                || {
+                    asked.push(k);
+                    inside
+                },
+            );
+            assert_eq!(rec.in_influence, kept, "t = {t}");
+        }
+        assert_eq!(rec.decided_at, Some(0.0));
+        assert_eq!(rec.entered_at, Some(33.0));
+        // Until the entry every instant, then only the settling ones.
+        let expected: Vec<i32> = (0..=33).chain([40, 50]).collect();
+        assert_eq!(asked, expected);
     }
 }

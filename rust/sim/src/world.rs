@@ -310,8 +310,8 @@ pub struct World {
     end: Option<EndReason>,
     events: Vec<Event>,
     records: Vec<EncounterRecord>,
-    /// River frame of each static obstacle (computed once).
-    obstacle_frames: Vec<Frame>,
+    /// Each static obstacle as the COLREGs analysis sees it (computed once an episode).
+    obstacle_seen: Vec<Seen>,
     /// What a target ship's planner sees, rebuilt each control period in this reused buffer.
     target_views: Vec<ObstacleView>,
     /// Kept only when [`SimParams::record`] asks (boxed: a step without it reads only the tag).
@@ -359,7 +359,7 @@ impl World {
             end: None,
             events: Vec::new(),
             records: Vec::new(),
-            obstacle_frames: Vec::new(),
+            obstacle_seen: Vec::new(),
             target_views: Vec::new(),
             trajectory: None,
         }
@@ -379,7 +379,7 @@ impl World {
         reserve_total(&mut self.bank_clearance, vessels);
         reserve_total(&mut self.events, Self::event_room(obstacles, targets));
         reserve_total(&mut self.records, things);
-        reserve_total(&mut self.obstacle_frames, obstacles);
+        reserve_total(&mut self.obstacle_seen, obstacles);
         // A target sees the obstacles, the other targets and the ASV.
         reserve_total(&mut self.target_views, things);
     }
@@ -426,15 +426,20 @@ impl World {
         self.events.clear();
         refill(&mut self.records, things, EncounterRecord::new(planner.d_0));
         self.target_views.clear();
-        self.obstacle_frames.clear();
-        self.obstacle_frames
-            .extend(self.obstacles.iter().map(|o| self.river.frame(o.position)));
+        self.obstacle_seen.clear();
         // A static obstacle leaving too little water to starboard of the ASV's direction of travel
         // (downstream: the right bank) for its hull plus d_0 blocks the starboard passage.
         let need = 2.0 * self.asv.radius + self.planner.d_0;
-        for (k, f) in self.obstacle_frames.iter().enumerate() {
-            let r = self.obstacles[k].radius;
-            self.records[k].starboard_blocked = f.offset - r + f.half_right < need;
+        for (k, o) in self.obstacles.iter().enumerate() {
+            let f = self.river.frame(o.position);
+            self.records[k].starboard_blocked = f.offset - o.radius + f.half_right < need;
+            self.obstacle_seen.push(Seen {
+                position: o.position,
+                velocity: Vec2::ZERO,
+                heading: 0.0,
+                radius: o.radius,
+                frame: self.on_reach(f),
+            });
         }
         for k in 0..=self.targets.len() {
             self.track(k, true);
@@ -445,7 +450,7 @@ impl World {
                 ..Trajectory::default()
             })
         });
-        self.update_records();
+        self.update_records(true);
         self.record();
         Ok(())
     }
@@ -663,15 +668,20 @@ impl World {
         }
     }
 
-    /// Target ship `i` as the COLREGs analysis sees it now.
-    fn target_seen(&self, i: usize) -> Seen {
+    /// Target ship `i` as the COLREGs analysis sees it now (without its river frame unless
+    /// `framed`).
+    fn target_seen(&self, i: usize, framed: bool) -> Seen {
         let v = &self.targets[i].vessel;
         Seen {
             position: v.state.position(),
             velocity: self.target_velocity(i),
             heading: v.state.psi,
             radius: v.radius,
-            frame: self.on_reach(self.probes[i + 1].frame),
+            frame: if framed {
+                self.on_reach(self.probes[i + 1].frame)
+            } else {
+                None
+            },
         }
     }
 
@@ -688,7 +698,7 @@ impl World {
                 continue;
             }
             if self.targets[i].conduct == Conduct::KeepsRules {
-                let me = self.target_seen(i);
+                let me = self.target_seen(i, true);
                 self.targets[i].update_engagement(&me, &asv);
             }
             let t = self.targets[i];
@@ -795,7 +805,7 @@ impl World {
         }
         self.time += dt;
         self.check_events();
-        self.update_records();
+        self.update_records(last || self.end.is_some());
         self.record();
     }
 
@@ -881,33 +891,33 @@ impl World {
         }
     }
 
-    fn update_records(&mut self) {
+    /// Updates every encounter record with this physics step; `settle` marks the step whose
+    /// record values are read afterwards (see [`EncounterRecord::update`]).
+    fn update_records(&mut self, settle: bool) {
         let own = self.asv_seen();
         let n_obs = self.obstacles.len();
-        for k in 0..self.records.len() {
-            let ob = if k < n_obs {
-                let o = &self.obstacles[k];
-                Seen {
-                    position: o.position,
-                    velocity: Vec2::ZERO,
-                    heading: 0.0,
-                    radius: o.radius,
-                    frame: self.on_reach(self.obstacle_frames[k]),
-                }
-            } else if self.targets[k - n_obs].gone {
-                // Judged on the approaches made while it was on the reach.
-                continue;
-            } else {
-                self.target_seen(k - n_obs)
-            };
+        let inside = |ob: &Seen| {
             let view = ObstacleView {
                 position: ob.position,
                 velocity: ob.velocity,
                 radius: ob.radius,
                 starboard_blocked: false,
             };
-            let inside = in_dynamic_influence(&self.planner, own.position, own.velocity, own.radius, &view);
-            self.records[k].update(self.time, &own, &ob, inside);
+            in_dynamic_influence(&self.planner, own.position, own.velocity, own.radius, &view)
+        };
+        for k in 0..self.records.len() {
+            if k < n_obs {
+                let ob = &self.obstacle_seen[k];
+                self.records[k].update(self.time, &own, ob, settle, || inside(ob));
+                continue;
+            }
+            let i = k - n_obs;
+            if self.targets[i].gone {
+                // Judged on the approaches made while it was on the reach.
+                continue;
+            }
+            let ob = self.target_seen(i, self.records[k].decided_at.is_none());
+            self.records[k].update(self.time, &own, &ob, settle, || inside(&ob));
         }
     }
 

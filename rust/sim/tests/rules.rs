@@ -5,7 +5,8 @@
 
 use asv_sim::colreg::{Encounter, Fault, Side, classify};
 use asv_sim::env::{EncounterOutcome, Episodes, OWN_SLOTS, RewardTerms, Task, TaskConfig};
-use asv_sim::planner::Method;
+use asv_sim::geom::Vec2;
+use asv_sim::planner::{Method, ObstacleView, in_dynamic_influence};
 use asv_sim::river::Frame;
 use asv_sim::scenario::{RandomParams, Scenario};
 use asv_sim::world::{EndReason, World};
@@ -791,4 +792,104 @@ fn passes_port_to_port_and_clear(method: Method) {
     assert_eq!(world.end(), Some(EndReason::TimeLimit), "{e:?}");
     assert_eq!(e.encounter, Encounter::Overtaken);
     assert!(e.min_distance >= 5.0, "{e:?}");
+}
+
+/// What a record keeps of the latest instant (whether the other is within the planner's range,
+/// the gap between the hulls), which the world works out within a control period only where a
+/// decision hangs on it, is that of the state at the end of every control period and at an
+/// episode's end mid-period: through episodes of the random family, steered by the expert and
+/// held straight (which runs aground or into things at a bend, mid-period).
+#[test]
+fn a_records_latest_values_are_those_of_the_end_of_each_control_period() {
+    let episodes = Episodes::random(RandomParams::default()).unwrap();
+    let mut task = Task::new(TaskConfig::default(), episodes, 7).unwrap();
+    let (mut checked, mut inside, mut decided, mut mid_period) = (0, 0, 0, 0);
+    for episode in 0..40 {
+        task.reset(Some(episode)).unwrap();
+        while !task.done() {
+            let action = if episode % 2 == 0 {
+                task.expert_action(Method::ColregApf)
+            } else {
+                0.0
+            };
+            task.step(action).unwrap();
+            let w = task.world();
+            let (asv, n_obs) = (w.asv(), w.obstacles().len());
+            for (k, rec) in w.records().iter().enumerate() {
+                let (position, velocity, radius) = if k < n_obs {
+                    let o = w.obstacles()[k];
+                    (o.position, Vec2::ZERO, o.radius)
+                } else {
+                    let t = &w.targets()[k - n_obs];
+                    if t.gone {
+                        continue;
+                    }
+                    (t.vessel.state.position(), w.target_velocity(k - n_obs), t.vessel.radius)
+                };
+                let view = ObstacleView {
+                    position,
+                    velocity,
+                    radius,
+                    starboard_blocked: false,
+                };
+                let p = asv.state.position();
+                let want = in_dynamic_influence(w.planner_params(), p, w.asv_velocity(), asv.radius, &view);
+                let at = format!("episode {episode}, t = {}, record {k}", w.time());
+                assert_eq!(rec.in_influence, want, "{at}");
+                let gap = (position - p).length() - asv.radius - radius;
+                assert_eq!(rec.gap.to_bits(), gap.to_bits(), "{at}");
+                checked += 1;
+                inside += usize::from(want);
+                decided += usize::from(rec.decided_at.is_some());
+            }
+        }
+        let periods = task.world().time() / task.world().sim().control_dt;
+        mid_period += usize::from((periods - periods.round()).abs() > 1e-6);
+    }
+    assert!(
+        inside >= 100 && decided >= 1000 && checked > 2 * inside,
+        "{checked} {inside} {decided}"
+    );
+    assert!(mid_period >= 5, "{mid_period} episodes ended mid-period");
+}
+
+/// The same at an episode's end mid-period where the answer changed within that period: the
+/// ASV reaches the end of the reach in the control period in which a faster ship overtaking it
+/// close abeam reaches its CPA and stops closing (out of the planner's range from then on).
+#[test]
+fn a_record_ending_mid_period_keeps_the_values_of_the_episodes_last_instant() {
+    let mut flips = 0;
+    for k in 0..200 {
+        let spec = serde_json::json!({
+            "river": straight(),
+            "asv": {"station": 1300.0},
+            "targets": [{"station": 1180.0 + 0.02 * k as f64, "offset": -12.0, "lane_offset": -12.0,
+                         "speed": 4.0, "avoidance": "balance"}],
+        });
+        let mut world = scenario(spec).build().unwrap();
+        let mut before = false;
+        while world.end().is_none() {
+            before = world.records()[0].in_influence;
+            world.step(world.expert(Method::Balance).heading_command).unwrap();
+        }
+        assert_eq!(world.end(), Some(EndReason::EndOfReach), "k = {k}");
+        let t = &world.targets()[0];
+        let view = ObstacleView {
+            position: t.vessel.state.position(),
+            velocity: world.target_velocity(0),
+            radius: t.vessel.radius,
+            starboard_blocked: false,
+        };
+        let (asv, rec) = (world.asv(), world.records()[0]);
+        let now = in_dynamic_influence(
+            world.planner_params(),
+            asv.state.position(),
+            world.asv_velocity(),
+            asv.radius,
+            &view,
+        );
+        assert_eq!(rec.in_influence, now, "k = {k}");
+        flips += usize::from(now != before);
+    }
+    assert!(flips >= 1, "no episode's answer changed in its last period");
 }
