@@ -146,13 +146,31 @@ pub fn classify_in_river(own: &Seen, ob: &Seen) -> Option<Encounter> {
 /// channel than along it (a crossing), also: their stations and offsets, moving straight at
 /// their channel velocities, come within [`OVERLAP`] of each other within the horizon.
 pub fn meeting_soon(own: &Seen, ob: &Seen) -> bool {
-    let (Some(fo), Some(ft)) = (own.frame, ob.frame) else {
+    let (Some(fo), Some(ft)) = (&own.frame, &ob.frame) else {
         return false;
     };
-    let (u_own, c_own) = own.channel_velocity(&fo);
-    let (u_ob, c_ob) = ob.channel_velocity(&ft);
     let gap = ft.s - fo.s;
     let radii = own.radius + ob.radius;
+    // Too far apart along the channel to meet within the horizon whichever way they head, the
+    // test that settles most encounters while they are far off. Both tests below need
+    // `|gap| ≤ w·DECISION_HORIZON + radii + OVERLAP`, with `w` the along-channel closing speed or
+    // the river-frame relative speed, each at most `|v_own| + |v_ob| ≤ √(2(|v_own|² + |v_ob|²))`
+    // (the frames' axes are unit vectors); the factor `1 + 1e-9` covers their rounding, so this
+    // returns false only where they would.
+    let reach = (gap.abs() - radii - OVERLAP) / DECISION_HORIZON;
+    if reach > 0.0
+        && reach * reach > 2.0 * (own.velocity.length_squared() + ob.velocity.length_squared()) * (1.0 + 1e-9)
+    {
+        return false;
+    }
+    meets_within_horizon(own, fo, ob, ft, gap, radii)
+}
+
+/// The tests of [`meeting_soon`] for two vessels on the reach, in frames `fo` and `ft`, `gap`
+/// apart along the channel, their hulls' radii summing to `radii`.
+fn meets_within_horizon(own: &Seen, fo: &Frame, ob: &Seen, ft: &Frame, gap: f64, radii: f64) -> bool {
+    let (u_own, c_own) = own.channel_velocity(fo);
+    let (u_ob, c_ob) = ob.channel_velocity(ft);
     // Along-channel closing speed: positive when the along-channel gap shrinks.
     let closing = (u_own - u_ob) * gap.signum();
     let lateral = (ft.offset - fo.offset).abs() - radii;
@@ -645,5 +663,63 @@ mod tests {
         // Until the entry every instant, then only the settling ones.
         let expected: Vec<i32> = (0..=33).chain([40, 50]).collect();
         assert_eq!(asked, expected);
+    }
+
+    /// The far-off test of [`meeting_soon`] answers only where its full tests would: on random
+    /// pairs on the reach (speeds to 6 m/s, headings along the channel either way or anywhere,
+    /// the channel's direction differing between the two frames as in a bend, stations up to
+    /// 1.2 km apart), many of them meeting just inside the horizon.
+    #[test]
+    fn the_far_off_test_of_meeting_soon_agrees_with_its_full_tests() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
+        let (mut far, mut met, mut met_far) = (0, 0, 0);
+        for k in 0..200_000 {
+            let channel: f64 = rng.random_range(-3.0..3.0);
+            let vessel = |rng: &mut rand_pcg::Pcg64Mcg, s: f64, offset: f64| {
+                let tangent_heading = channel + if k % 2 == 0 { 0.0 } else { rng.random_range(-0.5..0.5) };
+                let along = if rng.random_bool(0.5) {
+                    0.0
+                } else {
+                    std::f64::consts::PI
+                };
+                let heading = tangent_heading
+                    + if k % 3 == 0 {
+                        rng.random_range(-3.2..3.2)
+                    } else {
+                        along + rng.random_range(-0.1..0.1)
+                    };
+                Seen {
+                    position: Vec2::new(s, offset),
+                    velocity: unit(heading) * rng.random_range(0.0..6.0),
+                    heading,
+                    radius: rng.random_range(0.5..10.0),
+                    frame: Some(Frame {
+                        s,
+                        offset,
+                        tangent_heading,
+                        tangent: unit(tangent_heading),
+                        half_left: 100.0,
+                        half_right: 100.0,
+                    }),
+                }
+            };
+            let (offset, s) = (rng.random_range(-60.0..60.0), rng.random_range(-1200.0..1200.0));
+            let own = vessel(&mut rng, 0.0, offset);
+            let offset = rng.random_range(-60.0..60.0);
+            let ob = vessel(&mut rng, s, offset);
+            let (fo, ft) = (own.frame.unwrap(), ob.frame.unwrap());
+            let (gap, radii) = (ft.s - fo.s, own.radius + ob.radius);
+            let full = meets_within_horizon(&own, &fo, &ob, &ft, gap, radii);
+            assert_eq!(meeting_soon(&own, &ob), full, "{own:?} {ob:?}");
+            // Beyond what the fastest of them could close alone: only the far-off test's bound
+            // (the sum of the speeds) allows meeting there.
+            let beyond =
+                gap.abs() - radii - OVERLAP > DECISION_HORIZON * own.velocity.length().max(ob.velocity.length());
+            far += usize::from(beyond);
+            met += usize::from(full);
+            met_far += usize::from(full && beyond);
+        }
+        assert!(far > 20_000 && met > 5_000 && met_far > 500, "{far} {met} {met_far}");
     }
 }
