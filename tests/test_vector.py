@@ -70,6 +70,7 @@ def test_vector_env_equals_sync_vector_env_bit_for_bit(mode: AutoresetMode) -> N
     episodes = 0
     done = np.zeros(n, dtype=np.bool_)
     partial = False
+    first_ends = 0
     for step in range(200):
         if step >= 100 and done.any() and not partial:
             # Reset the environments due a reset on the next step, and one more.
@@ -89,8 +90,10 @@ def test_vector_env_equals_sync_vector_env_bit_for_bit(mode: AutoresetMode) -> N
         assert_same_infos(ra[4], rb[4])
         done = ra[2] | ra[3]
         episodes += int(done.sum())
+        first_ends += int(done[0] and not done.all())
     assert episodes >= 8, "the run must cross several resets"
     assert partial, "the run must reset environments whose episode just ended"
+    assert first_ends >= 1, "the run must end the first environment's episode while others go on"
 
 
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
@@ -240,6 +243,8 @@ def test_reset_mask_resets_only_the_masked_envs() -> None:
     np.testing.assert_array_equal(again[~mask], obs[~mask])
     with pytest.raises(ValueError, match="reset_mask"):
         env.reset(options={"reset_mask": [1, 0, 1]})
+    with pytest.raises(ValueError, match="reset_mask"):
+        env.reset(options={"reset_mask": np.zeros(3, dtype=np.bool_)})
     with pytest.raises(ValueError, match="options"):
         env.reset(options={"colour": 1})
 

@@ -57,7 +57,8 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             value of either (``"NEXT_STEP"`` or ``"NextStep"``).
         copy: return fresh arrays from ``reset``/``step`` (default); ``False`` returns the
             environment's own buffers, which the next call overwrites.
-        reward_terms: report ``infos["reward_terms"]`` every step (default); ``False`` skips it.
+        reward_terms: report ``infos["reward_terms"]`` for the environments that stepped
+            (default; see the module docs); ``False`` leaves it out.
 
     Episodes are truncated by ``max_steps`` alone; ``max_episode_steps`` is refused, so that
     there is one truncation mechanism.
@@ -163,6 +164,8 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             mask = np.asarray(mask)
             if mask.shape != (self.num_envs,) or mask.dtype != np.bool_:
                 raise ValueError(f"invalid `reset_mask`: expected a bool array of shape ({self.num_envs},)")
+            if not mask.any():
+                raise ValueError("invalid `reset_mask`: no environment is marked for a reset")
             mask = np.ascontiguousarray(mask)
         self._batch.reset(seeds, self._obs, mask)
         if mask is None:
@@ -295,10 +298,12 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
 
 def merge_infos(num_envs: int, entries: list[tuple[int, dict[str, Any]]]) -> dict[str, Any]:
     """What successive calls of Gymnasium's ``VectorEnv._add_info(infos, info, i)`` make of
-    ``entries`` (environment index, its info), in order: each key an array over the environments
-    with a ``_key`` mask, a dict merged key by key, ``final_obs`` an object array; a value's array
-    takes the dtype of the first environment's value. Key by key rather than environment by
-    environment, so that each array and mask is made once."""
+    ``entries`` (environment index, its info), in order, for infos such as ``River-v0``'s whose
+    every key holds values of one kind across the environments (all dicts, or all values of one
+    shape): each key an array over the environments with a ``_key`` mask, a dict merged key by
+    key, ``final_obs`` an object array; a value's array takes the dtype of the first
+    environment's value. Key by key rather than environment by environment, so that each array
+    and mask is made once."""
     values: dict[str, list[tuple[int, Any]]] = {}
     for i, info in entries:
         for key, value in info.items():

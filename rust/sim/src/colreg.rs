@@ -291,7 +291,9 @@ pub struct EncounterRecord {
     /// For a static obstacle: too little water between it and the starboard bank for the hull
     /// plus `d_0`, so passing to port is the correct departure (Rule 2(b)). Set by the world.
     pub starboard_blocked: bool,
-    /// Whether the obstacle is within the planner's influence range now.
+    /// Whether the obstacle is within the planner's influence range: now, when the last update
+    /// settled (see [`EncounterRecord::update`]; the world settles on the last physics step of
+    /// each control period and on the one that ends the episode).
     pub in_influence: bool,
     /// The gap between the hulls now, m.
     pub gap: f64,
@@ -343,13 +345,13 @@ impl EncounterRecord {
 
     /// Updates the record with the state at time `t`; `in_influence` tells whether the
     /// planner's field acts on the ASV from this obstacle now. It is asked only where its answer
-    /// counts: while the encounter is undecided or the range not yet entered, and when `settle`
-    /// marks an instant whose [`EncounterRecord::in_influence`] is read afterwards (the world's
-    /// last physics step of a control period, or the one that ended the episode); otherwise
-    /// that field keeps its last answer. `ob.frame` is read only while the encounter is
-    /// undecided.
+    /// counts: until the range is first entered (entering decides the encounter), and when
+    /// `settle` marks an instant whose [`EncounterRecord::in_influence`] is read afterwards (the
+    /// world's last physics step of a control period, or the one that ended the episode);
+    /// otherwise that field keeps its last answer. `ob.frame` is read only while the encounter
+    /// is undecided.
     pub fn update(&mut self, t: f64, own: &Seen, ob: &Seen, settle: bool, in_influence: impl FnOnce() -> bool) {
-        let asked = settle || self.decided_at.is_none() || self.entered_at.is_none();
+        let asked = settle || self.entered_at.is_none();
         let in_influence = asked && in_influence();
         if asked {
             self.in_influence = in_influence;

@@ -889,7 +889,8 @@ fn a_record_ending_mid_period_keeps_the_values_of_the_episodes_last_instant() {
             &view,
         );
         assert_eq!(rec.in_influence, now, "k = {k}");
-        flips += usize::from(now != before);
+        let periods = world.time() / world.sim().control_dt;
+        flips += usize::from(now != before && (periods - periods.round()).abs() > 1e-6);
     }
-    assert!(flips >= 1, "no episode's answer changed in its last period");
+    assert!(flips >= 1, "no episode's answer changed in its last period, cut short");
 }
