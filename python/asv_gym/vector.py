@@ -309,6 +309,7 @@ def merge_infos(num_envs: int, entries: list[tuple[int, dict[str, Any]]]) -> dic
         for key, value in info.items():
             values.setdefault(key, []).append((i, value))
     infos: dict[str, Any] = {}
+    masks: dict[tuple[int, ...], np.ndarray] = {}
     for key, pairs in values.items():
         first = pairs[0][1]
         array: Any
@@ -323,15 +324,14 @@ def merge_infos(num_envs: int, entries: list[tuple[int, dict[str, Any]]]) -> dic
                 array = np.zeros((num_envs, *first.shape), dtype=first.dtype)
             else:
                 array = np.full(num_envs, fill_value=None, dtype=object)
-            kind = type(first)
-            if array.dtype != object and all(type(v) is kind for _, v in pairs):
-                array[[i for i, _ in pairs]] = [v for _, v in pairs]
-            else:
-                for i, value in pairs:
-                    array[i] = value
-        mask = np.zeros(num_envs, dtype=np.bool_)
-        mask[[i for i, _ in pairs]] = True
-        infos[key], infos[f"_{key}"] = array, mask
+            for i, value in pairs:
+                array[i] = value
+        # Keys that the same environments report share one mask, copied for each.
+        where = tuple(i for i, _ in pairs)
+        if where not in masks:
+            masks[where] = np.zeros(num_envs, dtype=np.bool_)
+            masks[where][list(where)] = True
+        infos[key], infos[f"_{key}"] = array, masks[where].copy()
     return infos
 
 
