@@ -304,17 +304,23 @@ def merge_infos(num_envs: int, entries: list[tuple[int, dict[str, Any]]]) -> dic
     key, ``final_obs`` an object array; a value's array takes the dtype of the first
     environment's value. Key by key rather than environment by environment, so that each array
     and mask is made once."""
-    values: dict[str, list[tuple[int, Any]]] = {}
+    # Per key, the environments that report it and their values, in lists of their own (a pair
+    # per value would be an object for the garbage collector to track).
+    columns: dict[str, tuple[list[int], list[Any]]] = {}
     for i, info in entries:
         for key, value in info.items():
-            values.setdefault(key, []).append((i, value))
+            column = columns.get(key)
+            if column is None:
+                column = columns[key] = ([], [])
+            column[0].append(i)
+            column[1].append(value)
     infos: dict[str, Any] = {}
     masks: dict[tuple[int, ...], np.ndarray] = {}
-    for key, pairs in values.items():
-        first = pairs[0][1]
+    for key, (where, values) in columns.items():
+        first = values[0]
         array: Any
         if key != "final_obs" and isinstance(first, dict):
-            array = merge_infos(num_envs, pairs)
+            array = merge_infos(num_envs, list(zip(where, values, strict=True)))
         else:
             if key == "final_obs":
                 array = np.full(num_envs, fill_value=None, dtype=object)
@@ -324,14 +330,14 @@ def merge_infos(num_envs: int, entries: list[tuple[int, dict[str, Any]]]) -> dic
                 array = np.zeros((num_envs, *first.shape), dtype=first.dtype)
             else:
                 array = np.full(num_envs, fill_value=None, dtype=object)
-            for i, value in pairs:
+            for i, value in zip(where, values, strict=True):
                 array[i] = value
         # Keys that the same environments report share one mask, copied for each.
-        where = tuple(i for i, _ in pairs)
-        if where not in masks:
-            masks[where] = np.zeros(num_envs, dtype=np.bool_)
-            masks[where][list(where)] = True
-        infos[key], infos[f"_{key}"] = array, masks[where].copy()
+        which = tuple(where)
+        if which not in masks:
+            masks[which] = np.zeros(num_envs, dtype=np.bool_)
+            masks[which][where] = True
+        infos[key], infos[f"_{key}"] = array, masks[which].copy()
     return infos
 
 
