@@ -169,7 +169,7 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             mask = np.ascontiguousarray(mask)
         self._batch.reset(seeds, self._obs, mask)
         if mask is None:
-            self._resetting[:] = False
+            self._resetting = np.zeros(self.num_envs, dtype=np.bool_)
         else:
             self._resetting[mask] = False
         return self._out(self._obs), {}
@@ -185,8 +185,9 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             self._final_obs,
             self._terms,
         )
-        infos = self._infos()
-        np.logical_or(self._terminated, self._truncated, out=self._resetting)
+        ended = self._terminated | self._truncated
+        infos = self._infos(ended)
+        self._resetting = ended
         return (
             self._out(self._obs),
             self._out(self._rewards),
@@ -255,11 +256,11 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     def __reduce__(self) -> NoReturn:
         refuse_pickle(type(self).__name__)
 
-    def _infos(self) -> dict[str, Any]:
+    def _infos(self, ended: np.ndarray) -> dict[str, Any]:
         """This step's infos exactly as a ``SyncVectorEnv`` of ``River-v0`` merges them: the same
-        keys in the same order, dtypes and masks. ``reward_terms`` is built from the batch's
-        columns; only the environments whose episode ended go through the per-environment merge."""
-        ended = self._terminated | self._truncated
+        keys in the same order, dtypes and masks (``ended``: the environments whose episode
+        ended). ``reward_terms`` is built from the batch's columns in a few NumPy calls; only the
+        environments whose episode ended go through the per-environment merge."""
         if self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP:
             # An ending environment reports its step in final_info; its own info is the reset's.
             stepped = ~ended
@@ -271,14 +272,19 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             # An environment reset by this step reports nothing; an ending one adds its metrics.
             stepped = ~self._resetting
             entries = [(int(i), self._env_info(i, terms=False)) for i in np.flatnonzero(ended)]
-        merged = merge_infos(self.num_envs, entries)
-        if not self.reward_terms or not stepped.any():
+        merged = merge_infos(self.num_envs, entries) if entries else {}
+        every = bool(stepped.all())
+        if not self.reward_terms or not (every or stepped.any()):
             return merged
-        terms = {}
+        # One array of the terms by name and one of their masks, each name a row of its own.
+        values = self._terms.T.copy()
+        if not every:
+            np.copyto(values, 0.0, where=~stepped)
+        masks = np.repeat(stepped[None, :], len(REWARD_TERMS) + 1, axis=0)
+        terms: dict[str, Any] = {}
         for k, name in enumerate(REWARD_TERMS):
-            terms[name] = np.where(stepped, self._terms[:, k], 0.0)
-            terms[f"_{name}"] = stepped.copy()
-        infos = {"reward_terms": terms, "_reward_terms": stepped.copy()}
+            terms[name], terms[f"_{name}"] = values[k], masks[k]
+        infos = {"reward_terms": terms, "_reward_terms": masks[-1]}
         if entries and entries[0][0] < int(np.argmax(stepped)):
             # The first environment to report ended: its keys come first.
             return merged | infos
@@ -323,21 +329,26 @@ def merge_infos(num_envs: int, entries: list[tuple[int, dict[str, Any]]]) -> dic
             array = merge_infos(num_envs, list(zip(where, values, strict=True)))
         else:
             if key == "final_obs":
-                array = np.full(num_envs, fill_value=None, dtype=object)
+                array = np.empty(num_envs, dtype=object)  # all None, as np.full(..., None) makes it
             elif type(first) in (int, float, bool) or issubclass(type(first), np.number):
                 array = np.zeros(num_envs, dtype=type(first))
             elif isinstance(first, np.ndarray):
                 array = np.zeros((num_envs, *first.shape), dtype=first.dtype)
             else:
-                array = np.full(num_envs, fill_value=None, dtype=object)
-            for i, value in zip(where, values, strict=True):
-                array[i] = value
+                array = np.empty(num_envs, dtype=object)
+            if len(where) == 1:
+                array[where[0]] = first
+            else:
+                for i, value in zip(where, values, strict=True):
+                    array[i] = value
         # Keys that the same environments report share one mask, copied for each.
         which = tuple(where)
-        if which not in masks:
-            masks[which] = np.zeros(num_envs, dtype=np.bool_)
-            masks[which][where] = True
-        infos[key], infos[f"_{key}"] = array, masks[which].copy()
+        mask = masks.get(which)
+        if mask is None:
+            mask = masks[which] = np.zeros(num_envs, dtype=np.bool_)
+            for i in where:
+                mask[i] = True
+        infos[key], infos[f"_{key}"] = array, mask.copy()
     return infos
 
 
