@@ -938,7 +938,18 @@ impl World {
         self.records.iter().find(|r| r.standing_on()).map(|r| r.track_offset)
     }
 
+    /// Appends this instant to the recorded trajectory, when one is kept (the test inlined at
+    /// every physics step, the recording out of line).
+    #[inline]
     fn record(&mut self) {
+        if self.trajectory.is_some() {
+            self.record_trajectory();
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn record_trajectory(&mut self) {
         let Some(tr) = self.trajectory.as_mut() else { return };
         let f = self.probes[0].frame;
         tr.time.push(self.time);
