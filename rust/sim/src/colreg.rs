@@ -145,6 +145,8 @@ pub fn classify_in_river(own: &Seen, ob: &Seen) -> Option<Encounter> {
 /// the lateral gap between the hulls is at most [`OVERLAP`]. Where either moves more across the
 /// channel than along it (a crossing), also: their stations and offsets, moving straight at
 /// their channel velocities, come within [`OVERLAP`] of each other within the horizon.
+// Inlined into the records' update, as the probes' `nearest_segment` is.
+#[inline(always)]
 pub fn meeting_soon(own: &Seen, ob: &Seen) -> bool {
     let (Some(fo), Some(ft)) = (&own.frame, &ob.frame) else {
         return false;

@@ -744,6 +744,8 @@ impl World {
     /// less than its clearance at the last bank probe cannot have reached one, and the
     /// grounding check is unchanged. Each vessel's track depends on nothing but its own state,
     /// so a physics step tracks each vessel straight after moving it.
+    // Inlined into the physics step, as the probes' `nearest_segment` is.
+    #[inline(always)]
     fn track(&mut self, k: usize, banks: bool) {
         let v = if k == 0 { &self.asv } else { &self.targets[k - 1].vessel };
         let p = v.state.position();

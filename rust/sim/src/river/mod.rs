@@ -191,6 +191,9 @@ struct Segment {
 /// either side for a nearer one (and walking on from it); `hint` is updated. With `skip` (always,
 /// but in the test that checks it), the scan is skipped where [`segments`] proves it finds
 /// nothing. Returns the segment, the fraction along it (clamped to [0, 1]) and the point.
+// Inlined into each probe (always: the compiler kept a call per physics step; counted in
+// BENCHMARKS.md, "Inlined where the compiler would not").
+#[inline(always)]
 fn nearest_segment(segments: &[Segment], skip: bool, p: Vec2, hint: &mut usize) -> (usize, f64, Vec2) {
     let last = segments.len() - 1;
     let project = |i: usize| {
@@ -665,6 +668,8 @@ impl River {
 
     /// The frame of `p` given its nearest centreline point `q`, at fraction `t` of segment `seg`
     /// (`t` = 0 or 1 when the nearest point is a vertex).
+    // Inlined, as `nearest_segment` is.
+    #[inline(always)]
     fn frame_from_projection(&self, p: Vec2, seg: usize, t: f64, q: Vec2) -> Frame {
         let d = p - q;
         let lerp = |v: &[f64], i: usize, f: f64| v[i] + (v[i + 1] - v[i]) * f;
