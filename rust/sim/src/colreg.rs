@@ -31,6 +31,7 @@
 //! evaded to starboard, on its starboard side when it evaded to port.
 
 use crate::geom::{Vec2, cross, heading_of, unit, wrap_angle};
+use crate::planner::ObstacleView;
 use crate::river::Frame;
 use serde::{Deserialize, Serialize};
 
@@ -66,6 +67,16 @@ pub struct Seen {
 }
 
 impl Seen {
+    /// This vessel or obstacle as a planner sees an obstacle (no passage blocked beside it).
+    pub fn view(&self) -> ObstacleView {
+        ObstacleView {
+            position: self.position,
+            velocity: self.velocity,
+            radius: self.radius,
+            starboard_blocked: false,
+        }
+    }
+
     /// Along-channel and across-channel velocity (positive downstream, to port).
     fn channel_velocity(&self, f: &Frame) -> (f64, f64) {
         let t = f.tangent;

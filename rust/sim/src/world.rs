@@ -720,12 +720,7 @@ impl World {
                         .filter(|(j, _)| *j != i)
                         .map(|(j, o)| self.target_view(j, o)),
                 );
-                views.push(ObstacleView {
-                    position: asv.position,
-                    velocity: asv.velocity,
-                    radius: asv.radius,
-                    starboard_blocked: false,
-                });
+                views.push(asv.view());
             } else {
                 views.clear();
             }
@@ -898,15 +893,8 @@ impl World {
     fn update_records(&mut self, settle: bool) {
         let own = self.asv_seen();
         let n_obs = self.obstacles.len();
-        let inside = |ob: &Seen| {
-            let view = ObstacleView {
-                position: ob.position,
-                velocity: ob.velocity,
-                radius: ob.radius,
-                starboard_blocked: false,
-            };
-            in_dynamic_influence(&self.planner, own.position, own.velocity, own.radius, &view)
-        };
+        let inside =
+            |ob: &Seen| in_dynamic_influence(&self.planner, own.position, own.velocity, own.radius, &ob.view());
         for k in 0..self.records.len() {
             if k < n_obs {
                 let ob = &self.obstacle_seen[k];
