@@ -36,7 +36,8 @@ HALF_DECAY = float(np.expm1(-0.5 * DT))
 
 def wrap(a: np.ndarray) -> np.ndarray:
     """Angles wrapped to (−π, π]."""
-    return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+    wrapped: np.ndarray = np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+    return wrapped
 
 
 class Bank:
