@@ -31,6 +31,7 @@ T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8
 COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("collision_rate", "collision", ".3f"),
     ("collision_own_fault_rate", "own fault", ".3f"),
+    ("collision_shared_fault_rate", "shared", ".3f"),
     ("collision_other_fault_rate", "other's fault", ".3f"),
     ("grounding_rate", "grounding", ".3f"),
     ("rule_14", "Rule 14", ".2f"),
@@ -38,7 +39,7 @@ COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("rule_17", "Rule 17", ".2f"),
     ("rule_15", "Rule 15", ".2f"),
     ("rule_9", "Rule 9", ".2f"),
-    ("rule_8_lead_s", "Rule 8 lead s", ".0f"),
+    ("rule_8_score", "Rule 8", ".2f"),
     ("cpa_p5_m", "CPA p5 m", ".1f"),
     ("progress", "progress", ".2f"),
     ("mean_return", "return", ".0f"),
@@ -49,9 +50,9 @@ TIGHT_COLUMNS = ("collision_rate", "grounding_rate", "rule_2b", "cpa_p5_m", "mea
 #: The per-family tables of the README: title, families, the metrics of each cell.
 FAMILY_TABLES: tuple[tuple[str, tuple[str, ...], tuple[str | tuple[str, ...], ...]], ...] = (
     (
-        "Traffic that keeps the rules (collision / other's fault / the rule of the encounter)",
+        "Traffic that keeps the rules (collision / own fault, shared included / the rule of the encounter)",
         ("head-on", "head-on+yielding", "overtaken", "overtaken+yielding", "crossing", "crossing+yielding"),
-        ("collision_rate", "collision_other_fault_rate", ("rule_14", "rule_17", "rule_15")),
+        ("collision_rate", "collision_own_fault_rate", ("rule_14", "rule_17", "rule_15")),
     ),
     (
         "Mixed traffic on rivers of other kinds (collision / grounding / Rule 14)",

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
-RULES = ("rule_14", "rule_13", "rule_17", "rule_15", "rule_2b", "fault")
+RULES = ("rule_14", "rule_13", "rule_17", "rule_15", "rule_2b", "rule_8", "fault")
 
 
 def episode(**over: Any) -> dict[str, Any]:

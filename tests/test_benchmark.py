@@ -67,14 +67,31 @@ def test_rule_scores_count_only_the_encounters_where_the_rule_applies() -> None:
 def test_collisions_split_by_fault_and_cpa_leaves_them_out() -> None:
     s = summary(
         episode(
-            collision=True, encounters=[encounter("overtaken", "port", -0.1, rule_17=True, fault="other")]
+            collision=True, encounters=[encounter("overtaken", "port", -0.1, rule_17=False, fault="other")]
         ),
         episode(collision=True, encounters=[encounter("head-on", "port", -0.2, rule_14=False, fault="own")]),
+        episode(
+            collision=True, encounters=[encounter("crossing", "port", -0.3, rule_15=False, fault="shared")]
+        ),
+        # Two collisions on one step: the worse fault counts; a bank or a collision with no
+        # fault recorded is the ASV's own.
+        episode(
+            collision=True,
+            encounters=[
+                encounter("overtaken", "port", -0.1, rule_17=False, fault="other"),
+                encounter("crossing", "port", -0.1, rule_15=False, fault="shared"),
+            ],
+        ),
+        episode(collision=True),
         episode(encounters=[encounter("static", "starboard", 6.0)]),
         episode(),
+        episode(),
     )
-    assert s["collision_rate"].value == 0.5
-    assert s["collision_own_fault_rate"].value == 0.25 and s["collision_other_fault_rate"].value == 0.25
+    assert s["collision_rate"].value == 5 / 8
+    # The headline own-fault rate counts a shared fault: the ASV failed a duty there too.
+    assert s["collision_own_fault_rate"].value == 4 / 8
+    assert s["collision_shared_fault_rate"].value == 2 / 8
+    assert s["collision_other_fault_rate"].value == 1 / 8
     assert s["cpa_median_m"].value == 6.0 and s["cpa_p5_m"].value == 6.0  # the overlaps are not distances
 
 
@@ -83,11 +100,16 @@ def test_rule_9_and_rule_8_are_averaged_over_the_episodes_and_encounters_that_ha
         episode(
             rule_9=0.0, encounters=[encounter("head-on", "starboard", 9.0, rule_14=True, action_lead_s=40.0)]
         ),
-        episode(rule_9=1.0, encounters=[encounter("static", "starboard", 9.0, action_lead_s=20.0)]),
-        episode(rule_9=None),
+        episode(
+            rule_9=1.0, encounters=[encounter("static", "starboard", 9.0, action_lead_s=20.0, rule_8=0.5)]
+        ),
+        episode(rule_9=None, encounters=[encounter("head-on", "starboard", 9.0, rule_8=0.0)]),
     )
     assert s["rule_9"].value == 0.5
     assert s["rule_8_lead_s"].value == 30.0
+    # The graded score counts an encounter with no action (0) and leaves out one without a
+    # score (no risk of collision, or a stand-on vessel).
+    assert s["rule_8_score"].value == 0.25
 
 
 def test_the_simulator_reports_the_hand_made_geometries() -> None:

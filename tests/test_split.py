@@ -4,6 +4,7 @@ intervals treat the episodes on one river as one cluster."""
 from __future__ import annotations
 
 import hashlib
+import json
 from dataclasses import replace
 
 import numpy as np
@@ -148,7 +149,12 @@ def test_pooled_clusters_keep_fixed_and_generated_rivers_apart() -> None:
     (pool,) = evaluate.pooled(results)
     clusters = pool.data()["collision_rate"]["clusters"]
     expected = [
-        evaluate.river_label(fam[r.family], ep.get("river_seed")) for r in results for ep in r.episodes
+        evaluate.cluster_label(fam[r.family], ep.get("river_seed"), seed)
+        for r in results
+        for ep, seed in zip(r.episodes, r.seeds, strict=True)
     ]
     assert clusters == expected
-    assert clusters.count(labels["kerian"]) == 2 and clusters.count(labels["geojson"]) == 2
+    # On a fixed river each episode is its own cluster.
+    fixed = [c for c in clusters if json.loads(c).get("river") in (labels["kerian"], labels["geojson"])]
+    assert len(fixed) == 4 and len(set(fixed)) == 4
+    assert [r.episodes[0]["river"] for r in results[:2]] == [labels["kerian"], labels["geojson"]]

@@ -52,17 +52,37 @@ def test_a_ferry_that_keeps_the_rules_gives_way_to_an_asv_standing_on() -> None:
     ]
     assert stood_on
     assert all(e["min_distance_m"] >= 5.0 and e["rule_15"] for e in stood_on)
-    # Ferries that ignore the rules run it down, and that is their fault.
+    # Ferries that ignore the rules run it down. It stood on lawfully but never acted in
+    # extremis (Rule 17(b)), so the fault is shared.
     rammed = [
         e
         for ep in run("crossing", "balance", 16)
         for e in ep["encounters"]
         if e["give_way"] is False and e["min_distance_m"] <= 0.0
     ]
-    assert rammed and all(e["fault"] == "other" and e["rule_15"] is False for e in rammed)
+    assert rammed and all(e["fault"] == "shared" and e["rule_15"] is False for e in rammed)
+    assert all(e["extremis_at_s"] is not None for e in rammed)
 
 
 def test_an_overtaker_that_keeps_the_rules_passes_clear() -> None:
     overtaken = [e for ep in run("overtaken+yielding", "balance", 12) for e in ep["encounters"]]
     assert len(overtaken) >= 10
     assert all(e["complete"] and e["min_distance_m"] >= 10.0 and e["rule_17"] for e in overtaken)
+
+
+def test_a_stand_on_asv_that_never_acts_shares_the_fault_of_being_run_down() -> None:
+    """Rule 17(b): balance control stands on for overtakers that ignore the rules and never acts
+    in extremis, so the collisions are never the other vessel's fault alone."""
+    episodes = run("overtaken", "balance", 24)
+    collided = [ep for ep in episodes if ep["collision"]]
+    assert len(collided) >= 6, len(collided)
+    faults = [e["fault"] for ep in collided for e in ep["encounters"] if e["fault"]]
+    assert faults and all(f in ("own", "shared") for f in faults), faults
+    s = evaluate.FamilyResult("balance", "overtaken", list(range(len(episodes))), episodes).summary()
+    own, shared, other = (
+        s[k]
+        for k in ("collision_own_fault_rate", "collision_shared_fault_rate", "collision_other_fault_rate")
+    )
+    assert isinstance(own, evaluate.Interval) and isinstance(shared, evaluate.Interval)
+    assert isinstance(other, evaluate.Interval) and other.value == 0.0
+    assert own.value == s["collision_rate"].value and shared.value is not None and shared.value > 0.0

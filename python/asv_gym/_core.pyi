@@ -9,6 +9,7 @@ __version__: str
 OBS_BOUND: float
 REWARD_TERMS: list[str]
 END_REASONS: list[str]
+VERDICTS_VERSION: int
 MAX_ENVS: int
 
 F64Array = npt.NDArray[np.float64]

@@ -103,6 +103,11 @@ def _benchmark(args: argparse.Namespace) -> int:
             f"argument --baseline: it holds suite {baseline.get('suite')!r} version "
             f"{baseline.get('suite_version')!r}, not {suite.id!r} version {suite.version}"
         )
+    if baseline is not None and baseline.get("verdicts_version", 1) != _core.VERDICTS_VERSION:
+        raise UsageError(
+            f"argument --baseline: it was scored by rule verdicts version "
+            f"{baseline.get('verdicts_version', 1)!r}, not this version's {_core.VERDICTS_VERSION}"
+        )
     if args.ray is None:
         results = evaluate.run_suite(
             chosen, suite, episodes=args.episodes, max_steps=args.max_steps, progress=not args.quiet

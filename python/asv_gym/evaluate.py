@@ -6,12 +6,13 @@ Per policy and family the harness reports, with 95 % intervals clustered by rive
 one river are not independent): Wilson intervals with the cluster design's effective sample size
 for rates, a seeded bootstrap over whole rivers for means and quantiles:
 
-- safety: collision rate (split by fault), grounding rate, near-miss rate (episodes with a gap
+- safety: collision rate (split by fault: own, shared, other's; the own-fault rate counts a
+  shared fault too), grounding rate, near-miss rate (episodes with a gap
   under ``d_0``), CPA distance (median and 5th percentile over encounters without a collision);
 - COLREGs: the per-rule scores (Rules 14, 13, 17, 15, 2(b): shares of the encounters where the
-  rule applies whose verdict is kept; Rule 9: mean share of free steps in the starboard half;
-  Rule 8: median lead time of the first evasive action), and apart from the rules the paper's
-  eq. 10 convention, the share of encounters evaded to starboard;
+  rule applies whose verdict is kept; Rule 9: the mean graded score of the free steps; Rule 8:
+  the mean graded score, and the median lead time of the first evasive action), and apart from
+  the rules the paper's eq. 10 convention, the share of encounters evaded to starboard;
 - tracking and efficiency: RMS lane offset, progress, time, episode return.
 
 "Encounters" are the obstacles and ships whose encounter was decided: they came within the
@@ -29,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from asv_gym import _core
 from asv_gym.policies import Policy
 from asv_gym.suites import Family, Suite
 from asv_gym.vector import RiverVectorEnv
@@ -168,16 +170,19 @@ class Metric:
 METRICS: tuple[Metric, ...] = (
     Metric("collision_rate", "rate", "lower"),
     Metric("collision_own_fault_rate", "rate", "lower"),
+    Metric("collision_shared_fault_rate", "rate", "lower"),
     Metric("collision_other_fault_rate", "rate", "lower"),
     Metric("grounding_rate", "rate", "lower"),
     Metric("near_miss_rate", "rate", "lower"),
     Metric("starboard_share", "rate", "higher"),
+    Metric("judged_share", "rate", None),
     Metric("rule_14", "rate", "higher"),
     Metric("rule_13", "rate", "higher"),
     Metric("rule_17", "rate", "higher"),
     Metric("rule_15", "rate", "higher"),
     Metric("rule_2b", "rate", "higher"),
     Metric("rule_9", "stat", "higher", mean),
+    Metric("rule_8_score", "stat", "higher", mean),
     Metric("rule_8_lead_s", "stat", "higher", median),
     Metric("cpa_median_m", "stat", "higher", median),
     Metric("cpa_p5_m", "stat", "higher", p5),
@@ -215,10 +220,10 @@ class FamilyResult:
         return [e for e, _ in self.encounters_with_river()]
 
     def encounters_with_river(self) -> list[tuple[dict[str, Any], Any]]:
-        """The decided encounters (see the README's "Rule scores"), each with the generator seed
-        of its episode's river."""
+        """The decided encounters (see the README's "Rule scores"), each with its episode's
+        cluster (:func:`cluster_of`)."""
         return [
-            (e, river_of(ep))
+            (e, cluster_of(ep))
             for ep in self.episodes
             for e in ep["encounters"]
             if e["decided"] and e.get("complete", True)
@@ -230,7 +235,7 @@ class FamilyResult:
         ``clusters`` (river seeds) of its units. Stored in the JSON results, so that a later run
         can test itself against them (:mod:`asv_gym.gate`)."""
         eps = self.episodes
-        rivers = [river_of(ep) for ep in eps]
+        rivers = [cluster_of(ep) for ep in eps]
         enc = self.encounters_with_river()
 
         def rate(hits: list[bool], clusters: list[Any]) -> dict[str, Any]:
@@ -244,16 +249,19 @@ class FamilyResult:
             return rate([v for v, _ in applies], [r for _, r in applies])
 
         def fault(ep: dict[str, Any]) -> str | None:
-            """Whose fault the episode's collision was: the colliding encounter's, else the ASV's."""
+            """Whose fault the episode's collision was: the colliding encounter's (the ASV's
+            own where it has none, as with a bank)."""
             if not ep["collision"]:
                 return None
-            faults = [e.get("fault") for e in ep["encounters"] if e.get("fault")]
-            return "other" if faults and all(f == "other" for f in faults) else "own"
+            faults = {e.get("fault") for e in ep["encounters"]} - {None}
+            return next((f for f in ("own", "shared", "other") if f in faults), "own")
 
         # CPA over the encounters without a collision (a collision's "gap" is an overlap).
         clear = [(max(float(e["min_distance_m"]), 0.0), r) for e, r in enc if e["min_distance_m"] > 0]
         gaps = stat([g for g, _ in clear], [r for _, r in clear])
+        decided = [(e, cluster_of(ep)) for ep in eps for e in ep["encounters"] if e["decided"]]
         give_way = [(e, r) for e, r in enc if e.get("action_lead_s") is not None]
+        rule_8 = [(float(e["rule_8"]), r) for e, r in enc if e.get("rule_8") is not None]
         with_rule_9 = [
             (float(ep["rule_9"]), r)
             for ep, r in zip(eps, rivers, strict=True)
@@ -261,17 +269,23 @@ class FamilyResult:
         ]
         values: dict[str, dict[str, Any]] = {
             "collision_rate": rate([bool(e["collision"]) for e in eps], rivers),
-            "collision_own_fault_rate": rate([fault(e) == "own" for e in eps], rivers),
+            # The headline own-fault rate counts a shared fault too (the ASV failed a duty).
+            "collision_own_fault_rate": rate([fault(e) in ("own", "shared") for e in eps], rivers),
+            "collision_shared_fault_rate": rate([fault(e) == "shared" for e in eps], rivers),
             "collision_other_fault_rate": rate([fault(e) == "other" for e in eps], rivers),
             "grounding_rate": rate([bool(e["grounding"]) for e in eps], rivers),
             "near_miss_rate": rate([e["near_miss_steps"] > 0 for e in eps], rivers),
             "starboard_share": rate([e["evaded_to"] == "starboard" for e, _ in enc], [r for _, r in enc]),
+            # The decided encounters whose verdicts count: an encounter the end of the reach or
+            # the time limit cut off before its CPA is not judged (one the ASV's crash cut off is).
+            "judged_share": rate([bool(e.get("complete", True)) for e, _ in decided], [r for _, r in decided]),
             "rule_14": verdict("rule_14"),
             "rule_13": verdict("rule_13"),
             "rule_17": verdict("rule_17"),
             "rule_15": verdict("rule_15"),
             "rule_2b": verdict("rule_2b"),
             "rule_9": stat([v for v, _ in with_rule_9], [r for _, r in with_rule_9]),
+            "rule_8_score": stat([v for v, _ in rule_8], [r for _, r in rule_8]),
             "rule_8_lead_s": stat([float(e["action_lead_s"]) for e, _ in give_way], [r for _, r in give_way]),
             "cpa_median_m": gaps,
             "cpa_p5_m": gaps,
@@ -293,10 +307,10 @@ class FamilyResult:
         return out
 
 
-def river_of(episode: dict[str, Any]) -> Any:
-    """The river an episode ran on, its cluster: the label :func:`run_family` gives it, else its
-    generator seed."""
-    return episode.get("river", episode.get("river_seed"))
+def cluster_of(episode: dict[str, Any]) -> Any:
+    """The cluster an episode's units belong to: the label :func:`run_family` gives it
+    (:func:`cluster_label`), else its river's generator seed."""
+    return episode.get("cluster", episode.get("river", episode.get("river_seed")))
 
 
 def river_label(family: Family, river_seed: int | None) -> str:
@@ -311,6 +325,17 @@ def river_label(family: Family, river_seed: int | None) -> str:
         else {"river": family.params.get("river", {}), "seed": river_seed}
     )
     return json.dumps(key, sort_keys=True)
+
+
+def cluster_label(family: Family, river_seed: int | None, episode_seed: int) -> str:
+    """The cluster of an episode: its river (:func:`river_label`) where the family draws its
+    rivers, since episodes on one river are not independent; the episode itself where every
+    episode sails one fixed river or scenario, since one cluster would give no design effect to
+    estimate, and an episode's encounters are not independent either."""
+    label = river_label(family, river_seed)
+    if family.scenario == "random" and family.params.get("fixed_river") is None:
+        return label
+    return json.dumps({"river": label, "episode": episode_seed}, sort_keys=True)
 
 
 def interval(metric: Metric, data: dict[str, Any]) -> Interval:
@@ -348,6 +373,7 @@ def run_family(
             m = venv.final_metrics(int(i))
             if m is not None:
                 m["river"] = river_label(family, m["river_seed"])
+                m["cluster"] = cluster_label(family, m["river_seed"], seeds[i])
             metrics[i] = m
             done[i] = True
             if i < samples and m is not None:
@@ -394,7 +420,8 @@ def print_progress(done: int, total: int, what: str) -> None:
 #: The table's columns: metric, heading, format.
 COLUMNS = (
     ("collision_rate", "collision", ".2f"),
-    ("collision_other_fault_rate", "other's fault", ".2f"),
+    ("collision_own_fault_rate", "own fault", ".2f"),
+    ("collision_shared_fault_rate", "shared", ".2f"),
     ("grounding_rate", "grounding", ".2f"),
     ("rule_14", "R14", ".2f"),
     ("rule_13", "R13", ".2f"),
@@ -402,7 +429,7 @@ COLUMNS = (
     ("rule_15", "R15", ".2f"),
     ("rule_2b", "R2(b)", ".2f"),
     ("rule_9", "R9", ".2f"),
-    ("rule_8_lead_s", "R8 lead s", ".0f"),
+    ("rule_8_score", "R8", ".2f"),
     ("starboard_share", "eq. 10 stbd", ".2f"),
     ("cpa_p5_m", "CPA p5 m", ".1f"),
     ("rms_offset_m", "RMS m", ".1f"),
@@ -451,6 +478,7 @@ def to_json(suite: Suite, results: Sequence[FamilyResult]) -> dict[str, Any]:
     return {
         "suite": suite.id,
         "suite_version": suite.version,
+        "verdicts_version": _core.VERDICTS_VERSION,
         "families": {f.name: {"traffic": f.traffic, "episodes": f.episodes} for f in suite.families},
         "results": [row(r) for r in results],
         "pooled": [row(r) for r in pooled(results)],

@@ -172,6 +172,13 @@ def check_regressions(doc: dict[str, Any], baseline: dict[str, Any], *, alpha: f
                 f"{baseline.get('suite_version')!r}, this run {doc.get('suite')!r} version "
                 f"{doc.get('suite_version')!r}"
             )
+    # Results from before the verdicts were versioned carry none: version 1.
+    if doc.get("verdicts_version", 1) != baseline.get("verdicts_version", 1):
+        raise GateError(
+            f"cannot compare with the baseline: its rule verdicts are version "
+            f"{baseline.get('verdicts_version', 1)!r}, this run's {doc.get('verdicts_version', 1)!r} "
+            "(re-run the baseline with this version)"
+        )
     stored = {(r["policy"], r["family"]): r for r in [*baseline["results"], *baseline.get("pooled", [])]}
     checks = []
     for row in [*doc["results"], *doc["pooled"]]:

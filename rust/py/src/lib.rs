@@ -1017,5 +1017,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("REWARD_TERMS", REWARD_TERMS.to_vec())?;
     m.add("END_REASONS", asv_sim::world::EndReason::NAMES.to_vec())?;
     m.add("MAX_ENVS", asv_sim::batch::MAX_ENVS)?;
+    m.add("VERDICTS_VERSION", asv_sim::colreg::VERDICTS_VERSION)?;
     Ok(())
 }

@@ -30,12 +30,18 @@
 //! action), `collision` (− once, on hitting an obstacle, a ship or a bank), `near_miss` (− per
 //! step and per obstacle closer than the planner's `d_0`), `colreg` (− once per rule verdict
 //! broken — Rules 14, 13, 17, 15 and 2(b), as [`crate::colreg::Verdicts`] judges them for the
-//! benchmark — charged when the encounter is over or the episode ends).
+//! benchmark — charged when the encounter is over or the episode ends), `rule_8` (− once per
+//! encounter where the ASV had to act, by what its graded Rule 8 score falls short of 1),
+//! `rule_9` (− per free step, by what its graded Rule 9 score falls short of 1; `centre` is not
+//! charged on those steps while `rule_9` is weighted) and `stand_on` (− per step off the
+//! track while the ASV must stand on).
 //!
 //! **Endings**: collision, grounding and the end of the reach *terminate*; the step limit, the
 //! scenario's time limit and a target ship hitting an obstacle (when the scenario ends on it)
 //! *truncate*.
 
+use crate::colreg::record::StandOn;
+use crate::colreg::verdicts::rule_9_score;
 use crate::colreg::{Encounter, EncounterRecord, STAND_ON_TOLERANCE, Side, Verdicts};
 use crate::error::{Error, Result, non_negative, positive, within};
 use crate::geom::{Vec2, deg, wrap_angle};
@@ -78,10 +84,6 @@ pub const REWARD_TERMS: [&str; 9] = [
     "rule_8",
     "stand_on",
 ];
-
-/// Rule 8's "ample time" for the reward: an encounter where the ASV must act is charged the
-/// share of this lead (s) by which its first evasive departure from the track came late.
-pub const RULE_8_AMPLE_S: f64 = 30.0;
 
 /// Largest magnitude of a reward weight: with every term bounded per step, rewards stay finite.
 pub const MAX_REWARD_WEIGHT: f64 = 1e6;
@@ -327,9 +329,12 @@ impl Episodes {
 
 /// Per-obstacle outcome of an episode. Serialised (and so seen from Python) as a record with
 /// keys `kind` (`static` or `target`), `index`, `obstacle` (a label), `encounter`, `decided`,
-/// `decided_at_s`, `complete`, `entered_influence`, `entered_at_s`, `evaded_to`, `min_distance_m`,
-/// `cpa_time_s`, `starboard_blocked`, and the rule verdicts of [`Verdicts`] (`rule_14`,
-/// `rule_13`, `rule_17`, `rule_15`, `rule_2b`, `fault`, `action_lead_s`).
+/// `decided_at_s`, `complete`, `cut_off`, `risk`, `made_risk`, `entered_influence`, `entered_at_s`,
+/// `evaded_to`, `min_distance_m`, `cpa_time_s`, `starboard_blocked`, the rule verdicts of
+/// [`Verdicts`] (`rule_14`, `rule_13`, `rule_17`, `rule_15`, `rule_2b`, `rule_8`, `fault`,
+/// `action_lead_s`), and for a stand-on encounter `may_act_at_s` and `extremis_at_s` (Rule 17's
+/// phases) and `duty_conflict` (it departed while another encounter required it to act); `null`
+/// otherwise.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EncounterOutcome {
     pub thing: Thing,
@@ -341,8 +346,17 @@ pub struct EncounterOutcome {
     pub give_way: bool,
     /// In a crossing: the ASV passed astern of the target at the CPA.
     pub astern_at_cpa: bool,
-    /// Decided and its CPA passed (or a collision with it): the verdicts are final.
+    /// Decided and its CPA passed (or a collision with it, or cut off by the ASV's own
+    /// collision or grounding): the verdicts are final.
     pub complete: bool,
+    /// Cut off by the ASV's own collision or grounding before its CPA.
+    pub cut_off: bool,
+    /// A risk of collision on the intended tracks (the entry criterion of Rules 8 and 14).
+    pub risk: bool,
+    /// A close-quarters situation of the ASV's own making (see [`EncounterRecord::made_risk`]).
+    pub made_risk: bool,
+    /// The Rule 17 phases, where the ASV was the stand-on vessel.
+    pub stand_on: Option<StandOn>,
     pub verdicts: Verdicts,
     /// When the ASV entered the planner's influence range of this obstacle, s.
     pub entered_at: Option<f64>,
@@ -362,6 +376,10 @@ impl EncounterOutcome {
             give_way: r.give_way,
             astern_at_cpa: r.astern_at_cpa(),
             complete: r.complete(),
+            cut_off: r.cut_off,
+            risk: r.risk,
+            made_risk: r.made_risk,
+            stand_on: r.stand_on_role().then_some(r.stand_on),
             verdicts: r.verdicts(d_0),
             entered_at: r.entered_at,
             evaded_to: r.evaded_to(),
@@ -380,7 +398,7 @@ impl Serialize for EncounterOutcome {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         use serde::ser::SerializeStruct;
         let v = &self.verdicts;
-        let mut m = s.serialize_struct("EncounterOutcome", 22)?;
+        let mut m = s.serialize_struct("EncounterOutcome", 29)?;
         m.serialize_field("kind", self.thing.kind())?;
         m.serialize_field("index", &self.thing.index())?;
         m.serialize_field("obstacle", &self.thing.label())?;
@@ -397,8 +415,15 @@ impl Serialize for EncounterOutcome {
         m.serialize_field("rule_17", &v.rule_17)?;
         m.serialize_field("rule_15", &v.rule_15)?;
         m.serialize_field("rule_2b", &v.rule_2b)?;
+        m.serialize_field("rule_8", &v.rule_8)?;
         m.serialize_field("fault", &v.fault)?;
         m.serialize_field("action_lead_s", &v.action_lead)?;
+        m.serialize_field("risk", &self.risk)?;
+        m.serialize_field("made_risk", &self.made_risk)?;
+        m.serialize_field("cut_off", &self.cut_off)?;
+        m.serialize_field("may_act_at_s", &self.stand_on.and_then(|s| s.may_act_at))?;
+        m.serialize_field("extremis_at_s", &self.stand_on.and_then(|s| s.extremis_at))?;
+        m.serialize_field("duty_conflict", &self.stand_on.map(|s| s.conflict))?;
         m.serialize_field("entered_influence", &self.entered())?;
         m.serialize_field("entered_at_s", &self.entered_at)?;
         m.serialize_field("evaded_to", &self.evaded_to)?;
@@ -435,10 +460,10 @@ pub struct EpisodeMetrics {
     pub rms_offset: f64,
     /// Obstacle-steps with a gap below `d_0`.
     pub near_miss_steps: u32,
-    /// Rule 9: share of the control steps where the ASV was free to choose its side (no
-    /// obstacle or ship within the planner's influence range, no ship it must stand on for) that
-    /// it spent in the starboard half of the channel for its direction of travel; `None` when
-    /// there were none.
+    /// Rule 9: the mean graded score ([`crate::colreg::verdicts::rule_9_score`]: nearness to the
+    /// starboard limit) over the control steps where the ASV was free to choose its side (no
+    /// obstacle or ship within the planner's influence range, no ship it must stand on for);
+    /// `None` when there were none.
     pub rule_9: Option<f64>,
     pub encounters: Vec<EncounterOutcome>,
 }
@@ -471,7 +496,8 @@ pub struct Task {
     last_action: f64,
     start_station: f64,
     last_station: f64,
-    judged: Vec<bool>,
+    /// Per encounter, the COLREGs and Rule 8 terms charged for it so far.
+    charged: Vec<Option<(f64, f64)>>,
     sum_sq_offset: f64,
     near_miss_steps: u32,
     episode_return: f64,
@@ -481,7 +507,8 @@ pub struct Task {
     /// Control steps free for Rule 9 (not evading, not standing on), and those of them in the
     /// starboard half.
     free_steps: u32,
-    starboard_steps: u32,
+    /// Sum of the free steps' graded Rule 9 scores.
+    rule_9_sum: f64,
     // Scratch buffers of `observe`, kept so that stepping allocates nothing.
     circles: Vec<(Vec2, f64)>,
     rays: Vec<f64>,
@@ -505,14 +532,14 @@ impl Clone for Task {
             last_action: self.last_action,
             start_station: self.start_station,
             last_station: self.last_station,
-            judged: self.judged.clone(),
+            charged: self.charged.clone(),
             sum_sq_offset: self.sum_sq_offset,
             near_miss_steps: self.near_miss_steps,
             episode_return: self.episode_return,
             done: self.done,
             step_limit: self.step_limit,
             free_steps: self.free_steps,
-            starboard_steps: self.starboard_steps,
+            rule_9_sum: self.rule_9_sum,
             circles: self.circles.clone(),
             rays: self.rays.clone(),
             views: self.views.clone(),
@@ -542,14 +569,14 @@ impl Task {
             last_action: 0.0,
             start_station: 0.0,
             last_station: 0.0,
-            judged: Vec::new(),
+            charged: Vec::new(),
             sum_sq_offset: 0.0,
             near_miss_steps: 0,
             episode_return: 0.0,
             done: false,
             step_limit: false,
             free_steps: 0,
-            starboard_steps: 0,
+            rule_9_sum: 0.0,
             circles: Vec::new(),
             rays: vec![0.0; config.rays],
             views: Vec::new(),
@@ -571,7 +598,7 @@ impl Task {
         self.contacts.reserve(obstacles, targets);
         reserve_total(&mut self.drawn.obstacles, obstacles);
         reserve_total(&mut self.drawn.targets, targets);
-        reserve_total(&mut self.judged, things);
+        reserve_total(&mut self.charged, things);
         reserve_total(&mut self.circles, things);
         reserve_total(&mut self.views, things);
         reserve_total(&mut self.order, things);
@@ -597,16 +624,16 @@ impl Task {
         let s = self.world.asv_probe().frame.s;
         self.start_station = s;
         self.last_station = s;
-        self.judged.clear();
-        self.judged
-            .resize(self.world.obstacles().len() + self.world.targets().len(), false);
+        self.charged.clear();
+        self.charged
+            .resize(self.world.obstacles().len() + self.world.targets().len(), None);
         self.sum_sq_offset = 0.0;
         self.near_miss_steps = 0;
         self.episode_return = 0.0;
         self.done = false;
         self.step_limit = false;
         self.free_steps = 0;
-        self.starboard_steps = 0;
+        self.rule_9_sum = 0.0;
         self.trail.clear();
         self.trail.push_back(self.world.asv().state.position());
     }
@@ -663,10 +690,10 @@ impl Task {
         let sailed = asv.speed.max(0.1) * self.world.sim().control_dt;
         let mut terms = RewardTerms {
             progress: w.progress * (f.s - self.last_station) / sailed,
-            centre: -w.centre * (lane_offset / half).powi(2).min(1.0),
             smooth: -w.smooth * (a - self.last_action).powi(2),
             ..RewardTerms::zero()
         };
+        let centre = -w.centre * (lane_offset / half).powi(2).min(1.0);
         self.last_station = f.s;
         self.last_action = a;
         // Rules 15 and 17, step by step: while the ASV must stand on, each step it is more than
@@ -676,17 +703,21 @@ impl Task {
         if stand_on.is_some_and(|track| (f.offset - track).abs() > STAND_ON_TOLERANCE) {
             terms.stand_on = -w.stand_on;
         }
-        // Rule 9 asks for the starboard side where the ASV is free to choose: not while evading
-        // (something within d_m), nor while it must stand on for a ship.
+        // Rule 9 asks for the starboard limit where the ASV is free to choose: not while evading
+        // (something within d_m), nor while it must stand on for a ship. Its graded score is
+        // charged for what it falls short of 1; where it is weighted, the centre term, which
+        // pulls towards the lane, is not charged on those steps (the two would contradict).
         if !self.world.evading() && stand_on.is_none() {
-            // Starboard half for the direction of travel: right of the centreline going downstream.
             let along = self.world.asv_velocity().dot(f.tangent);
+            let score = rule_9_score(&f, along, asv.radius);
             self.free_steps += 1;
-            if f.offset * along.signum() < 0.0 {
-                self.starboard_steps += 1;
-            } else {
-                terms.rule_9 = -w.rule_9;
+            self.rule_9_sum += score;
+            terms.rule_9 = -w.rule_9 * (1.0 - score);
+            if w.rule_9 == 0.0 {
+                terms.centre = centre;
             }
+        } else {
+            terms.centre = centre;
         }
 
         let d_0 = self.world.planner_params().d_0;
@@ -722,24 +753,29 @@ impl Task {
         // The COLREGs term charges each rule verdict the benchmark scores as broken, once, when
         // the encounter is over (past its CPA and out of the planner's range) or the episode
         // ends. A passage that was the only safe one (Rule 2(b)) is kept, so never charged.
-        // The Rule 8 term charges, at the same time, an encounter where the ASV had to act for
-        // the share of `RULE_8_AMPLE_S` by which its first departure from the track came late.
+        // The Rule 8 term charges, at the same time, an encounter where the ASV had to act, with
+        // a risk of collision, for what its Rule 8 score falls short of 1: in full where it did
+        // not act, or not lawfully ([`Verdicts::rule_8`]).
+        // A verdict revised after it was charged (a gap that closes again after the CPA seemed
+        // passed) is charged again at the episode's end for the difference, so that an
+        // episode's terms sum to what its final verdicts say.
         let now = self.world.time();
         for (k, rec) in self.world.records().iter().enumerate() {
             let over = rec.complete() && now - rec.cpa_time >= ENCOUNTER_OVER && !rec.in_influence;
-            if self.judged[k] || rec.decided_at.is_none() || !(over || self.done) {
+            if rec.decided_at.is_none() || !(over || self.done) || self.charged[k].is_some() && !self.done {
                 continue;
             }
-            self.judged[k] = true;
             let v = rec.verdicts(d_0);
             let broken = [v.rule_14, v.rule_13, v.rule_17, v.rule_15, v.rule_2b]
                 .iter()
                 .filter(|x| **x == Some(false))
                 .count();
-            terms.colreg -= w.colreg * broken as f64;
-            if let Some(lead) = v.action_lead {
-                terms.rule_8 -= w.rule_8 * (1.0 - lead / RULE_8_AMPLE_S).clamp(0.0, 1.0);
-            }
+            let colreg = -w.colreg * broken as f64;
+            let rule_8 = v.rule_8.map_or(0.0, |score| -w.rule_8 * (1.0 - score));
+            let (colreg_before, rule_8_before) = self.charged[k].unwrap_or((0.0, 0.0));
+            terms.colreg += colreg - colreg_before;
+            terms.rule_8 += rule_8 - rule_8_before;
+            self.charged[k] = Some((colreg, rule_8));
         }
         let reward = terms.total();
         self.episode_return += reward;
@@ -909,7 +945,7 @@ impl Task {
                 0.0
             },
             near_miss_steps: self.near_miss_steps,
-            rule_9: (self.free_steps > 0).then(|| self.starboard_steps as f64 / self.free_steps as f64),
+            rule_9: (self.free_steps > 0).then(|| self.rule_9_sum / self.free_steps as f64),
             encounters,
         };
     }

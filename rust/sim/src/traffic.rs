@@ -16,10 +16,11 @@
 //!   - overtaking the ASV (Rule 13): give way, shifting its lane [`GIVE_WAY_CLEARANCE`] clear on
 //!     the side it is on if that has room, else on the side with more water, and back to its lane
 //!     only once 30 m clear ahead along the channel;
-//!   - crossing with the ASV on its own starboard side, still to cross the ASV's track ahead of
-//!     it (Rule 15): give way by steering for a point [`GIVE_WAY_CLEARANCE`] astern of the ASV
+//!   - crossing as the give-way vessel ([`colreg::gives_way_in_crossing`], in the river frame:
+//!     the ASV on its own starboard side), still to cross the ASV's track ahead of it (Rule 15):
+//!     give way by steering for a point [`GIVE_WAY_CLEARANCE`] astern of the ASV
 //!     until it is across the track astern of it, or past;
-//!   - being overtaken, crossing with the ASV on its port side, or already across its track
+//!   - being overtaken, crossing as the stand-on vessel, or already across the ASV's track
 //!     (Rule 17): stand on, holding its lane or its crossing.
 //!
 //!   A ship already clear of the ASV's track keeps that side rather than cross ahead of it; one
@@ -210,18 +211,18 @@ impl TargetShip {
                     shift(fa.half_left - fa.offset >= fa.offset + fa.half_right)
                 }
             }
-            Some(Encounter::Crossing) if self.crossing_ahead_from_port(me, asv) => Role::PassAstern {
+            Some(Encounter::Crossing) if self.gives_way_crossing_ahead(me, asv) => Role::PassAstern {
                 left_of_track: left_of(asv, me.position),
             },
             _ => Role::StandOn,
         }
     }
 
-    /// A ferry gives way (Rule 15) while the ASV is on its starboard side and it has still to
-    /// cross the ASV's track ahead of it; otherwise it stands on (a ship that has crossed, or
-    /// one the ASV comes up on from abaft its beam, is not the give-way vessel of a crossing).
+    /// A ferry gives way (Rule 15) while the rules make it the give-way vessel of the crossing
+    /// and it has still to cross the ASV's track ahead of it; otherwise it stands on (a ship that
+    /// has crossed is not the give-way vessel of a crossing any more).
     fn ferry_role(&self, me: &Seen, asv: &Seen) -> Role {
-        if self.crossing_ahead_from_port(me, asv) {
+        if self.gives_way_crossing_ahead(me, asv) {
             Role::PassAstern {
                 left_of_track: left_of(asv, me.position),
             }
@@ -230,14 +231,14 @@ impl TargetShip {
         }
     }
 
-    /// Whether this ship has the ASV on its starboard side, forward of its beam by the 22.5° of
-    /// Rule 13, and is ahead of the ASV heading for its track, not yet across it.
-    fn crossing_ahead_from_port(&self, me: &Seen, asv: &Seen) -> bool {
-        let bearing = colreg::relative_bearing(me.position, me.heading, asv.position);
+    /// Whether this ship gives way to the ASV in a crossing ([`colreg::gives_way_in_crossing`],
+    /// the function the ASV's verdicts ask, so that exactly one of the two gives way) and is
+    /// ahead of the ASV heading for its track, not yet across it.
+    fn gives_way_crossing_ahead(&self, me: &Seen, asv: &Seen) -> bool {
         let ahead = (me.position - asv.position).dot(colreg::course_of(asv)) > 0.0;
         let side = crate::geom::cross(colreg::course_of(asv), me.position - asv.position);
         let towards_track = side * crate::geom::cross(colreg::course_of(asv), me.velocity) < 0.0;
-        bearing < 0.0 && bearing.abs() <= colreg::ABAFT_BEAM && ahead && towards_track
+        colreg::gives_way_in_crossing(me, asv) && ahead && towards_track
     }
 
     /// The heading this ship steers for when it does not avoid with an APF method, or `None`

@@ -438,6 +438,7 @@ impl World {
                 velocity: Vec2::ZERO,
                 heading: 0.0,
                 radius: o.radius,
+                under_way: false,
                 frame: self.on_reach(f),
             });
         }
@@ -658,25 +659,27 @@ impl World {
     }
 
     /// The ASV as the COLREGs analysis sees it now.
-    fn asv_seen(&self) -> Seen {
+    pub fn asv_seen(&self) -> Seen {
         Seen {
             position: self.asv.state.position(),
             velocity: self.asv_velocity(),
             heading: self.asv.state.psi,
             radius: self.asv.radius,
+            under_way: true,
             frame: self.on_reach(self.probes[0].frame),
         }
     }
 
     /// Target ship `i` as the COLREGs analysis sees it now (without its river frame unless
     /// `framed`).
-    fn target_seen(&self, i: usize, framed: bool) -> Seen {
+    pub fn target_seen(&self, i: usize, framed: bool) -> Seen {
         let v = &self.targets[i].vessel;
         Seen {
             position: v.state.position(),
             velocity: self.target_velocity(i),
             heading: v.state.psi,
             radius: v.radius,
+            under_way: self.under_way(i + 1),
             frame: if framed {
                 self.on_reach(self.probes[i + 1].frame)
             } else {
@@ -803,6 +806,14 @@ impl World {
         self.time += dt;
         self.check_events();
         self.update_records(last || self.end.is_some());
+        if matches!(
+            self.end,
+            Some(EndReason::Grounding | EndReason::Collision(_) | EndReason::LeftUpstream)
+        ) {
+            for r in &mut self.records {
+                r.cut_off();
+            }
+        }
         self.record();
     }
 
@@ -895,10 +906,13 @@ impl World {
         let n_obs = self.obstacles.len();
         let inside =
             |ob: &Seen| in_dynamic_influence(&self.planner, own.position, own.velocity, own.radius, &ob.view());
+        // Whether some encounter requires the ASV to act, as of the last step: its departures
+        // then break no duty to stand on.
+        let duty = self.records.iter().any(EncounterRecord::requires_action);
         for k in 0..self.records.len() {
             if k < n_obs {
                 let ob = &self.obstacle_seen[k];
-                self.records[k].update(self.time, &own, ob, settle, || inside(ob));
+                self.records[k].update(self.time, &own, ob, settle, duty, || inside(ob));
                 continue;
             }
             let i = k - n_obs;
@@ -906,8 +920,8 @@ impl World {
                 // Judged on the approaches made while it was on the reach.
                 continue;
             }
-            let ob = self.target_seen(i, self.records[k].decided_at.is_none());
-            self.records[k].update(self.time, &own, &ob, settle, || inside(&ob));
+            let ob = self.target_seen(i, self.records[k].reads_frames());
+            self.records[k].update(self.time, &own, &ob, settle, duty, || inside(&ob));
         }
     }
 
@@ -923,8 +937,12 @@ impl World {
     }
 
     /// The track (lateral offset at the decision, m) the ASV must hold for the first ship it
-    /// must stand on for now, if any.
+    /// must stand on for now, if any, and if no other encounter requires it to act (the duty to
+    /// avoid comes first).
     pub fn stand_on_track(&self) -> Option<f64> {
+        if self.records.iter().any(EncounterRecord::requires_action) {
+            return None;
+        }
         self.records.iter().find(|r| r.standing_on()).map(|r| r.track_offset)
     }
 

@@ -17,13 +17,14 @@ fn straight() -> serde_json::Value {
                        "width_max": 150.0, "max_curvature": 0.0002})
 }
 
-/// The ASV keeps a lane 25 m to port, an oncoming ship one 5 m right of the centreline: they pass
-/// clear, starboard to starboard.
+/// The ASV keeps a lane 25 m to port, an oncoming ship one 13 m to the ASV's starboard of it:
+/// they pass starboard to starboard, clear of each other (9 m between the hulls) but closer than
+/// the risk clearance of 10 m.
 fn starboard_to_starboard() -> serde_json::Value {
     serde_json::json!({
         "river": straight(),
         "asv": {"station": 100.0, "offset": 25.0, "lane_offset": 25.0},
-        "targets": [{"station": 700.0, "offset": -5.0, "lane_offset": 5.0,
+        "targets": [{"station": 700.0, "offset": 12.0, "lane_offset": -12.0,
                      "direction": "upstream", "speed": 1.5}],
         "sim": {"max_time": 400.0},
     })
@@ -62,22 +63,23 @@ fn a_head_on_collision_is_not_a_rule_14_pass() {
 fn a_starboard_to_starboard_pass_from_the_port_half_breaks_rule_14() {
     let (world, e) = run(starboard_to_starboard(), Method::Balance);
     assert_eq!(world.end(), Some(EndReason::TimeLimit));
-    assert!(e.min_distance > 15.0, "a clear pass: {}", e.min_distance);
+    assert!(e.min_distance > 5.0 && e.risk, "a clear pass, with a risk: {e:?}");
     assert_eq!(e.encounter, Encounter::HeadOn);
     assert_eq!(e.verdicts.rule_14, Some(false));
     assert_eq!(e.verdicts.fault, None);
-    // Passing port to port from the starboard half keeps it.
+    // Passing port to port from the starboard half, as close, keeps it.
     let (_, kept) = run(
         serde_json::json!({
             "river": straight(),
             "asv": {"station": 100.0, "offset": -10.0, "lane_offset": -10.0},
-            "targets": [{"station": 700.0, "offset": 10.0, "lane_offset": -10.0,
+            "targets": [{"station": 700.0, "offset": 3.0, "lane_offset": -3.0,
                          "direction": "upstream", "speed": 1.5}],
             "sim": {"max_time": 400.0},
         }),
         Method::Balance,
     );
     assert_eq!(kept.encounter, Encounter::HeadOn);
+    assert!(kept.risk && kept.min_distance >= 5.0, "{kept:?}");
     assert_eq!(kept.verdicts.rule_14, Some(true));
 }
 
@@ -96,9 +98,7 @@ fn a_head_on_meeting_in_a_bend_is_head_on() {
         let cmd = world.expert(Method::ColregApf).heading_command;
         world.step(cmd).unwrap();
         if world.records()[0].decided_at.is_some() {
-            let t = world.targets()[0].vessel.state.position();
-            let v = world.target_velocity(0);
-            open_water = Some(classify(world.asv().state.position(), world.asv_velocity(), t, v));
+            open_water = Some(classify(&world.asv_seen(), &world.target_seen(0, false)));
         }
     }
     assert_eq!(world.records()[0].encounter, Some(Encounter::HeadOn));
@@ -115,24 +115,6 @@ fn a_head_on_meeting_in_a_bend_is_head_on() {
     let d_0 = world.planner_params().d_0;
     let (thing, rec) = world.encounters()[0];
     assert_eq!(EncounterOutcome::new(thing, &rec, d_0).verdicts.rule_14, Some(true));
-}
-
-#[test]
-fn run_down_from_astern_by_a_ship_that_does_not_yield_is_the_other_vessels_fault() {
-    let (world, e) = run(
-        serde_json::json!({
-            "river": straight(),
-            "asv": {"station": 200.0},
-            "targets": [{"station": 20.0, "speed": 4.0}],
-        }),
-        Method::Balance,
-    );
-    assert!(matches!(world.end(), Some(EndReason::Collision(_))));
-    assert_eq!(e.encounter, Encounter::Overtaken);
-    // The ASV kept its track, so the collision is the overtaker's fault; but Rule 17(b) asked it
-    // to act once in extremis, and a collision never keeps a rule.
-    assert_eq!(e.verdicts.fault, Some(Fault::Other));
-    assert_eq!(e.verdicts.rule_17, Some(false));
 }
 
 fn rule_9_of(lane: f64) -> f64 {
@@ -152,9 +134,15 @@ fn rule_9_of(lane: f64) -> f64 {
 }
 
 #[test]
-fn sailing_the_port_half_scores_rule_9_near_zero() {
-    assert!(rule_9_of(20.0) < 0.05, "port half: {}", rule_9_of(20.0));
-    assert!(rule_9_of(-20.0) > 0.95, "starboard half: {}", rule_9_of(-20.0));
+fn rule_9_is_graded_by_nearness_to_the_starboard_limit() {
+    // The port half, and hugging the centreline 1 m to starboard (on the oncoming ships'
+    // track), score next to nothing; 20 m to starboard a third or so; near the limit (the bank
+    // less the hull and 10 m, 48–63 m off the centreline here) nearly all.
+    let (port, centre, part, limit) = (rule_9_of(20.0), rule_9_of(-1.0), rule_9_of(-20.0), rule_9_of(-50.0));
+    assert!(port < 0.01, "port half: {port}");
+    assert!(centre < 0.05, "1 m to starboard: {centre}");
+    assert!((0.25..0.5).contains(&part), "20 m to starboard: {part}");
+    assert!(limit > 0.8, "50 m to starboard: {limit}");
 }
 
 /// The shoal's outcome in each of `episodes` episodes of the `tight` placement (a shoal from
@@ -260,8 +248,12 @@ fn rule_8_reward(spec: serde_json::Value, method: Method) -> (f64, f64) {
         .metrics()
         .encounters
         .iter()
-        .filter_map(|e| e.verdicts.action_lead)
-        .map(|lead| -w * (1.0 - lead / asv_sim::env::RULE_8_AMPLE_S).clamp(0.0, 1.0))
+        .filter(|e| e.verdicts.rule_8.is_some())
+        .map(|e| {
+            // Every action here is lawful: charged by the share of the ample lead it came late.
+            let lead = e.verdicts.action_lead.expect("an action");
+            -w * (1.0 - lead / asv_sim::colreg::verdicts::RULE_8_AMPLE_S).clamp(0.0, 1.0)
+        })
         .sum();
     (total, expected)
 }
@@ -406,16 +398,17 @@ fn a_ferry_from_port_that_keeps_the_rules_passes_astern_of_an_asv_standing_on() 
         .iter()
         .any(|ev| format!("{:?}", ev.kind) == "TargetMoored(0)");
     assert!(moored, "{:?}", world.events());
-    // The same ferry ignoring the rules runs down the ASV, which stood on: the ferry's fault.
+    // The same ferry ignoring the rules runs down the ASV, which stood on.
     let (world, e) = run(ferry(50.0, "ignores-rules", 0.0), Method::Balance);
     assert!(
         matches!(world.end(), Some(EndReason::Collision(_))),
         "{:?}",
         world.end()
     );
-    // A collision never keeps a rule, though the ASV stood on (Rule 17(b) asked it to act).
+    // A collision never keeps a rule; the ASV stood on, but never took the action Rule 17(b)
+    // asks in extremis, so it shares the fault.
     assert_eq!(e.verdicts.rule_15, Some(false));
-    assert_eq!(e.verdicts.fault, Some(Fault::Other));
+    assert_eq!(e.verdicts.fault, Some(Fault::Shared));
 }
 
 #[test]
@@ -475,8 +468,8 @@ fn ships_that_keep_the_rules_give_way_when_overtaking_and_head_on() {
 #[test]
 fn rule_9_leaves_out_the_steps_spent_evading() {
     // The ASV sails 20 m to port for its first 600 m, then 20 m to starboard, and passes an
-    // obstacle 7 m clear on the way. Rule 9 is the starboard share of the steps with nothing
-    // within d_m, recounted here from its definition.
+    // obstacle 7 m clear on the way. Rule 9 is the mean graded score of the steps with nothing
+    // within d_m, recounted here.
     let run = |obstacles: serde_json::Value| {
         let spec = scenario(serde_json::json!({
             "river": straight(),
@@ -485,7 +478,7 @@ fn rule_9_leaves_out_the_steps_spent_evading() {
         }));
         let mut task = Task::new(TaskConfig::default(), Episodes::fixed(spec).unwrap(), 0).unwrap();
         let max_turn = TaskConfig::default().max_turn_deg.to_radians();
-        let (mut free, mut starboard, mut evading) = (0, 0, 0);
+        let (mut free, mut score, mut evading) = (0, 0.0, 0);
         let mut charged = 0.0;
         for _ in 0..400 {
             if task.done() {
@@ -505,22 +498,24 @@ fn rule_9_leaves_out_the_steps_spent_evading() {
                 evading += 1;
             } else {
                 free += 1;
-                starboard += usize::from(w.asv_probe().frame.offset < 0.0);
+                let f = w.asv_probe().frame;
+                let along = w.asv_velocity().dot(f.tangent);
+                score += asv_sim::colreg::verdicts::rule_9_score(&f, along, w.asv().radius);
             }
         }
         let rule_9 = task.metrics().rule_9.unwrap();
-        assert!((rule_9 - starboard as f64 / free as f64).abs() < 1e-12, "{rule_9}");
-        // The reward's Rule 9 term charges each of the port-half steps outside evasion.
+        assert!((rule_9 - score / free as f64).abs() < 1e-12, "{rule_9}");
+        // The reward's Rule 9 term charges each step outside evasion its shortfall.
         let w = TaskConfig::default().reward.rule_9;
-        assert_eq!(charged, -w * (free - starboard) as f64);
+        assert!((charged + w * (free as f64 - score)).abs() < 1e-9, "{charged}");
         (rule_9, evading)
     };
     let (clear, none) = run(serde_json::json!([]));
     let (past, evading) = run(serde_json::json!([{"station": 400.0, "offset": -5.0, "radius": 5.0}]));
     assert_eq!(none, 0);
     assert!(evading >= 10, "{evading} steps within d_m");
-    // Leaving out port-half steps near the obstacle raises the starboard share.
-    assert!(past > clear + 0.02, "{past} against {clear}");
+    // Leaving out port-half steps (each scoring 0) near the obstacle raises the mean score.
+    assert!(past > clear + 0.005, "{past} against {clear}");
 }
 
 /// The ASV on a lane 20 m to port, a faster ship coming up from astern on the centreline.
