@@ -244,8 +244,16 @@ impl EncounterRecord {
     /// collision, the first action and, for the stand-on vessel, the phases of Rule 17. `dep`
     /// is the ASV's departure from its track now, m.
     fn judge_departure(&mut self, t: f64, own: &Seen, ob: &Seen, dep: f64, other_duty: bool) {
+        let departed = dep > ACTION_THRESHOLD;
+        let first_action = departed && self.action_at.is_none();
+        let stand_on = self.stand_on_role();
+        // Where the ASV must act, once the risk is known and the first action judged, nothing
+        // here can change any more.
+        if self.risk && !first_action && !stand_on {
+            return;
+        }
         let (Some(fo), Some(ft)) = (own.frame, ob.frame) else {
-            if self.action_at.is_none() && dep > ACTION_THRESHOLD {
+            if first_action {
                 self.action_at = Some(t);
             }
             return;
@@ -259,27 +267,28 @@ impl EncounterRecord {
             c: 0.0,
         };
         let (held, held_at) = predicted_cpa(&on_track, &other, radii, RISK_HORIZON);
-        // The risk on the intended tracks: a ship sailing along the channel intends its lane
-        // (its present offset), whatever it is doing to give way; a crossing one its crossing.
-        let intended = if self.encounter == Some(Encounter::Crossing) {
-            other
-        } else {
-            ChannelTrack { c: 0.0, ..other }
-        };
-        self.risk |= predicted_cpa(&on_track, &intended, radii, RISK_HORIZON).0 < RISK_CLEARANCE;
+        if !self.risk {
+            // The risk on the intended tracks: a ship sailing along the channel intends its
+            // lane (its present offset), whatever it is doing to give way; a crossing one its
+            // crossing.
+            let intended = if self.encounter == Some(Encounter::Crossing) {
+                held
+            } else {
+                predicted_cpa(&on_track, &ChannelTrack { c: 0.0, ..other }, radii, RISK_HORIZON).0
+            };
+            self.risk = intended < RISK_CLEARANCE;
+        }
+        if !(departed || stand_on) {
+            return;
+        }
         // Port is the left looking along the track's direction of travel.
         let side = if (fo.offset - self.track_offset) * self.track_speed.signum() > 0.0 {
             Side::Port
         } else {
             Side::Starboard
         };
-        let departed = dep > ACTION_THRESHOLD;
-        let stand_on = self.stand_on_role();
-        if !(departed || stand_on) {
-            return;
-        }
         let actual = predicted_cpa(&ChannelTrack::of(&fo, own.velocity), &other, radii, RISK_HORIZON).0;
-        if departed && self.action_at.is_none() {
+        if first_action {
             self.action_at = Some(t);
             self.action_side = Some(side);
             self.action_opened = actual >= held + CPA_CHANGE;
