@@ -84,7 +84,8 @@ def test_collisions_split_by_fault_and_cpa_leaves_them_out() -> None:
         ),
         episode(collision=True),
         episode(encounters=[encounter("static", "starboard", 6.0)]),
-        episode(),
+        # Cut off by a crash 80 m before its CPA: judged, but no CPA distance.
+        episode(encounters=[{**encounter("head-on", "port", 80.0, rule_14=False), "cut_off": True}]),
         episode(),
     )
     assert s["collision_rate"].value == 5 / 8

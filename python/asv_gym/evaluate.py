@@ -256,8 +256,13 @@ class FamilyResult:
             faults = {e.get("fault") for e in ep["encounters"]} - {None}
             return next((f for f in ("own", "shared", "other") if f in faults), "own")
 
-        # CPA over the encounters without a collision (a collision's "gap" is an overlap).
-        clear = [(max(float(e["min_distance_m"]), 0.0), r) for e, r in enc if e["min_distance_m"] > 0]
+        # CPA over the encounters without a collision (a collision's "gap" is an overlap) that
+        # reached it (one cut off by the ASV's own crash has no CPA).
+        clear = [
+            (float(e["min_distance_m"]), r)
+            for e, r in enc
+            if e["min_distance_m"] > 0 and not e.get("cut_off")
+        ]
         gaps = stat([g for g, _ in clear], [r for _, r in clear])
         decided = [(e, cluster_of(ep)) for ep in eps for e in ep["encounters"] if e["decided"]]
         give_way = [(e, r) for e, r in enc if e.get("action_lead_s") is not None]
@@ -278,7 +283,9 @@ class FamilyResult:
             "starboard_share": rate([e["evaded_to"] == "starboard" for e, _ in enc], [r for _, r in enc]),
             # The decided encounters whose verdicts count: an encounter the end of the reach or
             # the time limit cut off before its CPA is not judged (one the ASV's crash cut off is).
-            "judged_share": rate([bool(e.get("complete", True)) for e, _ in decided], [r for _, r in decided]),
+            "judged_share": rate(
+                [bool(e.get("complete", True)) for e, _ in decided], [c for _, c in decided]
+            ),
             "rule_14": verdict("rule_14"),
             "rule_13": verdict("rule_13"),
             "rule_17": verdict("rule_17"),

@@ -504,8 +504,7 @@ pub struct Task {
     done: bool,
     /// The episode was truncated by `max_steps`.
     step_limit: bool,
-    /// Control steps free for Rule 9 (not evading, not standing on), and those of them in the
-    /// starboard half.
+    /// Control steps free for Rule 9 (not evading, not standing on).
     free_steps: u32,
     /// Sum of the free steps' graded Rule 9 scores.
     rule_9_sum: f64,
@@ -704,10 +703,11 @@ impl Task {
             terms.stand_on = -w.stand_on;
         }
         // Rule 9 asks for the starboard limit where the ASV is free to choose: not while evading
-        // (something within d_m), nor while it must stand on for a ship. Its graded score is
+        // (something within d_m), while an encounter requires it to act, nor while it must stand
+        // on for a ship. Its graded score is
         // charged for what it falls short of 1; where it is weighted, the centre term, which
         // pulls towards the lane, is not charged on those steps (the two would contradict).
-        if !self.world.evading() && stand_on.is_none() {
+        if !self.world.evading() && !self.world.acting() && stand_on.is_none() {
             let along = self.world.asv_velocity().dot(f.tangent);
             let score = rule_9_score(&f, along, asv.radius);
             self.free_steps += 1;

@@ -906,12 +906,13 @@ impl World {
         let n_obs = self.obstacles.len();
         let inside =
             |ob: &Seen| in_dynamic_influence(&self.planner, own.position, own.velocity, own.radius, &ob.view());
-        // Whether some encounter requires the ASV to act, as of the last step: its departures
-        // then break no duty to stand on.
-        let duty = self.records.iter().any(EncounterRecord::requires_action);
+        // How many encounters excuse the ASV's departures from the others' tracks, as of the
+        // last step (one that excuses is not excused by itself).
+        let excusing = self.records.iter().filter(|r| r.excuses()).count();
         for k in 0..self.records.len() {
             if k < n_obs {
                 let ob = &self.obstacle_seen[k];
+                let duty = excusing > usize::from(self.records[k].excuses());
                 self.records[k].update(self.time, &own, ob, settle, duty, || inside(ob));
                 continue;
             }
@@ -921,6 +922,7 @@ impl World {
                 continue;
             }
             let ob = self.target_seen(i, self.records[k].reads_frames());
+            let duty = excusing > usize::from(self.records[k].excuses());
             self.records[k].update(self.time, &own, &ob, settle, duty, || inside(&ob));
         }
     }
@@ -929,6 +931,11 @@ impl World {
     /// closing or not: the ASV may be evading or returning from an evasion.
     pub fn evading(&self) -> bool {
         self.records.iter().any(|r| r.gap <= self.planner.d_m)
+    }
+
+    /// Whether some encounter requires the ASV to act now ([`EncounterRecord::requires_action`]).
+    pub fn acting(&self) -> bool {
+        self.records.iter().any(EncounterRecord::requires_action)
     }
 
     /// Whether the ASV must stand on for some ship now (see [`EncounterRecord::standing_on`]).
@@ -940,7 +947,7 @@ impl World {
     /// must stand on for now, if any, and if no other encounter requires it to act (the duty to
     /// avoid comes first).
     pub fn stand_on_track(&self) -> Option<f64> {
-        if self.records.iter().any(EncounterRecord::requires_action) {
+        if self.acting() {
             return None;
         }
         self.records.iter().find(|r| r.standing_on()).map(|r| r.track_offset)

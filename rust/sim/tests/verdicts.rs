@@ -452,3 +452,116 @@ fn crossing_ahead_of_an_oncoming_ship_to_reach_the_starboard_half_breaks_rule_14
     let e = sail(&mut w, 0, balance);
     assert!(!e.made_risk && e.verdicts.rule_14.is_none(), "{e:?}");
 }
+
+// From an adversarial review of the verdicts above: each case scored as the rules say.
+
+/// Overtaken on the own lane, with (or without) an obstacle far ahead whose track passes 8 m
+/// clear of the ASV's: a risk of collision that requires action.
+fn overtaken_with_an_obstacle_ahead(obstacle: bool) -> serde_json::Value {
+    let obstacles = if obstacle {
+        serde_json::json!([{"station": 480.0, "offset": 12.0, "radius": 2.0}])
+    } else {
+        serde_json::json!([])
+    };
+    serde_json::json!({
+        "river": straight(),
+        "asv": {"station": 200.0},
+        "obstacles": obstacles,
+        "targets": [{"station": 20.0, "speed": 4.0}],
+        "sim": {"max_time": 300.0},
+    })
+}
+
+#[test]
+fn an_obstacle_ahead_licenses_no_wander_off_the_stand_on_track() {
+    // Wandering 20 m to starboard, 15 m to port and back while overtaken breaks Rule 17, with or
+    // without an obstacle ahead: the wander towards it serves no duty to avoid it.
+    for obstacle in [false, true] {
+        let mut w = world(overtaken_with_an_obstacle_ahead(obstacle));
+        let e = sail(&mut w, usize::from(obstacle), |w| {
+            let lane = match w.time() {
+                t if t < 40.0 => -20.0,
+                t if t < 80.0 => 15.0,
+                _ => -20.0,
+            };
+            towards_offset(w, lane)
+        });
+        assert_eq!(e.encounter, Encounter::Overtaken);
+        assert_eq!(e.verdicts.rule_17, Some(false), "obstacle {obstacle}: {e:?}");
+    }
+}
+
+#[test]
+fn a_jink_to_starboard_and_back_earns_no_rule_8() {
+    // 6.5 m to starboard for 25 s once decided, then back to the centreline: the other ship
+    // gives way alone; the jink was not held to the CPA.
+    let mut w = world(oncoming_keeping_the_rules());
+    let e = sail(&mut w, 0, |w| {
+        let since = w.records()[0].decided_at.map(|d| w.time() - d);
+        if since.is_some_and(|s| s < 25.0) {
+            towards_offset(w, -6.5)
+        } else {
+            towards_offset(w, 0.0)
+        }
+    });
+    assert!(e.verdicts.action_lead.is_some(), "{e:?}");
+    assert_eq!(e.verdicts.rule_8, Some(0.0), "{e:?}");
+}
+
+#[test]
+fn a_wiggle_in_extremis_and_back_still_shares_the_fault() {
+    let mut w = world(overtaker_on_the_lane());
+    let mut wiggle_from = None;
+    let e = sail(&mut w, 0, |w| match w.records()[0].stand_on.extremis_at {
+        Some(t) if w.time() - *wiggle_from.get_or_insert(t) < 1.5 => w.asv().state.psi - deg(25.0),
+        Some(_) => towards_offset(w, 0.0),
+        None => balance(w),
+    });
+    assert!(collided(&w), "{:?}", w.end());
+    assert_eq!(e.verdicts.fault, Some(Fault::Shared), "{e:?}");
+}
+
+#[test]
+fn returning_to_the_lane_after_passing_an_obstacle_makes_no_close_quarters_situation() {
+    // The ASV keeps a lane 10 m to starboard, an oncoming ship one 15 m to port (21 m between
+    // the hulls); it passes an obstacle on its lane to starboard and returns to the lane.
+    let mut w = world(serde_json::json!({
+        "river": straight(),
+        "asv": {"station": 100.0, "offset": -10.0, "lane_offset": -10.0},
+        "obstacles": [{"station": 300.0, "offset": -10.0, "radius": 3.0}],
+        "targets": [{"station": 560.0, "offset": 15.0, "lane_offset": -15.0, "direction": "upstream",
+                     "speed": 1.5}],
+        "sim": {"max_time": 300.0},
+    }));
+    let ship = sail(&mut w, 1, |w| {
+        let s = w.asv_probe().frame.s;
+        towards_offset(w, if (230.0..310.0).contains(&s) { -25.0 } else { -10.0 })
+    });
+    assert!(ship.min_distance > 19.0, "{ship:?}");
+    assert!(!ship.made_risk && ship.verdicts.rule_14 != Some(false), "{ship:?}");
+}
+
+#[test]
+fn passing_an_obstacle_to_port_is_no_first_alteration_for_a_later_head_on() {
+    // Decided with an oncoming ship, the ASV first passes an obstacle just to starboard of its
+    // track on the obstacle's port side, then alters to starboard for the ship.
+    let mut w = world(serde_json::json!({
+        "river": straight(),
+        "asv": {"station": 100.0},
+        "obstacles": [{"station": 300.0, "offset": -2.0, "radius": 3.0}],
+        "targets": [{"station": 700.0, "direction": "upstream", "speed": 1.5, "conduct": "keeps-rules"}],
+        "sim": {"max_time": 400.0},
+    }));
+    let ship = sail(&mut w, 1, |w| {
+        let s = w.asv_probe().frame.s;
+        let lane = match s {
+            s if (240.0..310.0).contains(&s) => 12.0,
+            s if (310.0..340.0).contains(&s) => 0.0,
+            s if s >= 340.0 => -15.0,
+            _ => 0.0,
+        };
+        towards_offset(w, lane)
+    });
+    assert_eq!(ship.encounter, Encounter::HeadOn);
+    assert_eq!(ship.verdicts.rule_14, Some(true), "{ship:?}");
+}

@@ -62,8 +62,9 @@ pub struct StandOn {
     pub closed: bool,
     /// In a crossing, it departed to port (Rule 17(c)).
     pub to_port: bool,
-    /// In extremis, it departed so as to open the predicted CPA by [`CPA_CHANGE`] (not to port
-    /// in a crossing): the action of Rule 17(b).
+    /// In extremis, it was departing so as to open the predicted CPA by [`CPA_CHANGE`] (not to
+    /// port in a crossing) at the last instant judged (the CPA, or the collision): the action of
+    /// Rule 17(b), held, not a wiggle and back.
     pub aided: bool,
     /// It departed from the track while another encounter required it to act (a ship it gives
     /// way to, an obstacle ahead): a conflict of duties, in which the departure is no breach of
@@ -101,6 +102,9 @@ pub struct EncounterRecord {
     pub action_at: Option<f64>,
     /// The side of that first departure.
     pub action_side: Option<Side>,
+    /// Whether, at the CPA, the ASV was still departed [`ACTION_THRESHOLD`] from its track on
+    /// the side of its first departure: the action was held, not a jink and back.
+    pub action_held: bool,
     /// Whether that first departure opened the predicted CPA by [`CPA_CHANGE`] against the
     /// track (where both were on the reach).
     pub action_opened: bool,
@@ -113,6 +117,12 @@ pub struct EncounterRecord {
     /// a ship to reach the other side, say). Rule 8(c): an action to avoid one collision shall
     /// not result in another close-quarters situation.
     pub made_risk: bool,
+    /// Whether the ASV's present motion keeps the predicted CPA with this obstacle at least as
+    /// open as its track would (as of the last update): a departure that serves this
+    /// encounter, while it requires action.
+    pub serving: bool,
+    /// The CPA has been passed once: the encounter is judged even if the gap closes again.
+    pub judged: bool,
     /// The stand-on phases, where the ASV is the stand-on vessel.
     pub stand_on: StandOn,
     /// In a crossing: the ASV gives way (Rule 15; see [`gives_way_in_crossing`]), judged at the
@@ -153,9 +163,12 @@ impl Default for EncounterRecord {
             safe_gap: crate::planner::ApfParams::default().d_0,
             action_at: None,
             action_side: None,
+            action_held: false,
             action_opened: false,
             risk: false,
             made_risk: false,
+            serving: false,
+            judged: false,
             stand_on: StandOn::default(),
             give_way: false,
             starboard_blocked: false,
@@ -193,8 +206,10 @@ impl EncounterRecord {
     /// world's last physics step of a control period, or the one that ended the episode);
     /// otherwise that field keeps its last answer. `ob.frame` is read only while
     /// [`EncounterRecord::reads_frames`]. `other_duty` tells that another encounter requires
-    /// the ASV to act now ([`EncounterRecord::requires_action`]): a departure it makes then is no
-    /// breach of this encounter's duty to stand on (Rule 17 gives way to the duty to avoid).
+    /// the ASV to act now and its motion serves that encounter ([`EncounterRecord::excuses`]):
+    /// a departure it makes then is no breach of this encounter's duty to stand on (Rule 17 gives
+    /// way to the duty to avoid), nor, before the ASV has acted for this encounter, its
+    /// alteration: the track it is judged against follows the ASV meanwhile.
     pub fn update(
         &mut self,
         t: f64,
@@ -231,12 +246,17 @@ impl EncounterRecord {
         }
         if gap > self.min_distance + PASSED_MARGIN {
             self.passed_cpa = true;
+            self.judged |= self.decided_at.is_some();
         }
         if gap < self.min_distance {
             self.passed_cpa = false;
             self.min_distance = gap;
             self.cpa_time = t;
             self.at_cpa = Some((Fix::of(own), Fix::of(ob)));
+            if let (Some(f), Some(side)) = (own.frame, self.action_side) {
+                self.action_held =
+                    (f.offset - self.track_offset).abs() > ACTION_THRESHOLD && self.side_of(f.offset) == side;
+            }
         }
     }
 
@@ -244,20 +264,24 @@ impl EncounterRecord {
     /// collision, the first action and, for the stand-on vessel, the phases of Rule 17. `dep`
     /// is the ASV's departure from its track now, m.
     fn judge_departure(&mut self, t: f64, own: &Seen, ob: &Seen, dep: f64, other_duty: bool) {
-        let departed = dep > ACTION_THRESHOLD;
-        let first_action = departed && self.action_at.is_none();
-        let stand_on = self.stand_on_role();
-        // Where the ASV must act, once the risk is known and the first action judged, nothing
-        // here can change any more.
-        if self.risk && !first_action && !stand_on {
-            return;
-        }
         let (Some(fo), Some(ft)) = (own.frame, ob.frame) else {
-            if first_action {
+            if self.action_at.is_none() && dep > ACTION_THRESHOLD && !other_duty {
                 self.action_at = Some(t);
             }
             return;
         };
+        let stand_on = self.stand_on_role();
+        if other_duty && self.action_at.is_none() && !stand_on {
+            // Busy with another duty before acting for this one: its track follows the ASV, so
+            // that what the other duty asks is not taken for this one's alteration. (A stand-on
+            // vessel keeps its track, to resume once the other duty is done; its departures
+            // meanwhile are excused below.)
+            self.track_offset = fo.offset;
+            self.track_speed = own.velocity.dot(fo.tangent);
+        }
+        let dep = (fo.offset - self.track_offset).abs();
+        let departed = dep > ACTION_THRESHOLD;
+        let first_action = departed && self.action_at.is_none();
         let radii = own.radius + ob.radius;
         let other = ChannelTrack::of(&ft, ob.velocity);
         let on_track = ChannelTrack {
@@ -278,22 +302,24 @@ impl EncounterRecord {
             };
             self.risk = intended < RISK_CLEARANCE;
         }
+        let moving = ChannelTrack::of(&fo, own.velocity);
+        let actual = predicted_cpa(&moving, &other, radii, RISK_HORIZON).0;
+        self.serving = actual >= held;
         if !(departed || stand_on) {
             return;
         }
-        // Port is the left looking along the track's direction of travel.
-        let side = if (fo.offset - self.track_offset) * self.track_speed.signum() > 0.0 {
-            Side::Port
-        } else {
-            Side::Starboard
-        };
-        let actual = predicted_cpa(&ChannelTrack::of(&fo, own.velocity), &other, radii, RISK_HORIZON).0;
+        let side = self.side_of(fo.offset);
         if first_action {
             self.action_at = Some(t);
             self.action_side = Some(side);
             self.action_opened = actual >= held + CPA_CHANGE;
         }
-        if departed && !self.risk && actual < RISK_CLEARANCE {
+        // A close-quarters situation of its own making, judged on the offset it has reached
+        // (its sideways speed, extrapolated for minutes, would see one in any return to a lane).
+        if departed
+            && !self.risk
+            && predicted_cpa(&ChannelTrack { c: 0.0, ..moving }, &other, radii, RISK_HORIZON).0 < RISK_CLEARANCE
+        {
             self.made_risk = true;
         }
         if !stand_on {
@@ -331,8 +357,17 @@ impl EncounterRecord {
             // duty requires the ASV to act.
             s.to_port |= to_port && !other_duty;
         }
-        if s.extremis_at.is_some() && actual >= held + CPA_CHANGE && !to_port {
-            s.aided = true;
+        if s.extremis_at.is_some() {
+            s.aided = actual >= held + CPA_CHANGE && !to_port;
+        }
+    }
+
+    /// The side of the track (its direction of travel) a river offset lies on.
+    fn side_of(&self, offset: f64) -> Side {
+        if (offset - self.track_offset) * self.track_speed.signum() > 0.0 {
+            Side::Port
+        } else {
+            Side::Starboard
         }
     }
 
@@ -400,6 +435,14 @@ impl EncounterRecord {
             && self.gap.is_finite()
     }
 
+    /// Whether this encounter excuses the ASV's departures from the tracks of the others: it
+    /// requires action, and the ASV's present motion serves it (see
+    /// [`EncounterRecord::serving`]), so that a policy cannot license a wander by passing near
+    /// an obstacle.
+    pub fn excuses(&self) -> bool {
+        self.requires_action() && self.serving
+    }
+
     /// Whether the ASV must stand on now: the encounter decided with the ASV the stand-on
     /// vessel, the other still in the reach, and neither the CPA reached nor the moment the
     /// rules let it act (until then Rule 17(a)(i) holds it to its course, ahead of Rule 9's
@@ -417,7 +460,7 @@ impl EncounterRecord {
     /// collision with this obstacle, or cut off by the ASV's own collision or grounding (an
     /// encounter that the end of the reach or the time limit cut off before its CPA is not).
     pub fn complete(&self) -> bool {
-        self.decided_at.is_some() && (self.passed_cpa || self.min_distance <= 0.0 || self.cut_off)
+        self.decided_at.is_some() && (self.judged || self.min_distance <= 0.0 || self.cut_off)
     }
 }
 
