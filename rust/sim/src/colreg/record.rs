@@ -62,10 +62,12 @@ pub struct StandOn {
     pub closed: bool,
     /// In a crossing, it departed to port (Rule 17(c)).
     pub to_port: bool,
-    /// In extremis, it was departing so as to open the predicted CPA by [`CPA_CHANGE`] (not to
-    /// port in a crossing) at the last instant judged (the CPA, or the collision): the action of
-    /// Rule 17(b), held, not a wiggle and back.
+    /// In extremis, it departed so as to open the predicted CPA by [`CPA_CHANGE`] (not to port
+    /// in a crossing): the action of Rule 17(b).
     pub aided: bool,
+    /// Whether it was still so departing at the last instant judged (the CPA, or the
+    /// collision): what the fault of a collision asks, so that a wiggle and back is no aid.
+    pub aiding: bool,
     /// It departed from the track while another encounter required it to act (a ship it gives
     /// way to, an obstacle ahead): a conflict of duties, in which the departure is no breach of
     /// this one.
@@ -102,9 +104,10 @@ pub struct EncounterRecord {
     pub action_at: Option<f64>,
     /// The side of that first departure.
     pub action_side: Option<Side>,
-    /// Whether, at the CPA, the ASV was still departed [`ACTION_THRESHOLD`] from its track on
-    /// the side of its first departure: the action was held, not a jink and back.
-    pub action_held: bool,
+    /// Whether the ASV gave up that first departure (came back within [`ACTION_THRESHOLD`] of
+    /// the track, or crossed it) before the CPA while the track still held a risk of collision:
+    /// a jink and back, not an action.
+    pub action_dropped: bool,
     /// Whether that first departure opened the predicted CPA by [`CPA_CHANGE`] against the
     /// track (where both were on the reach).
     pub action_opened: bool,
@@ -163,7 +166,7 @@ impl Default for EncounterRecord {
             safe_gap: crate::planner::ApfParams::default().d_0,
             action_at: None,
             action_side: None,
-            action_held: false,
+            action_dropped: false,
             action_opened: false,
             risk: false,
             made_risk: false,
@@ -253,10 +256,6 @@ impl EncounterRecord {
             self.min_distance = gap;
             self.cpa_time = t;
             self.at_cpa = Some((Fix::of(own), Fix::of(ob)));
-            if let (Some(f), Some(side)) = (own.frame, self.action_side) {
-                self.action_held =
-                    (f.offset - self.track_offset).abs() > ACTION_THRESHOLD && self.side_of(f.offset) == side;
-            }
         }
     }
 
@@ -305,10 +304,13 @@ impl EncounterRecord {
         let moving = ChannelTrack::of(&fo, own.velocity);
         let actual = predicted_cpa(&moving, &other, radii, RISK_HORIZON).0;
         self.serving = actual >= held;
+        let side = self.side_of(fo.offset);
+        if self.action_side.is_some_and(|first| !departed || side != first) && held < RISK_CLEARANCE {
+            self.action_dropped = true;
+        }
         if !(departed || stand_on) {
             return;
         }
-        let side = self.side_of(fo.offset);
         if first_action {
             self.action_at = Some(t);
             self.action_side = Some(side);
@@ -358,7 +360,8 @@ impl EncounterRecord {
             s.to_port |= to_port && !other_duty;
         }
         if s.extremis_at.is_some() {
-            s.aided = actual >= held + CPA_CHANGE && !to_port;
+            s.aiding = actual >= held + CPA_CHANGE && !to_port;
+            s.aided |= s.aiding;
         }
     }
 

@@ -52,8 +52,8 @@ pub struct Verdicts {
     pub rule_2b: Option<bool>,
     /// Rule 8, graded in [0, 1], where the ASV had to act and there was a risk of collision
     /// (or one it made): 0 without a readily apparent action, with one neither in the lawful
-    /// direction nor opening the predicted CPA, with one not held to the CPA (a jink and back),
-    /// or where it made a close-quarters situation; else the first action's lead on the CPA
+    /// direction nor opening the predicted CPA, with one given up while the track still held a
+    /// risk (a jink and back), or where it made a close-quarters situation; else the first action's lead on the CPA
     /// over [`RULE_8_AMPLE_S`], at most 1.
     pub rule_8: Option<f64>,
     /// Who caused a collision (`None` without one).
@@ -84,7 +84,7 @@ impl EncounterRecord {
             _ => self.action_opened,
         };
         let rule_8 = match lead {
-            Some(l) if lawful_action && self.action_held && !self.made_risk => (l / RULE_8_AMPLE_S).clamp(0.0, 1.0),
+            Some(l) if lawful_action && !self.action_dropped && !self.made_risk => (l / RULE_8_AMPLE_S).clamp(0.0, 1.0),
             _ => 0.0,
         };
         let risk = self.risk || self.made_risk;
@@ -102,7 +102,7 @@ impl EncounterRecord {
             fault: (self.min_distance <= 0.0).then(|| {
                 if !stand_on || !s.lawful() {
                     Fault::Own
-                } else if s.aided {
+                } else if s.aiding {
                     Fault::Other
                 } else {
                     Fault::Shared
