@@ -105,8 +105,8 @@ pub struct EncounterRecord {
     /// The side of that first departure.
     pub action_side: Option<Side>,
     /// Whether the ASV gave up that first departure (came back within [`ACTION_THRESHOLD`] of
-    /// the track, or crossed it) before the CPA while the track still held a risk of collision:
-    /// a jink and back, not an action.
+    /// the track, or crossed it) while the track still held a risk of collision ahead (the
+    /// predicted CPA still to come): a jink and back, not an action.
     pub action_dropped: bool,
     /// Whether that first departure opened the predicted CPA by [`CPA_CHANGE`] against the
     /// track (where both were on the reach).
@@ -305,7 +305,9 @@ impl EncounterRecord {
         let actual = predicted_cpa(&moving, &other, radii, RISK_HORIZON).0;
         self.serving = actual >= held;
         let side = self.side_of(fo.offset);
-        if self.action_side.is_some_and(|first| !departed || side != first) && held < RISK_CLEARANCE {
+        // Given up while the track still holds a risk ahead: not once the other is abeam or
+        // astern of the track (the predicted CPA is now), where returning to the lane is due.
+        if self.action_side.is_some_and(|first| !departed || side != first) && held < RISK_CLEARANCE && held_at > 0.0 {
             self.action_dropped = true;
         }
         if !(departed || stand_on) {
