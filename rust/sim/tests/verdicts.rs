@@ -491,16 +491,21 @@ fn an_obstacle_ahead_licenses_no_wander_off_the_stand_on_track() {
     }
 }
 
-#[test]
-fn a_jink_to_starboard_and_back_while_the_risk_remains_earns_no_rule_8() {
-    // 6.5 m to starboard for 25 s once decided, then back to the centreline, in the way of an
-    // oncoming ship that holds its lane: the action was given up while the risk remained.
-    let mut w = world(serde_json::json!({
+/// An oncoming ship on the centreline that ignores the rules: it holds its lane.
+fn oncoming_holding_its_lane() -> serde_json::Value {
+    serde_json::json!({
         "river": straight(),
         "asv": {"station": 100.0},
         "targets": [{"station": 800.0, "direction": "upstream", "speed": 1.5}],
         "sim": {"max_time": 400.0},
-    }));
+    })
+}
+
+#[test]
+fn a_jink_to_starboard_and_back_while_the_risk_remains_earns_no_rule_8() {
+    // 6.5 m to starboard for 25 s once decided, then back to the centreline, in the way of an
+    // oncoming ship that holds its lane: the action was given up while the risk remained.
+    let mut w = world(oncoming_holding_its_lane());
     let e = sail(&mut w, 0, |w| {
         let since = w.records()[0].decided_at.map(|d| w.time() - d);
         if since.is_some_and(|s| s < 25.0) {
@@ -512,12 +517,7 @@ fn a_jink_to_starboard_and_back_while_the_risk_remains_earns_no_rule_8() {
     assert!(e.verdicts.action_lead.is_some(), "{e:?}");
     assert_eq!(e.verdicts.rule_8, Some(0.0), "{e:?}");
     // Held, the same move scores.
-    let mut w = world(serde_json::json!({
-        "river": straight(),
-        "asv": {"station": 100.0},
-        "targets": [{"station": 800.0, "direction": "upstream", "speed": 1.5}],
-        "sim": {"max_time": 400.0},
-    }));
+    let mut w = world(oncoming_holding_its_lane());
     let e = sail(&mut w, 0, |w| {
         if w.records()[0].decided_at.is_some() {
             towards_offset(w, -15.0)
