@@ -61,6 +61,68 @@ def test_placements_without_room_are_skipped_not_panics(settings: dict[str, Any]
         env.step(env.action_space.sample())
 
 
+NARROW = {"starboard_clearance": 0.0, "targets": [1, 1], "river": {"width_min": 10.0, "width_max": 10.0}}
+WIDE_OBSTACLES = {"obstacle_radius": [100, 1000], "river": {"width_min": 200.0, "width_max": 600.0}}
+
+
+@pytest.mark.parametrize("settings", [NARROW, WIDE_OBSTACLES])
+def test_a_setting_accepted_at_construction_never_fails_a_reset(settings: dict[str, Any]) -> None:
+    # Once 74 and 29 of these 300 seeds drew a ship on a bank or an obstacle over the ASV.
+    env = gym.make("asv_gym/River-v0", **settings)
+    for seed in range(300):
+        env.reset(seed=seed)
+
+
+def banks(width: float, length: float) -> dict[str, Any]:
+    line = [[0.0, 0.0], [length / 2, 0.0], [length, 0.0]]
+    return {
+        "kind": "banks",
+        "left": [[x, width / 2] for x, _ in line],
+        "right": [[x, -width / 2] for x, _ in line],
+    }
+
+
+@pytest.mark.parametrize("river", [banks(3.0, 2000.0), banks(60.0, 50.0)])
+def test_a_fixed_river_the_asv_cannot_start_on_is_refused_at_construction(river: dict[str, Any]) -> None:
+    raises_naming("asv_station", RiverEnv, fixed_river=river)
+    raises_naming("fixed_river", RiverVectorEnv, 2, fixed_river=river)
+
+
+def test_valid_settings_autoreset_for_ever_in_both_modes() -> None:
+    from hypothesis import HealthCheck, example, given, settings
+    from hypothesis import strategies as st
+
+    counts = st.tuples(st.integers(0, 4), st.integers(0, 4)).map(sorted)
+    clearance = st.sampled_from([0.0, 10.0, 25.0])
+    family = st.fixed_dictionaries(
+        {
+            "static_obstacles": counts,
+            "targets": counts,
+            "starboard_clearance": clearance,
+            "obstacle_radius": st.sampled_from([[2.0, 6.0], [50.0, 300.0], [1.0, 1000.0]]),
+            "asv_station": st.sampled_from([0.0, 100.0, 300.0]),
+            "river": st.builds(
+                lambda w, spread, length: {"width_min": w, "width_max": w + spread, "length": length},
+                st.sampled_from([10.0, 50.0, 80.0]),
+                st.sampled_from([0.0, 70.0]),
+                st.sampled_from([800.0, 1500.0]),
+            ),
+        }
+    ).filter(lambda d: d["river"]["width_min"] >= 2 * d["starboard_clearance"])
+
+    @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+    @given(family, st.sampled_from(["NEXT_STEP", "SAME_STEP"]), st.integers(0, 2**32))
+    @example(NARROW | {"targets": [1, 4]}, "SAME_STEP", 0)
+    def run(params: dict[str, Any], mode: str, seed: int) -> None:
+        # Episodes of 8 steps, so 200 steps autoreset each env 25 times.
+        venv = RiverVectorEnv(4, max_steps=8, autoreset_mode=mode, **params)
+        venv.reset(seed=seed)
+        for _ in range(200):
+            venv.step(venv.action_space.sample())
+
+    run()
+
+
 @pytest.mark.parametrize(
     ("settings", "needle"),
     [

@@ -503,65 +503,14 @@ impl Scenario {
     /// Places the obstacles and target ships on `river` in `contacts` and starts `world` with
     /// them and `asv` (the scenario checked and its ASV placed by [`Scenario::place_asv`]).
     fn fill(&self, asv: Vessel, river: Arc<River>, world: &mut World, contacts: &mut Contacts) -> Result<()> {
-        let p = asv.state.position();
-        let a = &self.asv;
         let Contacts { obstacles, targets } = contacts;
         obstacles.clear();
         for (i, o) in self.obstacles.iter().enumerate() {
-            let field = Indexed("obstacles", i);
-            let at = place(o.position, o.station, o.offset);
-            let q = at.resolve(field, &river, river.length() / 2.0)?;
-            check_in_water(at.fields(field), &river, q, 0.0)?;
-            if (q - p).length() <= o.radius + a.radius {
-                return Err(Error::invalid(
-                    at.fields(field),
-                    format!("[{:.3}, {:.3}]", q.x, q.y),
-                    "overlaps the ASV at the start",
-                ));
-            }
-            obstacles.push(Obstacle {
-                position: q,
-                radius: o.radius,
-            });
+            obstacles.push(o.place(Indexed("obstacles", i), &river, &asv)?);
         }
-
         targets.clear();
         for (i, t) in self.targets.iter().enumerate() {
-            let field = Indexed("targets", i);
-            let at = place(t.position, t.station, t.offset);
-            let q = at.resolve(field, &river, river.length() / 2.0)?;
-            check_in_water(at.fields(field), &river, q, t.radius)?;
-            if (q - p).length() <= t.radius + a.radius {
-                return Err(Error::invalid(
-                    at.fields(field),
-                    format!("[{:.3}, {:.3}]", q.x, q.y),
-                    "overlaps the ASV at the start",
-                ));
-            }
-            let landing = match t.landing_offset {
-                Some(o) => {
-                    let l = river.point_at(river.frame(q).s, o);
-                    check_in_water(format_args!("{field}.landing_offset"), &river, l, t.radius)?;
-                    Some(l)
-                }
-                None => None,
-            };
-            let psi = match (t.heading_deg, landing) {
-                (Some(h), _) => deg(h),
-                (None, Some(l)) => crate::geom::heading_of(l - q),
-                (None, None) => heading_along(&river, q, t.direction),
-            };
-            targets.push(TargetShip {
-                vessel: Vessel::new(Model::of_kind(t.model), q, psi, t.speed, t.radius)?,
-                lane_offset: t.lane_offset,
-                downstream: t.direction == Direction::Downstream,
-                landing,
-                avoidance: t.avoidance,
-                conduct: t.conduct,
-                engagement: None,
-                active: true,
-                gone: false,
-            });
+            targets.push(t.place(Indexed("targets", i), &river, &asv)?);
         }
         world.start(
             river,
@@ -569,7 +518,7 @@ impl Scenario {
             self.sim,
             self.planner,
             asv,
-            a.lane_offset,
+            self.asv.lane_offset,
             contacts,
         )
     }
@@ -577,23 +526,91 @@ impl Scenario {
     /// The scenario checked and its ASV placed on `river`.
     fn place_asv(&self, river: &River) -> Result<Vessel> {
         self.validate()?;
-        let a = &self.asv;
-        let at = place(a.position, a.station, a.offset);
+        self.asv.place(river)
+    }
+}
+
+impl AsvSpec {
+    /// The ASV placed on `river`: on the reach, in the water and clear of the banks by its radius.
+    pub(crate) fn place(&self, river: &River) -> Result<Vessel> {
+        let at = place(self.position, self.station, self.offset);
         let p = at.resolve("asv", river, 10.0)?;
-        check_in_water(at.fields("asv"), river, p, a.radius)?;
-        let psi = a
+        check_in_water(at.fields("asv"), river, p, self.radius)?;
+        let psi = self
             .heading_deg
             .map(deg)
             .unwrap_or_else(|| heading_along(river, p, Direction::Downstream));
-        let mut asv = Vessel::new(Model::of_kind(a.model), p, psi, a.speed, a.radius)?;
-        asv.autopilot = a.autopilot;
+        let mut asv = Vessel::new(Model::of_kind(self.model), p, psi, self.speed, self.radius)?;
+        asv.autopilot = self.autopilot;
         Ok(asv)
+    }
+}
+
+/// Fails when a contact of `radius` at `q` overlaps `asv` at the start.
+fn clear_of_asv(fields: impl Display, q: Vec2, radius: f64, asv: &Vessel) -> Result<()> {
+    if (q - asv.state.position()).length() <= radius + asv.radius {
+        return Err(Error::invalid(
+            fields,
+            format!("[{:.3}, {:.3}]", q.x, q.y),
+            "overlaps the ASV at the start",
+        ));
+    }
+    Ok(())
+}
+
+impl ObstacleSpec {
+    /// The obstacle placed on `river` as entry `field` of a scenario: centred in the water and
+    /// clear of `asv`.
+    pub(crate) fn place(&self, field: Indexed, river: &River, asv: &Vessel) -> Result<Obstacle> {
+        let at = place(self.position, self.station, self.offset);
+        let q = at.resolve(field, river, river.length() / 2.0)?;
+        check_in_water(at.fields(field), river, q, 0.0)?;
+        clear_of_asv(at.fields(field), q, self.radius, asv)?;
+        Ok(Obstacle {
+            position: q,
+            radius: self.radius,
+        })
+    }
+}
+
+impl TargetSpec {
+    /// The ship placed on `river` as entry `field` of a scenario: in the water and clear of the
+    /// banks by its radius, clear of `asv`, and a ferry's landing in the water too.
+    pub(crate) fn place(&self, field: Indexed, river: &River, asv: &Vessel) -> Result<TargetShip> {
+        let at = place(self.position, self.station, self.offset);
+        let q = at.resolve(field, river, river.length() / 2.0)?;
+        check_in_water(at.fields(field), river, q, self.radius)?;
+        clear_of_asv(at.fields(field), q, self.radius, asv)?;
+        let landing = match self.landing_offset {
+            Some(o) => {
+                let l = river.point_at(river.frame(q).s, o);
+                check_in_water(format_args!("{field}.landing_offset"), river, l, self.radius)?;
+                Some(l)
+            }
+            None => None,
+        };
+        let psi = match (self.heading_deg, landing) {
+            (Some(h), _) => deg(h),
+            (None, Some(l)) => crate::geom::heading_of(l - q),
+            (None, None) => heading_along(river, q, self.direction),
+        };
+        Ok(TargetShip {
+            vessel: Vessel::new(Model::of_kind(self.model), q, psi, self.speed, self.radius)?,
+            lane_offset: self.lane_offset,
+            downstream: self.direction == Direction::Downstream,
+            landing,
+            avoidance: self.avoidance,
+            conduct: self.conduct,
+            engagement: None,
+            active: true,
+            gone: false,
+        })
     }
 }
 
 /// The name of entry `i` of a list field, `obstacles[2]`, written out only when displayed.
 #[derive(Debug, Clone, Copy)]
-struct Indexed(&'static str, usize);
+pub(crate) struct Indexed(pub(crate) &'static str, pub(crate) usize);
 
 impl Display for Indexed {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -5,9 +5,10 @@
 //! Every placement leaves a passage to starboard: the gap between each obstacle (or target ship
 //! lane) and the bank on the ASV's starboard side is at least `starboard_clearance`, because the
 //! COLREGs rule always evades to starboard and the banks do not repel (docs/design.md §2). Placements that
-//! cannot keep it are redrawn, and dropped after 20 tries.
+//! cannot keep it, or that the scenario's build would refuse (out of the water, on a bank, on the
+//! ASV), are redrawn, and dropped after 20 tries; so every episode drawn builds.
 
-use super::{AsvSpec, Direction, ObstacleSpec, RiverSpec, Scenario, TargetSpec};
+use super::{AsvSpec, Direction, Indexed, ObstacleSpec, RiverSpec, Scenario, TargetSpec};
 use crate::error::{Error, MAX_SPEED, Result, within};
 use crate::river::{Current, GeneratorParams, River};
 use crate::traffic::Conduct;
@@ -230,22 +231,49 @@ impl RandomParams {
         Ok(())
     }
 
-    /// Builds the river pool, with the generator seed of each river (`None` for a fixed river).
+    /// Builds the river pool, with the generator seed of each river (`None` for a fixed river),
+    /// and checks that the ASV can start on every river in it: a setting under which no episode
+    /// could be built is refused here, not at some later reset.
     pub fn river_pool(&self) -> Result<Vec<(Option<u64>, Arc<River>)>> {
         self.validate("")?;
-        if let Some(spec) = &self.fixed_river {
-            return Ok(vec![(None, Arc::new(spec.build()?))]);
-        }
-        (0..self.river_pool)
-            .map(|k| {
-                let seed = self.split.river_seed(self.river.seed, k);
-                let p = GeneratorParams {
-                    seed,
-                    ..self.river.clone()
+        let pool = if let Some(spec) = &self.fixed_river {
+            vec![(None, Arc::new(spec.build()?))]
+        } else {
+            (0..self.river_pool)
+                .map(|k| {
+                    let seed = self.split.river_seed(self.river.seed, k);
+                    let p = GeneratorParams {
+                        seed,
+                        ..self.river.clone()
+                    };
+                    p.generate().map(|r| (Some(seed), Arc::new(r)))
+                })
+                .collect::<Result<Vec<_>>>()?
+        };
+        for (seed, river) in &pool {
+            if let Err(e) = self.asv().place(river) {
+                let which = match seed {
+                    None => "the `fixed_river`".to_string(),
+                    Some(s) => format!("the pool's river of generator seed {s} (see `river.width_min`)"),
                 };
-                p.generate().map(|r| (Some(seed), Arc::new(r)))
-            })
-            .collect()
+                return Err(Error::invalid(
+                    "asv_station",
+                    self.asv_station,
+                    format!("the ASV cannot start there on {which}: {e}"),
+                ));
+            }
+        }
+        Ok(pool)
+    }
+
+    /// The ASV every episode starts with, on the centreline at `asv_station`.
+    fn asv(&self) -> AsvSpec {
+        AsvSpec {
+            station: Some(self.asv_station),
+            speed: self.asv_speed,
+            model: self.asv_model,
+            ..AsvSpec::default()
+        }
     }
 
     /// Draws one episode: the index of its river in `pool`, and the scenario to build on it.
@@ -272,6 +300,9 @@ impl RandomParams {
         let len = river.length();
         let s0 = self.asv_station;
         let clear = self.starboard_clearance;
+        // Every placement is held to the checks the scenario's build makes (in the water, clear
+        // of the banks and of the ASV): one that fails them is redrawn like any other misfit.
+        let asv = self.asv().place(&river)?;
 
         let mut obstacles = std::mem::take(&mut scenario.obstacles);
         obstacles.clear();
@@ -304,12 +335,16 @@ impl RandomParams {
                     }
                     rng.random_range(lo..=hi)
                 };
-                obstacles.push(ObstacleSpec {
+                let spec = ObstacleSpec {
                     position: None,
                     station: Some(s),
                     offset,
                     radius,
-                });
+                };
+                if spec.place(Indexed("obstacles", obstacles.len()), &river, &asv).is_err() {
+                    continue;
+                }
+                obstacles.push(spec);
                 break;
             }
         }
@@ -341,13 +376,17 @@ impl RandomParams {
                         .iter()
                         .all(|o| (o.station.unwrap_or(0.0) - station).abs() >= 30.0)
             };
+            let fits = |targets: &[TargetSpec], t: &TargetSpec| {
+                t.place(Indexed("targets", targets.len()), &river, &asv).is_ok()
+            };
             for _try in 0..20 {
                 if kind == 3 {
                     let Some(ferry) = self.draw_ferry(&river, rng) else {
                         continue;
                     };
-                    if spaced(&targets, ferry.station.unwrap_or(0.0)) {
-                        targets.push(TargetSpec { conduct, ..ferry });
+                    let ferry = TargetSpec { conduct, ..ferry };
+                    if spaced(&targets, ferry.station.unwrap_or(0.0)) && fits(&targets, &ferry) {
+                        targets.push(ferry);
                         break;
                     }
                     continue;
@@ -379,7 +418,7 @@ impl RandomParams {
                 if river_offset - 2.0 + narrowest < clear || !spaced(&targets, station) {
                     continue;
                 }
-                targets.push(TargetSpec {
+                let ship = TargetSpec {
                     station: Some(station),
                     offset: river_offset,
                     direction,
@@ -387,7 +426,11 @@ impl RandomParams {
                     lane_offset: lane,
                     conduct,
                     ..TargetSpec::default()
-                });
+                };
+                if !fits(&targets, &ship) {
+                    continue;
+                }
+                targets.push(ship);
                 break;
             }
         }
@@ -398,12 +441,7 @@ impl RandomParams {
         *scenario = Scenario {
             name,
             current,
-            asv: AsvSpec {
-                station: Some(s0),
-                speed: self.asv_speed,
-                model: self.asv_model,
-                ..AsvSpec::default()
-            },
+            asv: self.asv(),
             obstacles,
             targets,
             sim: SimParams {
