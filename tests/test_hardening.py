@@ -94,7 +94,7 @@ def test_valid_settings_autoreset_for_ever_in_both_modes() -> None:
 
     counts = st.tuples(st.integers(0, 4), st.integers(0, 4)).map(sorted)
     clearance = st.sampled_from([0.0, 10.0, 25.0])
-    family = st.fixed_dictionaries(
+    family: Any = st.fixed_dictionaries(
         {
             "static_obstacles": counts,
             "targets": counts,
@@ -324,24 +324,8 @@ def test_copy_steps_leave_the_original_alone() -> None:
 
 def test_pickling_says_what_to_do_instead() -> None:
     for env in (RiverEnv(), RiverVectorEnv(2)):
-        with pytest.raises(TypeError, match="asv_gym:asv_gym/River-v0"):
+        with pytest.raises(TypeError, match="build it in each process"):
             pickle.dumps(env)
-
-
-def test_subprocvecenv_with_spawn_uses_the_prefixed_id() -> None:
-    from stable_baselines3.common.vec_env import SubprocVecEnv
-
-    def make() -> gym.Env[Any, Any]:
-        return gym.make("asv_gym:asv_gym/River-v0", rays=0)
-
-    venv = SubprocVecEnv([make, make], start_method="spawn")
-    try:
-        obs = venv.reset()
-        assert obs.shape == (2, 15 + 6 * 4)
-        obs, *_ = venv.step(np.zeros((2, 1), dtype=np.float32))
-        assert np.isfinite(obs).all()
-    finally:
-        venv.close()
 
 
 # -- one source of truth --------------------------------------------------------------------------

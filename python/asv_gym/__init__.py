@@ -10,27 +10,16 @@ The simulation core lives in Rust (``asv_gym._core``); this package is the Pytho
 - :mod:`asv_gym.paper` — the source paper's reproduction (``asv-gym paper``).
 """
 
-from gymnasium.envs.registration import register
+import gymnasium
 
+import _asv_gym_ids
 from asv_gym._core import River, World, __version__, builtin_scenarios, planner_methods
 from asv_gym.env import RiverEnv
 from asv_gym.scenario import load_scenario, make_world
 
-# No `max_episode_steps`: the task truncates episodes itself at its `max_steps` setting (with
-# `end_reason == "step-limit"` in the metrics), so there is one truncation mechanism and
-# `gymnasium.make(..., max_steps=N)` runs N steps. In a fresh process (SubprocVecEnv with the
-# spawn or forkserver start method) use the id "asv_gym:asv_gym/River-v0", whose prefix makes
-# Gymnasium import this package first.
-register(
-    id="asv_gym/River-v0",
-    entry_point="asv_gym.env:RiverEnv",
-    vector_entry_point="asv_gym.vector:RiverVectorEnv",
-)
-register(
-    id="asv_gym/RiverDiscrete-v0",
-    entry_point="asv_gym.env:make_discrete",
-    vector_entry_point="asv_gym.vector:make_discrete_vector",
-)
+# The ids are written in `_asv_gym_ids`, which the installed `asv_gym_ids.pth` also runs in every
+# process that imports Gymnasium, so that fresh worker processes (spawn, forkserver) know them.
+_asv_gym_ids.register(gymnasium)
 
 __all__ = [
     "River",

@@ -324,8 +324,7 @@ def independent_copy(env: _T, memo: dict[int, Any]) -> _T:
 def refuse_pickle(name: str) -> NoReturn:
     raise TypeError(
         f"{name} cannot be pickled: build it in each process instead, e.g. with "
-        "gymnasium.make('asv_gym:asv_gym/River-v0') (the 'asv_gym:' prefix imports the package "
-        "in a fresh process) or with a factory function, as SB3's SubprocVecEnv does"
+        "gymnasium.make('asv_gym/River-v0') or a factory function, as SB3's SubprocVecEnv does"
     )
 
 
