@@ -191,6 +191,7 @@ def polygon_geojson(left: np.ndarray, right: np.ndarray, left_count: object) -> 
     return json.dumps(
         {
             "type": "Feature",
+            "crs": {"type": "name", "properties": {"name": "planar metres"}},
             "properties": {"left_count": left_count},
             "geometry": {"type": "Polygon", "coordinates": [ring]},
         }

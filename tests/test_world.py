@@ -98,7 +98,7 @@ def test_bank_files_round_trip(tmp_path: os.PathLike[str]) -> None:
     ]
     with open(gj_path, "w", encoding="utf-8") as f:
         json.dump({"type": "FeatureCollection", "features": features}, f)
-    from_csv, from_gj = River.from_csv(csv_path), River.from_geojson(gj_path)
+    from_csv, from_gj = River.from_csv(csv_path), River.from_geojson(gj_path, crs="planar")
     direct = River.from_banks(left, right)
     np.testing.assert_array_equal(from_csv.centreline, from_gj.centreline)
     np.testing.assert_array_equal(from_csv.centreline, direct.centreline)

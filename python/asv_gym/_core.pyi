@@ -1,6 +1,6 @@
 """Type stubs of the native module ``asv_gym._core`` (built from ``rust/py``)."""
 
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -22,7 +22,7 @@ class River:
     @staticmethod
     def generate(**params: Any) -> River: ...
     @staticmethod
-    def from_geojson(path: str) -> River: ...
+    def from_geojson(path: str, crs: Literal["wgs84", "planar"] | None = None) -> River: ...
     @staticmethod
     def from_csv(path: str) -> River: ...
     @staticmethod

@@ -11,7 +11,7 @@ use asv_sim::batch::{Autoreset, Batch, StepBuffers};
 use asv_sim::env::{EncounterOutcome, Episodes, REWARD_TERMS, StepResult, Task, TaskConfig};
 use asv_sim::geom::Vec2;
 use asv_sim::planner::Method;
-use asv_sim::river::{Current, GeneratorParams, River};
+use asv_sim::river::{Crs, Current, GeneratorParams, River};
 use asv_sim::scenario::{RandomParams, Scenario};
 use asv_sim::world::{EndReason, World};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArrayDyn, PyReadwriteArrayDyn};
@@ -210,10 +210,19 @@ impl PyRiver {
         Self::wrap(p.generate())
     }
 
-    /// Bank lines from a GeoJSON file.
+    /// Bank lines from a GeoJSON file: `crs` is `"wgs84"` (longitude and latitude, RFC 7946),
+    /// `"planar"` (metres) or `None` to take the document's word (WGS84 unless it declares a
+    /// projected CRS).
     #[staticmethod]
-    fn from_geojson(path: &str) -> PyResult<Self> {
-        Self::wrap(River::from_geojson_file(path))
+    #[pyo3(signature = (path, crs = None))]
+    fn from_geojson(path: &str, crs: Option<&str>) -> PyResult<Self> {
+        let crs = crs
+            .map(|c| {
+                serde_json::from_value::<Crs>(Value::String(c.to_string()))
+                    .map_err(|e| PyValueError::new_err(format!("invalid `crs` = {c:?}: {e}")))
+            })
+            .transpose()?;
+        Self::wrap(River::from_geojson_file(path, crs))
     }
 
     /// Bank lines from a CSV file with header `bank,x,y`.

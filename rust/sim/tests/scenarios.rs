@@ -1,6 +1,7 @@
 //! Scenario parsing and validation: bad input is an error naming the field and the value.
 
 use asv_sim::Error;
+use asv_sim::river::Crs;
 use asv_sim::scenario::Scenario;
 
 fn err(text: &str) -> String {
@@ -82,7 +83,9 @@ fn malformed_bank_files_name_the_problem() {
         ),
     ];
     for (text, needle) in bad_geojson {
-        let e = River::from_geojson_str(text).unwrap_err().to_string();
+        let e = River::from_geojson_str(text, Some(Crs::Planar))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains(needle), "{text} -> {e}");
     }
     let bad_csv = [
@@ -128,7 +131,7 @@ fn loaders_agree_with_each_other() {
         coords(&right),
         coords(&left)
     );
-    let from_gj = River::from_geojson_str(&gj).unwrap();
+    let from_gj = River::from_geojson_str(&gj, Some(Crs::Planar)).unwrap();
     assert_eq!(from_csv.centreline(), from_gj.centreline());
     // The centreline is equidistant from both banks; with both banks of the same shape it runs
     // (within the kinks of their 10 m polylines) through their midpoints.
@@ -143,7 +146,7 @@ fn loaders_agree_with_each_other() {
         coords(&ring)
     );
     assert_eq!(
-        River::from_geojson_str(&poly).unwrap().centreline(),
+        River::from_geojson_str(&poly, Some(Crs::Planar)).unwrap().centreline(),
         from_csv.centreline()
     );
 }

@@ -1,19 +1,51 @@
-//! Loaders for real bank lines: GeoJSON and CSV, in planar metres (a projected CRS such as UTM;
-//! longitude/latitude must be projected first).
+//! Loaders for real bank lines: GeoJSON and CSV.
 //!
 //! GeoJSON, either
 //! - two `LineString` features (or a `MultiLineString`), the left bank first unless a feature's
-//!   `properties.bank` says `"left"` or `"right"`; both listed upstream to downstream; or
+//!   `properties.bank` says `"left"` or `"right"`; both listed upstream to downstream;
 //! - one `Polygon` whose exterior ring runs down the left bank and back up the right bank, with
-//!   `properties.left_count` giving how many of the ring's first vertices form the left bank.
+//!   `properties.left_count` giving how many of the ring's first vertices form the left bank; or
+//! - one water `Polygon` and one `LineString` centreline drawn downstream, as OpenStreetMap has a
+//!   river (`natural=water` or `waterway=riverbank`, and the `waterway=river` way): the ring is
+//!   split into the banks where the centreline, extended straight past its ends, first enters it
+//!   and last leaves it (see [`split_water_polygon`]).
 //!
-//! CSV: a header `bank,x,y` and one row per vertex, `bank` being `left` or `right`, rows of each
-//! bank in upstream-to-downstream order.
+//! GeoJSON coordinates are longitude and latitude on WGS84, as RFC 7946 has them (H. Butler et al.,
+//! *The GeoJSON Format*, IETF RFC 7946, 2016), projected to metres on the reach's tangent plane
+//! ([`super::geodesy`], with its error bound). Planar metres (a projected CRS such as UTM) are read
+//! as they are with [`Crs::Planar`], or when the document carries a `crs` member (the 2008 GeoJSON
+//! form) naming anything other than WGS84 longitude/latitude (`CRS84`, `EPSG:4326`).
+//!
+//! CSV: a header `bank,x,y` and one row per vertex in planar metres, `bank` being `left` or
+//! `right`, rows of each bank in upstream-to-downstream order.
 
-use super::River;
+use super::{River, geodesy, polyline};
 use crate::error::{Error, Result};
-use crate::geom::Vec2;
-use geojson::{GeoJson, Geometry, GeometryValue as Value};
+use crate::geom::{Vec2, cross};
+use geojson::{GeoJson, Geometry, GeometryValue as Value, JsonObject};
+use parry2d_f64::query::Ray;
+use parry2d_f64::shape::CompositeShapeRef;
+use serde::{Deserialize, Serialize};
+
+/// The coordinates of a GeoJSON river.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Crs {
+    /// Longitude and latitude in degrees on WGS84 (RFC 7946), projected to metres on load.
+    Wgs84,
+    /// Planar metres, x east and y north (a projected CRS), read as they are.
+    Planar,
+}
+
+impl Crs {
+    /// The CRS a document declares with a `crs` member (GeoJSON 2008; RFC 7946 dropped it), if any.
+    fn declared(members: Option<&JsonObject>) -> Option<Crs> {
+        let crs = members?.get("crs")?;
+        let name = crs.pointer("/properties/name").and_then(|n| n.as_str()).unwrap_or("");
+        let lon_lat = name.contains("CRS84") || name.ends_with("4326");
+        Some(if lon_lat { Crs::Wgs84 } else { Crs::Planar })
+    }
+}
 
 /// Largest bank file read, bytes: a million vertices as text fit well within it.
 pub const MAX_FILE_BYTES: u64 = 256 << 20;
@@ -56,12 +88,20 @@ fn positions(field: &str, coords: &[geojson::Position]) -> Result<Vec<Vec2>> {
 }
 
 impl River {
-    /// Parses bank lines from GeoJSON text (see the module docs for the accepted shapes).
-    pub fn from_geojson_str(text: &str) -> Result<River> {
+    /// Parses bank lines from GeoJSON text (see the module docs for the accepted shapes); `crs`
+    /// says what the coordinates are, `None` to take the document's word (WGS84 unless it declares
+    /// otherwise).
+    pub fn from_geojson_str(text: &str, crs: Option<Crs>) -> Result<River> {
         let doc: GeoJson = text.parse().map_err(|e| Error::parse("GeoJSON", e))?;
+        let declared = match &doc {
+            GeoJson::Geometry(g) => Crs::declared(g.foreign_members.as_ref()),
+            GeoJson::Feature(f) => Crs::declared(f.foreign_members.as_ref()),
+            GeoJson::FeatureCollection(fc) => Crs::declared(fc.foreign_members.as_ref()),
+        };
+        let crs = crs.or(declared).unwrap_or(Crs::Wgs84);
         let mut lines: Vec<(Option<String>, Vec<Vec2>)> = Vec::new();
         let mut polygon: Option<(Vec<Vec2>, Option<f64>)> = None;
-        let mut visit = |geom: &Geometry, props: Option<&geojson::JsonObject>| -> Result<()> {
+        let mut visit = |geom: &Geometry, props: Option<&JsonObject>| -> Result<()> {
             let bank = props
                 .and_then(|p| p.get("bank"))
                 .and_then(|b| b.as_str())
@@ -77,6 +117,17 @@ impl River {
                     let ring = rings
                         .first()
                         .ok_or_else(|| Error::invalid("Polygon", "[]", "has no exterior ring"))?;
+                    if rings.len() > 1 {
+                        return Err(Error::invalid(
+                            "Polygon",
+                            format!("{} interior rings", rings.len() - 1),
+                            "has islands: a river here has two banks only; remove them (or place them as \
+                             static obstacles in a scenario)",
+                        ));
+                    }
+                    if polygon.is_some() {
+                        return Err(Error::invalid("Polygon", "a second Polygon", "give one water polygon"));
+                    }
                     let left_count = props.and_then(|p| p.get("left_count")).and_then(|v| v.as_f64());
                     polygon = Some((positions("Polygon", ring)?, left_count));
                 }
@@ -109,24 +160,37 @@ impl River {
                 }
             }
         }
+        if crs == Crs::Wgs84 {
+            let mut all: Vec<&mut Vec<Vec2>> = lines.iter_mut().map(|l| &mut l.1).collect();
+            all.extend(polygon.as_mut().map(|p| &mut p.0));
+            geodesy::project_lon_lat("coordinates", &mut all)?;
+        }
         if let Some((mut ring, left_count)) = polygon {
-            if !lines.is_empty() {
-                return Err(Error::invalid(
-                    "geometry",
-                    "Polygon and LineString",
-                    "give either one Polygon or two LineStrings",
-                ));
-            }
             if ring.len() > 1 && ring.first() == ring.last() {
                 ring.pop();
             }
-            let k = left_count.ok_or_else(|| {
-                Error::invalid(
+            let Some(k) = left_count else {
+                if let [(_, centre)] = lines.as_slice() {
+                    let (left, right) = split_water_polygon(&ring, centre)?;
+                    return River::from_banks(left, right);
+                }
+                return Err(Error::invalid(
                     "properties.left_count",
                     "missing",
-                    "a Polygon needs the number of ring vertices that form the left bank",
-                )
-            })?;
+                    format!(
+                        "a Polygon needs the number of ring vertices that form the left bank, or one \
+                         LineString centreline beside it (found {} lines)",
+                        lines.len()
+                    ),
+                ));
+            };
+            if !lines.is_empty() {
+                return Err(Error::invalid(
+                    "geometry",
+                    "Polygon with left_count and LineString",
+                    "give one Polygon with left_count, one water Polygon and its centreline, or two LineStrings",
+                ));
+            }
             // Compared as floats: a huge count must not wrap when cast to an index.
             if !(k.fract() == 0.0 && k >= 2.0 && k + 2.0 <= ring.len() as f64) {
                 return Err(Error::invalid(
@@ -163,9 +227,9 @@ impl River {
         River::from_banks(left, right)
     }
 
-    /// Loads bank lines from a GeoJSON file.
-    pub fn from_geojson_file(path: &str) -> Result<River> {
-        Self::from_geojson_str(&read(path)?)
+    /// Loads bank lines from a GeoJSON file (`crs` as in [`River::from_geojson_str`]).
+    pub fn from_geojson_file(path: &str, crs: Option<Crs>) -> Result<River> {
+        Self::from_geojson_str(&read(path)?, crs)
     }
 
     /// Parses bank lines from CSV text with header `bank,x,y`.
@@ -213,4 +277,114 @@ impl River {
     pub fn from_csv_file(path: &str) -> Result<River> {
         Self::from_csv_str(&read(path)?)
     }
+}
+
+/// Where a path first crosses the closed `ring` (the ring edge's index), walking its segments
+/// forward or, with `backward`, from its far end.
+fn first_crossing(ring: &parry2d_f64::shape::Polyline, path: &[Vec2], backward: bool) -> Option<usize> {
+    let n = path.len();
+    (0..n - 1).find_map(|k| {
+        let (a, b) = if backward {
+            (path[n - 1 - k], path[n - 2 - k])
+        } else {
+            (path[k], path[k + 1])
+        };
+        CompositeShapeRef(ring)
+            .cast_local_ray_and_get_normal(&Ray::new(a, b - a), 1.0, true)
+            .map(|(edge, _)| edge as usize)
+    })
+}
+
+/// Whether `p` lies inside the polygon `ring` (even-odd rule).
+fn inside(ring: &[Vec2], p: Vec2) -> bool {
+    let mut odd = false;
+    for (i, a) in ring.iter().enumerate() {
+        let b = ring[(i + 1) % ring.len()];
+        if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (b.x - a.x) * (p.y - a.y) / (b.y - a.y) {
+            odd = !odd;
+        }
+    }
+    odd
+}
+
+/// Splits a water polygon's exterior `ring` (not closed: its last vertex is not its first) into
+/// left and right banks, both upstream to downstream, by the river's `centre` line drawn
+/// downstream. The centreline is extended straight past both ends by the size of the whole
+/// figure; the ring edge where it first enters the polygon closes the reach upstream and the edge
+/// where it last leaves closes it downstream, and the two chains of ring vertices between those
+/// edges are the banks, the left one to the left of the centreline looking downstream. The
+/// centreline's middle vertex must lie in the water.
+pub fn split_water_polygon(ring: &[Vec2], centre: &[Vec2]) -> Result<(Vec<Vec2>, Vec<Vec2>)> {
+    if ring.len() < 4 || centre.len() < 2 {
+        return Err(Error::invalid(
+            "Polygon",
+            format!("{} ring vertices and a centreline of {}", ring.len(), centre.len()),
+            "a water polygon needs at least 4 vertices and its centreline 2",
+        ));
+    }
+    let (lo, hi) = ring.iter().chain(centre).fold(
+        (Vec2::splat(f64::INFINITY), Vec2::splat(f64::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let mid = centre[centre.len() / 2];
+    if !inside(ring, mid) {
+        return Err(Error::invalid(
+            "LineString",
+            format!("[{:.3}, {:.3}]", mid.x, mid.y),
+            "the centreline's middle vertex lies outside the water polygon: is it the river's centreline?",
+        ));
+    }
+    let reach = 2.0 * (hi - lo).length() + 1.0;
+    let beyond = |from: Vec2, towards: Vec2| from + (from - towards).normalize_or_zero() * reach;
+    let n = centre.len();
+    let mut path = Vec::with_capacity(n + 2);
+    path.push(beyond(centre[0], centre[1]));
+    path.extend_from_slice(centre);
+    path.push(beyond(centre[n - 1], centre[n - 2]));
+    let mut closed = ring.to_vec();
+    closed.push(ring[0]);
+    let shape = polyline(&closed);
+    let (Some(up), Some(down)) = (
+        first_crossing(&shape, &path, false),
+        first_crossing(&shape, &path, true),
+    ) else {
+        return Err(Error::invalid(
+            "LineString",
+            format!("[{:.3}, {:.3}]", centre[0].x, centre[0].y),
+            "the centreline, extended past its ends, does not cross the water polygon",
+        ));
+    };
+    let m = ring.len();
+    // The chain of ring vertices after edge `from` up to the start of edge `to`.
+    let chain = |from: usize, to: usize| -> Vec<Vec2> {
+        let count = (to + m - from) % m;
+        (1..=count).map(|i| ring[(from + i) % m]).collect()
+    };
+    let (a, mut b) = (chain(up, down), chain(down, up));
+    b.reverse();
+    if up == down || a.len() < 2 || b.len() < 2 {
+        return Err(Error::invalid(
+            "LineString",
+            format!("[{:.3}, {:.3}]", centre[0].x, centre[0].y),
+            format!(
+                "enters and leaves the water polygon through ring edges {up} and {down}, which leave \
+                 {} and {} vertices for the banks (at least 2 each)",
+                a.len(),
+                b.len()
+            ),
+        ));
+    }
+    // The side of chain `a`: where its middle vertex lies from the centreline's nearest segment.
+    let probe = a[a.len() / 2];
+    let side = centre
+        .windows(2)
+        .map(|w| {
+            let d = w[1] - w[0];
+            let t = ((probe - w[0]).dot(d) / d.length_squared().max(1e-300)).clamp(0.0, 1.0);
+            let foot = w[0] + d * t;
+            ((probe - foot).length(), cross(d, probe - foot))
+        })
+        .min_by(|x, y| x.0.total_cmp(&y.0))
+        .map_or(0.0, |(_, c)| c);
+    Ok(if side > 0.0 { (a, b) } else { (b, a) })
 }

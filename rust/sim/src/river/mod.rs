@@ -12,11 +12,13 @@
 //! so queries cost O(log n).
 
 mod generate;
+pub mod geodesy;
 mod kerian;
 mod load;
 
 pub use generate::{GeneratorParams, MAX_LENGTH, MAX_WIDTH};
 pub use kerian::kerian_reach;
+pub use load::{Crs, split_water_polygon};
 
 use crate::error::{Error, Result};
 use crate::geom::{Vec2, cross, heading_of, unit};
@@ -335,6 +337,9 @@ fn check_points(field: &str, points: &[Vec2], min_len: usize) -> Result<()> {
     Ok(())
 }
 
+/// Shortest reach built from bank lines, m: shorter ones are mistakes (degrees read as metres).
+pub const MIN_REACH_LENGTH: f64 = 10.0;
+
 fn polyline(points: &[Vec2]) -> Polyline {
     Polyline::new(points.to_vec(), None)
 }
@@ -505,6 +510,17 @@ impl River {
         }
         let centre = resample(&centre, n);
         check_points("centreline (midline of the banks)", &centre, 2)?;
+        let length = cumulative_length(&centre).last().copied().unwrap_or(0.0);
+        if length.is_nan() || length < MIN_REACH_LENGTH {
+            return Err(Error::invalid(
+                "centreline (midline of the banks)",
+                format!("{length:.3} m long"),
+                format!(
+                    "a reach needs at least {MIN_REACH_LENGTH} m (are these degrees of longitude and \
+                     latitude read as planar metres?)"
+                ),
+            ));
+        }
         // Each bank must lie on its own side of the midline.
         let normal = vertex_normals(&centre);
         let mid = n / 2;

@@ -28,7 +28,7 @@
 use crate::error::{Error, MAX_COORDINATE, MAX_SPEED, Result, within};
 use crate::geom::{Vec2, deg};
 use crate::planner::{ApfParams, Method};
-use crate::river::{Current, GeneratorParams, River, kerian_reach};
+use crate::river::{Crs, Current, GeneratorParams, River, kerian_reach};
 
 mod random;
 use crate::traffic::{Conduct, Obstacle, TargetShip};
@@ -48,8 +48,13 @@ pub enum RiverSpec {
     Kerian,
     /// A procedural river.
     Generated(GeneratorParams),
-    /// Bank lines from a GeoJSON file.
-    Geojson { path: String },
+    /// Bank lines from a GeoJSON file, in longitude and latitude (RFC 7946) unless `crs` is
+    /// `"planar"` or the document declares a projected CRS (see [`crate::river::Crs`]).
+    Geojson {
+        path: String,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        crs: Option<Crs>,
+    },
     /// Bank lines from a CSV file (`bank,x,y`).
     Csv { path: String },
     /// Bank lines given inline, upstream to downstream.
@@ -66,7 +71,7 @@ impl RiverSpec {
                 p.validate("river.")?;
                 p.generate()
             }
-            RiverSpec::Geojson { path } => River::from_geojson_file(path),
+            RiverSpec::Geojson { path, crs } => River::from_geojson_file(path, *crs),
             RiverSpec::Csv { path } => River::from_csv_file(path),
             RiverSpec::Banks { left, right } => River::from_banks(pts(left), pts(right)),
         }
