@@ -323,6 +323,49 @@ def test_copy_steps_leave_the_original_alone() -> None:
     assert not np.array_equal(twin.asv_state, before)
 
 
+def test_a_made_env_deep_copies_independently() -> None:
+    env = gym.make("asv_gym/River-v0", scenario="paper-overtaking")
+    env.reset(seed=0)
+    inner: Any = env.unwrapped
+    before = inner.asv_state.copy()
+    twin = copy.deepcopy(env)
+    for _ in range(5):
+        twin.step(np.array([1.0], dtype=np.float32))
+    np.testing.assert_array_equal(inner.asv_state, before)
+
+
+def test_the_sb3_adapter_refuses_no_actions_and_indices_out_of_range() -> None:
+    from asv_gym.sb3 import RiverVecEnv
+
+    venv = RiverVecEnv(2)
+    venv.reset()
+    raises_naming("actions None", venv.step, None)
+    for bad in (7, -3, [0, 2]):
+        with pytest.raises(IndexError, match="indices"):
+            venv.get_attr("observation_space", indices=bad)
+    with pytest.raises(TypeError, match="indices"):
+        venv.env_method("episode_metrics", indices=[True])
+    assert venv.get_attr("render_mode", indices=-1) == [None]
+
+
+@pytest.mark.parametrize(
+    ("spec", "shown"),
+    [
+        (
+            {"targets": [{"station": 450.0, "offset": 500.0, "speed": 1.0}]},
+            "`targets[0].offset` = 450, 500 (the point",
+        ),
+        ({"obstacles": [{"offset": 800.0, "radius": 2.0}]}, "`obstacles[0].offset` = "),
+        (
+            {"targets": [{"station": 450.0, "speed": 1.0, "landing_offset": 300.0}]},
+            "landing_offset` = 300 (the",
+        ),
+    ],
+)
+def test_placement_errors_show_the_values_of_the_fields_they_name(spec: dict[str, Any], shown: str) -> None:
+    raises_naming(shown, World, spec)
+
+
 def test_pickling_says_what_to_do_instead() -> None:
     for env in (RiverEnv(), RiverVectorEnv(2)):
         with pytest.raises(TypeError, match="build it in each process"):

@@ -71,6 +71,8 @@ def _benchmark(args: argparse.Namespace) -> int:
         _writable_folder(args.out, "--out")
     for flag, path in (("--junit", args.junit), ("--markdown", args.markdown)):
         if path:
+            if os.path.isdir(path):
+                raise UsageError(f"argument {flag}: {path!r} is a folder; give the path of a file to write")
             _writable_folder(os.path.dirname(os.path.abspath(path)), flag)
     try:
         requirements = [gate.Requirement.parse(r) for r in args.require or []]
@@ -81,8 +83,12 @@ def _benchmark(args: argparse.Namespace) -> int:
         try:
             with open(args.baseline, encoding="utf-8") as f:
                 baseline = json.load(f)
-        except (OSError, json.JSONDecodeError) as e:
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
             raise UsageError(f"argument --baseline: cannot read {args.baseline!r}: {e}") from None
+        try:
+            gate.check_results_document(baseline)
+        except gate.GateError as e:
+            raise UsageError(f"argument --baseline: {args.baseline!r} {e}") from None
     elif args.require_no_regression:
         raise UsageError("argument --require-no-regression: needs --baseline")
     if not 0.0 < args.alpha < 0.5:
@@ -93,8 +99,13 @@ def _benchmark(args: argparse.Namespace) -> int:
         raise UsageError(f"argument --suite: {e}") from None
     try:
         chosen = [policies.make_policy(p, seed=args.seed) for p in (args.policy or ["colreg-apf"])]
-    except (ValueError, FileNotFoundError) as e:
+    except (ValueError, OSError) as e:
         raise UsageError(f"argument --policy: {e}") from None
+    try:
+        evaluate.check_policies(chosen, suite, max_steps=args.max_steps)
+    except ValueError as e:
+        flag = "--max-steps" if "max_steps" in str(e) else "--policy"
+        raise UsageError(f"argument {flag}: {e}") from None
     if baseline is not None and (baseline.get("suite"), baseline.get("suite_version")) != (
         suite.id,
         suite.version,
@@ -218,9 +229,12 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"{', '.join(_core.planner_methods())}, random, sb3:PATH or rllib:PATH; repeat for several",
     )
     b.add_argument(
-        "--episodes", type=_int_in(1), default=None, help="episodes per family (default: the suite's)"
+        "--episodes",
+        type=_int_in(1, _core.MAX_ENVS),
+        default=None,
+        help="episodes per family (default: the suite's; each family runs as one vector env)",
     )
-    b.add_argument("--max-steps", type=_int_in(1), default=1000, help="control steps per episode")
+    b.add_argument("--max-steps", type=_int_in(1, 2**32 - 1), default=1000, help="control steps per episode")
     b.add_argument("--seed", type=_int_in(0, 2**63 - 1), default=0, help="seed of the random policy")
     b.add_argument(
         "--ray",

@@ -153,8 +153,11 @@ class RiverEnv(gym.Env[np.ndarray, Any]):
 
     Episodes are truncated by the task's own ``max_steps`` (the registration adds no
     ``TimeLimit``), with ``info["episode_metrics"]["end_reason"] == "step-limit"``.
-    ``copy.copy`` and ``copy.deepcopy`` give independent environments; pickling raises
-    ``TypeError`` (make the environment in each process instead).
+    ``copy.copy`` and ``copy.deepcopy`` of a ``RiverEnv`` give independent environments; an
+    environment from ``gymnasium.make`` sits inside Gymnasium's wrappers, which ``copy.copy``
+    copies shallowly (the copy steps the same ``RiverEnv``), so copy those with
+    ``copy.deepcopy``. Pickling raises ``TypeError`` (make the environment in each process
+    instead).
     """
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array", "human"], "render_fps": 1}  # noqa: RUF012

@@ -392,6 +392,21 @@ def run_family(
     return FamilyResult(policy.name, family.name, seeds, episodes_done, sorted(kept, key=lambda s: s.seed))
 
 
+def check_policies(policies: Sequence[Policy], suite: Suite, *, max_steps: int = 1000) -> None:
+    """Before a run: raises ``ValueError`` if a family cannot be built with these settings or a
+    policy was made for observations of another size than a family's (a model trained with
+    other sensor settings), naming both."""
+    for family in suite.families:
+        venv = RiverVectorEnv(1, family.scenario, max_steps=max_steps, **family.env_params(suite.split))
+        (size,) = venv.single_observation_space.shape or (0,)
+        for policy in policies:
+            if policy.observation_size is not None and policy.observation_size != size:
+                raise ValueError(
+                    f"policy {policy.name!r} takes observations of {policy.observation_size} slots, but "
+                    f"family {family.name!r} gives {size} (was it trained with other `rays` or `nearest`?)"
+                )
+
+
 def run_suite(
     policies: Sequence[Policy],
     suite: Suite,

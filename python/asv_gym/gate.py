@@ -161,6 +161,25 @@ def _bootstrap_worse(
     return float(np.mean(diffs <= 0.0))
 
 
+def check_results_document(doc: Any) -> None:
+    """Raises :class:`GateError` unless ``doc`` has the shape of a results document as
+    ``asv-gym benchmark --out`` writes it (``results.json``): the fields the comparison reads."""
+    if not isinstance(doc, dict):
+        raise GateError(f"is not a results document: a JSON {type(doc).__name__}, not an object")
+    for key in ("suite", "suite_version", "results"):
+        if key not in doc:
+            raise GateError(f"is not a results document: it has no `{key}` (keys: {sorted(doc)[:8]})")
+    for key in ("results", "pooled"):
+        rows = doc.get(key, [])
+        if not isinstance(rows, list) or not all(
+            isinstance(r, dict) and isinstance(r.get("policy"), str) and isinstance(r.get("family"), str)
+            for r in rows
+        ):
+            raise GateError(
+                f"is not a results document: `{key}` is not a list of rows with `policy` and `family`"
+            )
+
+
 def check_regressions(doc: dict[str, Any], baseline: dict[str, Any], *, alpha: float = 0.05) -> list[Check]:
     """Compares every row of ``doc`` with the same policy × family of ``baseline``."""
     if not 0.0 < alpha < 0.5:

@@ -39,6 +39,8 @@ class Policy:
     act: PolicyFn
     #: Called before each family is run, with its name: a policy with state restarts it there.
     start: Callable[[str], None] = field(default=_stateless)
+    #: The observation size the policy was made for (a trained model's), ``None`` for any.
+    observation_size: int | None = None
 
 
 def expert(name: str) -> Policy:
@@ -88,7 +90,7 @@ def sb3_policy(path: str) -> Policy:
         actions, _ = model.predict(x, deterministic=True)
         return np.asarray(actions, dtype=np.float32).reshape(len(obs), -1)
 
-    return Policy(f"sb3:{path}", act)
+    return Policy(f"sb3:{path}", act, observation_size=size)
 
 
 def rllib_policy(path: str) -> Policy:

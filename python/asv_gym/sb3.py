@@ -64,6 +64,8 @@ class RiverVecEnv(VecEnv):
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
+        if actions is None:
+            raise TypeError(f"invalid actions None: expected an array of {self.num_envs} actions")
         self._actions = actions
 
     def step_wait(self) -> VecEnvStepReturn:
@@ -134,12 +136,20 @@ class RiverVecEnv(VecEnv):
 
 
 def _index_list(indices: VecEnvIndices, num_envs: int) -> list[int]:
-    """SB3's ``indices`` argument (None for all, one index, or several) as a list."""
+    """SB3's ``indices`` argument (None for all, one index, or several) as a list of indices in
+    ``[0, num_envs)``, a negative one counting from the end as Python's do; ``IndexError`` or
+    ``TypeError`` naming the argument otherwise."""
     if indices is None:
         return list(range(num_envs))
-    if isinstance(indices, int):
-        return [indices]
-    return list(indices)
+    listed = [indices] if isinstance(indices, int | np.integer) else list(indices)
+    out = []
+    for i in listed:
+        if isinstance(i, bool) or not isinstance(i, int | np.integer):
+            raise TypeError(f"invalid `indices` = {indices!r}: expected environment indices (integers)")
+        if not -num_envs <= i < num_envs:
+            raise IndexError(f"invalid `indices` = {indices!r}: {num_envs} environments, 0 to {num_envs - 1}")
+        out.append(int(i) % num_envs)
+    return out
 
 
 class MixedVecEnv(VecEnv):
@@ -302,6 +312,8 @@ def read_normalization(path: str, size: int | None = None) -> Normalization:
             doc = json.load(f)
     except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
         raise invalid(f"not JSON ({type(e).__name__}: {e})") from None
+    except OSError as e:
+        raise invalid(f"cannot be read ({e.strerror or e})") from None
     if not isinstance(doc, dict):
         raise invalid(f"expected a JSON object, got {type(doc).__name__}")
 

@@ -116,6 +116,17 @@ impl Placement {
         }
     }
 
+    /// The values of [`Placement::fields`] for an error about the point `q` they placed
+    /// (`default_station` where the station was left out), written out only when displayed.
+    fn values(&self, default_station: f64, q: Vec2) -> PlacedAt {
+        PlacedAt {
+            position: self.position.is_some(),
+            station: self.station.unwrap_or(default_station),
+            offset: self.offset,
+            point: q,
+        }
+    }
+
     fn resolve(&self, field: impl Display, river: &River, default_station: f64) -> Result<Vec2> {
         if let Some([x, y]) = self.position {
             within(format_args!("{field}.position[0]"), x, -MAX_COORDINATE, MAX_COORDINATE)?;
@@ -133,6 +144,29 @@ impl Placement {
             ));
         }
         Ok(river.point_at(s, self.offset))
+    }
+}
+
+/// The values that placed a point (see [`Placement::values`]).
+struct PlacedAt {
+    position: bool,
+    station: f64,
+    offset: f64,
+    point: Vec2,
+}
+
+impl Display for PlacedAt {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let p = self.point;
+        if self.position {
+            write!(f, "[{:.3}, {:.3}]", p.x, p.y)
+        } else {
+            write!(
+                f,
+                "{}, {} (the point [{:.3}, {:.3}])",
+                self.station, self.offset, p.x, p.y
+            )
+        }
     }
 }
 
@@ -313,8 +347,9 @@ fn heading_along(river: &River, p: Vec2, direction: Direction) -> f64 {
     }
 }
 
-fn check_in_water(field: impl Display, river: &River, p: Vec2, clearance: f64) -> Result<()> {
-    let value = format_args!("[{:.3}, {:.3}]", p.x, p.y);
+/// Fails, naming `field` and showing `value`, unless `p` lies on the reach, between the banks and
+/// more than `clearance` from both.
+fn check_in_water(field: impl Display, value: impl Display, river: &River, p: Vec2, clearance: f64) -> Result<()> {
     let probe = river.probe_global(p);
     let f = probe.frame;
     if !(f.between_banks() && f.s >= 0.0 && f.s <= river.length()) {
@@ -540,7 +575,7 @@ impl AsvSpec {
     pub(crate) fn place(&self, river: &River) -> Result<Vessel> {
         let at = place(self.position, self.station, self.offset);
         let p = at.resolve("asv", river, 10.0)?;
-        check_in_water(at.fields("asv"), river, p, self.radius)?;
+        check_in_water(at.fields("asv"), at.values(10.0, p), river, p, self.radius)?;
         let psi = self
             .heading_deg
             .map(deg)
@@ -551,12 +586,19 @@ impl AsvSpec {
     }
 }
 
-/// Fails when a contact of `radius` at `q` overlaps `asv` at the start.
-fn clear_of_asv(fields: impl Display, q: Vec2, radius: f64, asv: &Vessel) -> Result<()> {
+/// Fails when a contact of `radius` placed at `at` overlaps `asv` at the start.
+fn clear_of_asv(
+    field: Indexed,
+    at: &Placement,
+    q: Vec2,
+    default_station: f64,
+    radius: f64,
+    asv: &Vessel,
+) -> Result<()> {
     if (q - asv.state.position()).length() <= radius + asv.radius {
         return Err(Error::invalid(
-            fields,
-            format!("[{:.3}, {:.3}]", q.x, q.y),
+            at.fields(field),
+            at.values(default_station, q),
             "overlaps the ASV at the start",
         ));
     }
@@ -568,9 +610,10 @@ impl ObstacleSpec {
     /// clear of `asv`.
     pub(crate) fn place(&self, field: Indexed, river: &River, asv: &Vessel) -> Result<Obstacle> {
         let at = place(self.position, self.station, self.offset);
-        let q = at.resolve(field, river, river.length() / 2.0)?;
-        check_in_water(at.fields(field), river, q, 0.0)?;
-        clear_of_asv(at.fields(field), q, self.radius, asv)?;
+        let mid = river.length() / 2.0;
+        let q = at.resolve(field, river, mid)?;
+        check_in_water(at.fields(field), at.values(mid, q), river, q, 0.0)?;
+        clear_of_asv(field, &at, q, mid, self.radius, asv)?;
         Ok(Obstacle {
             position: q,
             radius: self.radius,
@@ -583,13 +626,15 @@ impl TargetSpec {
     /// banks by its radius, clear of `asv`, and a ferry's landing in the water too.
     pub(crate) fn place(&self, field: Indexed, river: &River, asv: &Vessel) -> Result<TargetShip> {
         let at = place(self.position, self.station, self.offset);
-        let q = at.resolve(field, river, river.length() / 2.0)?;
-        check_in_water(at.fields(field), river, q, self.radius)?;
-        clear_of_asv(at.fields(field), q, self.radius, asv)?;
+        let mid = river.length() / 2.0;
+        let q = at.resolve(field, river, mid)?;
+        check_in_water(at.fields(field), at.values(mid, q), river, q, self.radius)?;
+        clear_of_asv(field, &at, q, mid, self.radius, asv)?;
         let landing = match self.landing_offset {
             Some(o) => {
                 let l = river.point_at(river.frame(q).s, o);
-                check_in_water(format_args!("{field}.landing_offset"), river, l, self.radius)?;
+                let shown = format_args!("{o} (the point [{:.3}, {:.3}])", l.x, l.y);
+                check_in_water(format_args!("{field}.landing_offset"), shown, river, l, self.radius)?;
                 Some(l)
             }
             None => None,

@@ -476,8 +476,10 @@ impl RandomParams {
         }
         let offsets = ends(station);
         let (start, landing) = offsets;
-        let in_water =
-            |offset: f64| super::check_in_water("ferry", river, river.point_at(station, offset), 2.0 + 1.0).is_ok();
+        let in_water = |offset: f64| {
+            let p = river.point_at(station, offset);
+            super::check_in_water("ferry", "", river, p, 2.0 + 1.0).is_ok()
+        };
         let fits = station <= river.length() - 100.0
             && station >= self.asv_station + 60.0
             && start.signum() != landing.signum()
