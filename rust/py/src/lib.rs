@@ -10,7 +10,7 @@
 use asv_sim::batch::{Autoreset, Batch, StepBuffers};
 use asv_sim::env::{EncounterOutcome, Episodes, REWARD_TERMS, StepResult, Task, TaskConfig};
 use asv_sim::geom::Vec2;
-use asv_sim::planner::Method;
+use asv_sim::planners::Method;
 use asv_sim::river::{Crs, Current, GeneratorParams, River};
 use asv_sim::scenario::{RandomParams, Scenario};
 use asv_sim::world::{EndReason, World};

@@ -9,7 +9,7 @@
 
 mod common;
 
-use asv_sim::planner::Method;
+use asv_sim::planners::Method;
 
 /// 64-bit FNV-1a.
 struct Fnv(u64);

@@ -11,7 +11,7 @@
 mod common;
 
 use asv_sim::batch::{Batch, Buffers};
-use asv_sim::planner::Method;
+use asv_sim::planners::Method;
 use std::time::Instant;
 
 /// A batch with its buffers, stepped with the expert's actions.

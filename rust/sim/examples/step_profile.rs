@@ -9,7 +9,7 @@
 
 mod common;
 
-use asv_sim::planner::Method;
+use asv_sim::planners::Method;
 use std::time::Instant;
 
 fn main() {

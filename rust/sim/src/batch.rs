@@ -29,7 +29,7 @@
 
 use crate::env::{EpisodeMetrics, Episodes, StepResult, Task, TaskConfig};
 use crate::error::{Error, Result};
-use crate::planner::Method;
+use crate::planners::Method;
 use crate::world::reserve_total;
 use rayon::prelude::*;
 

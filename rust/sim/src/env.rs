@@ -45,7 +45,7 @@ use crate::colreg::verdicts::rule_9_score;
 use crate::colreg::{Encounter, EncounterRecord, STAND_ON_TOLERANCE, Side, Verdicts};
 use crate::error::{Error, Result, non_negative, positive, within};
 use crate::geom::{Vec2, deg, wrap_angle};
-use crate::planner::{Method, ObstacleView};
+use crate::planners::{Method, ObstacleView};
 use crate::river::River;
 use crate::scenario::{RandomParams, Scenario};
 use crate::sensors::{Rangefinder, measure_banks};

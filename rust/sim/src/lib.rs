@@ -4,7 +4,7 @@
 //! crate holds everything that simulates: river geometry and its arc-length frame ([`river`]),
 //! vessel dynamics and the heading autopilot ([`vessel`]), traffic ([`traffic`]), on-board
 //! measurements ([`sensors`]), the artificial potential field planners of the source paper
-//! ([`planner`]), COLREGs encounter analysis ([`colreg`]), scenario specifications ([`scenario`])
+//! ([`planners`]), COLREGs encounter analysis ([`colreg`]), scenario specifications ([`scenario`])
 //! and one episode's state ([`world`]). It knows nothing of Python; `asv-py` wraps it.
 //!
 //! Conventions used everywhere: positions in metres with x east and y north; headings in radians,
@@ -16,15 +16,13 @@ pub mod colreg;
 pub mod env;
 pub mod error;
 pub mod geom;
-pub mod planner;
+pub mod planners;
 pub mod render;
 pub mod river;
-pub mod sbmpc;
 pub mod scenario;
 pub mod sensors;
 pub mod traffic;
 pub mod vessel;
-pub mod vo;
 pub mod world;
 
 pub use error::{Error, Result};

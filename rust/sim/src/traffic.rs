@@ -32,7 +32,7 @@
 
 use crate::colreg::{self, Encounter, PASSED_MARGIN, Seen};
 use crate::geom::{Vec2, heading_of};
-use crate::planner::Method;
+use crate::planners::Method;
 use crate::river::Frame;
 use crate::vessel::Vessel;
 use serde::{Deserialize, Serialize};

@@ -14,7 +14,7 @@
 use crate::colreg::{EncounterRecord, Seen};
 use crate::error::{Error, Result, within};
 use crate::geom::Vec2;
-use crate::planner::{ApfParams, Decision, Method, ObstacleView, OwnShip, in_dynamic_influence, plan};
+use crate::planners::{ApfParams, Decision, Method, ObstacleView, OwnShip, in_dynamic_influence, plan};
 use crate::river::{Current, Cursor, Frame, Probe, River};
 use crate::sensors::{BankSensor, measure_banks};
 use crate::traffic::{Conduct, LANDING_RADIUS, Obstacle, TargetShip};

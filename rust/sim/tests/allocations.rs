@@ -5,7 +5,7 @@
 
 use asv_sim::batch::{Autoreset, Batch, Buffers};
 use asv_sim::env::{Episodes, TaskConfig};
-use asv_sim::planner::Method;
+use asv_sim::planners::Method;
 use asv_sim::scenario::RandomParams;
 use asv_sim::scenario::Scenario;
 use std::alloc::{GlobalAlloc, Layout, System};

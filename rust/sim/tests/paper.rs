@@ -1,7 +1,7 @@
 //! The source paper's outcomes (docs/design.md §1), reproduced by the built-in scenarios.
 
 use asv_sim::colreg::{Encounter, Side};
-use asv_sim::planner::Method;
+use asv_sim::planners::Method;
 use asv_sim::scenario::Scenario;
 use asv_sim::world::{EndReason, Thing, World};
 
@@ -39,7 +39,7 @@ fn side(w: &World, thing: Thing) -> Side {
 
 #[test]
 fn colreg_apf_evades_everything_to_starboard() {
-    let d_0 = asv_sim::planner::ApfParams::default().d_0;
+    let d_0 = asv_sim::planners::ApfParams::default().d_0;
     // The Rule 2(b) variant too: the paper's obstacle leaves its starboard passage open.
     for (name, method) in [
         ("paper-overtaking", Method::ColregApf),

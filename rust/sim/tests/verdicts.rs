@@ -7,7 +7,7 @@
 use asv_sim::colreg::{self, Encounter, Fault};
 use asv_sim::env::EncounterOutcome;
 use asv_sim::geom::{Vec2, deg, unit};
-use asv_sim::planner::Method;
+use asv_sim::planners::Method;
 use asv_sim::scenario::Scenario;
 use asv_sim::world::{EndReason, World};
 

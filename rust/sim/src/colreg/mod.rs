@@ -29,7 +29,7 @@ pub use record::EncounterRecord;
 pub use verdicts::Verdicts;
 
 use crate::geom::{Vec2, cross};
-use crate::planner::ObstacleView;
+use crate::planners::ObstacleView;
 use crate::river::Frame;
 use serde::{Deserialize, Serialize};
 

@@ -163,7 +163,7 @@ impl Default for EncounterRecord {
             decided_at: None,
             track_offset: 0.0,
             track_speed: 0.0,
-            safe_gap: crate::planner::ApfParams::default().d_0,
+            safe_gap: crate::planners::ApfParams::default().d_0,
             action_at: None,
             action_side: None,
             action_dropped: false,

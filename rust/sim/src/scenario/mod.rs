@@ -27,7 +27,7 @@
 
 use crate::error::{Error, MAX_COORDINATE, MAX_SPEED, Result, within};
 use crate::geom::{Vec2, deg};
-use crate::planner::{ApfParams, Method};
+use crate::planners::{ApfParams, Method};
 use crate::river::{Crs, Current, GeneratorParams, River, kerian_reach};
 
 mod random;

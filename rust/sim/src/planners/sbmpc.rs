@@ -13,7 +13,7 @@
 //! - `R_i(t) = (d_safe / d_i(t))^q / t^p` while the gap `d_i(t)` between the hulls is within
 //!   `d_safe = d_0 +` [`SAFE_MARGIN`] (p = [`P`], q = [`Q`]), and `C_i = K_COLL |v − v_i|²`;
 //! - `μ_i = 1` where the scenario breaks Rule 14 or 15 towards contact `i` (the test `vo` uses,
-//!   [`crate::vo`]), weighted `κ =` [`KAPPA`];
+//!   [`super::vo`]), weighted `κ =` [`KAPPA`];
 //! - `f(χ) = k χ²`, with `k =` [`K_STARBOARD`] for a starboard offset and [`K_PORT`] for a port
 //!   one, so that a starboard alteration is preferred, as Rules 14–17 ask;
 //!
@@ -28,9 +28,10 @@
 //! planner's parameters) are this project's, sized for a river reach a few tens of metres wide
 //! sailed at 2–3 m/s, where the paper's are for open water.
 
+use super::balance::balance_turn;
+use super::constraints::{breaks_colregs, clear_of_banks};
+use super::types::{ApfParams, Decision, ObstacleView, OwnShip};
 use crate::geom::unit;
-use crate::planner::{ApfParams, Decision, ObstacleView, OwnShip, balance_turn};
-use crate::vo::{breaks_colregs, clear_of_banks};
 
 /// Look-ahead of each scenario, s.
 pub const HORIZON: f64 = 60.0;
