@@ -8,11 +8,11 @@
 //! the core's own `serde` serialisations, so their keys are spelled once, in the core.
 
 use asv_sim::batch::{Autoreset, Batch, StepBuffers};
-use asv_sim::env::{EncounterOutcome, Episodes, REWARD_TERMS, StepResult, Task, TaskConfig};
 use asv_sim::geom::Vec2;
 use asv_sim::planners::Method;
 use asv_sim::river::{Crs, Current, GeneratorParams, River};
 use asv_sim::scenario::{RandomParams, Scenario};
+use asv_sim::task::{EncounterOutcome, Episodes, REWARD_TERMS, StepResult, Task, TaskConfig};
 use asv_sim::world::{EndReason, World};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArrayDyn, PyReadwriteArrayDyn};
 use pyo3::exceptions::{PyOSError, PyTypeError, PyValueError};
@@ -1022,7 +1022,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(task_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(random_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(check_render, m)?)?;
-    m.add("OBS_BOUND", asv_sim::env::OBS_BOUND)?;
+    m.add("OBS_BOUND", asv_sim::task::OBS_BOUND)?;
     m.add("REWARD_TERMS", REWARD_TERMS.to_vec())?;
     m.add("END_REASONS", asv_sim::world::EndReason::NAMES.to_vec())?;
     m.add("MAX_ENVS", asv_sim::batch::MAX_ENVS)?;

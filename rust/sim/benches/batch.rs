@@ -4,8 +4,8 @@
 //! `cargo bench -p asv-sim --bench batch`; `RAYON_NUM_THREADS=1` measures one core.
 
 use asv_sim::batch::{Autoreset, Batch, Buffers};
-use asv_sim::env::{Episodes, TaskConfig};
 use asv_sim::scenario::RandomParams;
+use asv_sim::task::{Episodes, TaskConfig};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 

@@ -27,9 +27,9 @@
 //! | next-step | returns the final observation, reward and flags | resets that environment, ignores its action, returns the first observation with reward 0 and both flags false |
 //! | same-step | resets at once: returns the *first* observation of the next episode with the final reward and flags; the final observation and metrics are kept for the caller | steps normally |
 
-use crate::env::{EpisodeMetrics, Episodes, StepResult, Task, TaskConfig};
 use crate::error::{Error, Result};
 use crate::planners::Method;
+use crate::task::{EpisodeMetrics, Episodes, StepResult, Task, TaskConfig};
 use crate::world::reserve_total;
 use rayon::prelude::*;
 
@@ -77,7 +77,7 @@ pub struct StepBuffers<'a> {
     /// Same-step mode: the final observations of environments whose episode ended (`n ×
     /// observation_size`; rows of the others are left as they were).
     pub final_obs: &'a mut [f32],
-    /// The reward terms, `n × TERMS` in [`crate::env::REWARD_TERMS`] order.
+    /// The reward terms, `n × TERMS` in [`crate::task::REWARD_TERMS`] order.
     pub terms: &'a mut [f64],
 }
 
@@ -146,7 +146,7 @@ pub struct Batch {
 pub const MAX_ENVS: usize = 65_536;
 
 /// Number of reward terms written per environment.
-pub const TERMS: usize = crate::env::REWARD_TERMS.len();
+pub const TERMS: usize = crate::task::REWARD_TERMS.len();
 
 fn check_len(field: &str, got: usize, want: usize) -> Result<()> {
     if got != want {

@@ -13,7 +13,6 @@
 
 pub mod batch;
 pub mod colreg;
-pub mod env;
 pub mod error;
 pub mod geom;
 pub mod planners;
@@ -21,6 +20,7 @@ pub mod render;
 pub mod river;
 pub mod scenario;
 pub mod sensors;
+pub mod task;
 pub mod traffic;
 pub mod vessel;
 pub mod world;

@@ -4,9 +4,9 @@
 //! ships red hulls, the ASV a blue hull pointing along its heading with its recent track behind
 //! it. Only the part of the river near the ASV is drawn, so a frame costs the same on any reach.
 
-use crate::env::Task;
 use crate::error::{Error, Result};
 use crate::geom::{Vec2, unit};
+use crate::task::Task;
 use tiny_skia::{Color, FillRule, LineCap, Paint, PathBuilder, Pixmap, Stroke, Transform};
 
 struct View {

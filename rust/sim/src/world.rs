@@ -145,7 +145,7 @@ pub enum EndReason {
     LeftUpstream,
     /// The time limit ran out.
     TimeLimit,
-    /// The task's step limit (`max_steps`) ran out; set by [`crate::env::Task`], never by a world.
+    /// The task's step limit (`max_steps`) ran out; set by [`crate::task::Task`], never by a world.
     StepLimit,
 }
 

@@ -4,10 +4,10 @@
 //! counting allocator counts the allocations of the batch's pool threads.
 
 use asv_sim::batch::{Autoreset, Batch, Buffers};
-use asv_sim::env::{Episodes, TaskConfig};
 use asv_sim::planners::Method;
 use asv_sim::scenario::RandomParams;
 use asv_sim::scenario::Scenario;
+use asv_sim::task::{Episodes, TaskConfig};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};

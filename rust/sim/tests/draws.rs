@@ -7,9 +7,9 @@
 //! clearance, obstacles as wide as the river, fixed rivers narrower or shorter than the family
 //! assumes, many ships.
 
-use asv_sim::env::{Episodes, Task, TaskConfig};
 use asv_sim::river::GeneratorParams;
 use asv_sim::scenario::{RandomParams, RiverSpec};
+use asv_sim::task::{Episodes, Task, TaskConfig};
 use proptest::prelude::*;
 
 /// Straight parallel banks, `width` apart and `length` long, flowing east.

@@ -3,9 +3,9 @@
 //! observations and rewards, whatever the seed) or fails with an `Error` naming a field. A panic
 //! anywhere fails the test, and so does a non-finite output.
 
-use asv_sim::env::{Episodes, Task, TaskConfig};
 use asv_sim::river::{GeneratorParams, River};
 use asv_sim::scenario::{RandomParams, Scenario};
+use asv_sim::task::{Episodes, Task, TaskConfig};
 use asv_sim::{Error, geom::Vec2};
 use proptest::prelude::*;
 

@@ -4,11 +4,11 @@
 //! target ships that keep the rules.
 
 use asv_sim::colreg::{Encounter, Fault, Side, classify};
-use asv_sim::env::{EncounterOutcome, Episodes, OWN_SLOTS, RewardTerms, Task, TaskConfig};
 use asv_sim::geom::Vec2;
 use asv_sim::planners::{Method, ObstacleView, in_dynamic_influence};
 use asv_sim::river::Frame;
 use asv_sim::scenario::{RandomParams, Scenario};
+use asv_sim::task::{EncounterOutcome, Episodes, OWN_SLOTS, RewardTerms, Task, TaskConfig};
 use asv_sim::world::{EndReason, World};
 
 /// A nearly straight generated river 120–150 m wide, 1500 m long.

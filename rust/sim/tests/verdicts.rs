@@ -5,10 +5,10 @@
 //! encounter cut off by the ASV's own collision. Each case scored as the rules say.
 
 use asv_sim::colreg::{self, Encounter, Fault};
-use asv_sim::env::EncounterOutcome;
 use asv_sim::geom::{Vec2, deg, unit};
 use asv_sim::planners::Method;
 use asv_sim::scenario::Scenario;
+use asv_sim::task::EncounterOutcome;
 use asv_sim::world::{EndReason, World};
 
 /// A nearly straight generated river 120–150 m wide, 1500 m long (as in `rules.rs`).
@@ -381,8 +381,8 @@ fn the_reward_charges_the_final_verdicts_revisions_included() {
     // Over random-family episodes of every kind of traffic, steered by the rule and by balance
     // control (which collides), the COLREGs and Rule 8 terms of each episode sum to what its
     // final verdicts charge.
-    use asv_sim::env::{Episodes, Task, TaskConfig};
     use asv_sim::scenario::RandomParams;
+    use asv_sim::task::{Episodes, Task, TaskConfig};
     let params = RandomParams {
         targets: [1, 3],
         ..RandomParams::default()

@@ -1,8 +1,8 @@
 //! What the examples share: a batch of the default random scenario, reset and ready to step.
 
 use asv_sim::batch::{Autoreset, Batch, Buffers};
-use asv_sim::env::{Episodes, TaskConfig};
 use asv_sim::scenario::RandomParams;
+use asv_sim::task::{Episodes, TaskConfig};
 
 /// `n` environments of the default random scenario with `rays` rangefinder rays (same-step
 /// autoreset, environment `i` built with seed `seed + i` and reset with seed `i`), and buffers

@@ -1,0 +1,138 @@
+//! The observation: its slots' names and their values (the layout is documented in [`super`]).
+
+use crate::colreg::STAND_ON_TOLERANCE;
+use crate::geom::{Vec2, deg, wrap_angle};
+use crate::sensors::measure_banks;
+
+use super::Task;
+
+/// Number of observation slots before the rays.
+pub const OWN_SLOTS: usize = 15;
+/// Observation slots per nearest obstacle.
+pub const OBSTACLE_SLOTS: usize = 6;
+/// Every observation slot is clipped to [−OBS_BOUND, OBS_BOUND] (the scaled values stay within
+/// [−2, 2] in any sensible river; the clip only bounds the space).
+pub const OBS_BOUND: f32 = 10.0;
+
+impl Task {
+    /// Names of the observation slots, in order.
+    pub fn observation_names(&self) -> Vec<String> {
+        let own = [
+            "surge",
+            "sway",
+            "yaw_rate",
+            "heading_error_sin",
+            "heading_error_cos",
+            "offset",
+            "bank_left",
+            "bank_right",
+            "bank_rate",
+            "current_surge",
+            "current_sway",
+            "progress",
+            "last_action",
+            "stand_on",
+            "stand_on_drift",
+        ];
+        let mut names: Vec<String> = own.iter().map(|s| s.to_string()).collect();
+        names.extend((0..self.config.rays).map(|i| format!("ray_{i}")));
+        for k in 0..self.config.nearest {
+            for f in ["x", "y", "vx", "vy", "radius", "present"] {
+                names.push(format!("obstacle_{k}_{f}"));
+            }
+        }
+        names
+    }
+
+    /// Writes the observation into `out` (length [`Task::observation_size`]).
+    pub fn observe(&mut self, out: &mut [f32]) {
+        debug_assert_eq!(out.len(), self.observation_size());
+        let world = &self.world;
+        let river = world.river();
+        let asv = world.asv();
+        let st = asv.state;
+        let p = st.position();
+        let probe = world.asv_probe();
+        let f = probe.frame;
+        let vel = world.asv_velocity();
+        let banks = measure_banks(river, probe, st.psi, vel, true, world.sim().bank_sensor);
+        let lane_offset = f.offset - world.asv_lane();
+        let half = if lane_offset >= 0.0 { f.half_left } else { f.half_right };
+        let err = wrap_angle(st.psi - f.tangent_heading);
+        // The same cosine and sine as the velocity's, so that still water reads exactly zero.
+        let current = world.asv_velocity() - asv.ground_velocity(Vec2::ZERO);
+        let bearing = asv.bearing();
+        let (sn, cs) = (bearing.sin(), bearing.cos());
+        let to_body = |v: Vec2| Vec2::new(v.x * cs + v.y * sn, -v.x * sn + v.y * cs);
+        let c_body = to_body(current);
+        let stand_on = world.stand_on_track();
+        let own = [
+            st.u / 5.0,
+            st.v / 2.0,
+            st.r / deg(10.0),
+            err.sin(),
+            err.cos(),
+            (lane_offset / half).clamp(-2.0, 2.0),
+            banks.left / 100.0,
+            banks.right / 100.0,
+            banks.rate / 5.0,
+            c_body.x / 2.0,
+            c_body.y / 2.0,
+            f.s / river.length(),
+            self.last_action,
+            // Rules 15 and 17: whether the ASV must stand on now, and how far it has drifted
+            // from the track it must hold, in stand-on tolerances.
+            if stand_on.is_some() { 1.0 } else { 0.0 },
+            stand_on.map_or(0.0, |track| ((f.offset - track) / STAND_ON_TOLERANCE).clamp(-2.0, 2.0)),
+        ];
+        for (o, v) in out.iter_mut().zip(own) {
+            *o = v as f32;
+        }
+
+        self.circles.clear();
+        self.circles
+            .extend(world.obstacles().iter().map(|o| (o.position, o.radius)));
+        self.circles.extend(
+            world
+                .present_targets()
+                .map(|(_, t)| (t.vessel.state.position(), t.vessel.radius)),
+        );
+        let finder = self.config.rangefinder();
+        finder.scan(river, p, st.psi, &self.circles, &mut self.rays);
+        for (o, d) in out[OWN_SLOTS..].iter_mut().zip(&self.rays) {
+            *o = (d / finder.range) as f32;
+        }
+
+        let base = OWN_SLOTS + self.config.rays;
+        out[base..].fill(0.0);
+        world.obstacle_views_into(&mut self.views);
+        self.order.clear();
+        self.order.extend(
+            self.views
+                .iter()
+                .enumerate()
+                .map(|(i, v)| ((v.position - p).length() - v.radius - asv.radius, i))
+                .filter(|(gap, _)| *gap <= self.config.sensor_range),
+        );
+        self.order
+            .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for (slot, (_, i)) in self.order.iter().take(self.config.nearest).enumerate() {
+            let v = self.views[*i];
+            let rel = to_body(v.position - p);
+            let rel_v = to_body(v.velocity - vel);
+            let o = &mut out[base + slot * OBSTACLE_SLOTS..base + (slot + 1) * OBSTACLE_SLOTS];
+            let r = self.config.sensor_range;
+            o.copy_from_slice(&[
+                (rel.x / r) as f32,
+                (rel.y / r) as f32,
+                (rel_v.x / 5.0) as f32,
+                (rel_v.y / 5.0) as f32,
+                (v.radius / 10.0) as f32,
+                1.0,
+            ]);
+        }
+        for o in out.iter_mut() {
+            *o = o.clamp(-OBS_BOUND, OBS_BOUND);
+        }
+    }
+}
