@@ -1,0 +1,174 @@
+//! What happens in an episode: the things in it, its endings, its events and its recorded
+//! trajectory.
+
+use crate::geom::Vec2;
+use crate::vessel::VesselState;
+use serde::{Deserialize, Serialize};
+
+/// One of the things the ASV can meet: static obstacle `i` or target ship `i`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Thing {
+    Obstacle(usize),
+    Target(usize),
+}
+
+impl Thing {
+    /// `"static"` for a static obstacle, `"target"` for a target ship.
+    pub fn kind(self) -> &'static str {
+        match self {
+            Thing::Obstacle(_) => "static",
+            Thing::Target(_) => "target",
+        }
+    }
+
+    /// Index among the things of its kind.
+    pub fn index(self) -> usize {
+        match self {
+            Thing::Obstacle(i) | Thing::Target(i) => i,
+        }
+    }
+
+    /// A short label, `obstacle 0` or `target 1`.
+    pub fn label(self) -> String {
+        match self {
+            Thing::Obstacle(i) => format!("obstacle {i}"),
+            Thing::Target(i) => format!("target {i}"),
+        }
+    }
+}
+
+/// Why an episode ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EndReason {
+    /// The ASV touched a bank.
+    Grounding,
+    /// The ASV hit an obstacle or a target ship.
+    Collision(Thing),
+    /// A target ship hit a static obstacle (with `end_on_target_collision`).
+    TargetCollision { target: usize, obstacle: usize },
+    /// The ASV reached the downstream end of the reach.
+    EndOfReach,
+    /// The ASV left the reach upstream (turned back): a failure.
+    LeftUpstream,
+    /// The time limit ran out.
+    TimeLimit,
+    /// The task's step limit (`max_steps`) ran out; set by [`crate::task::Task`], never by a world.
+    StepLimit,
+}
+
+impl Serialize for EndReason {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl EndReason {
+    /// Every name [`EndReason::name`] gives.
+    pub const NAMES: [&str; 7] = [
+        "grounding",
+        "collision",
+        "target-collision",
+        "end-of-reach",
+        "left-upstream",
+        "time-limit",
+        "step-limit",
+    ];
+
+    /// Name used in tables and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            EndReason::Grounding => "grounding",
+            EndReason::Collision(_) => "collision",
+            EndReason::TargetCollision { .. } => "target-collision",
+            EndReason::EndOfReach => "end-of-reach",
+            EndReason::LeftUpstream => "left-upstream",
+            EndReason::TimeLimit => "time-limit",
+            EndReason::StepLimit => "step-limit",
+        }
+    }
+}
+
+/// Something that happened during the episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Event {
+    /// Time, s.
+    pub time: f64,
+    pub kind: EventKind,
+}
+
+/// The kinds of [`Event`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EventKind {
+    AsvGrounding,
+    AsvCollision(Thing),
+    TargetCollision {
+        target: usize,
+        obstacle: usize,
+    },
+    TargetGrounding(usize),
+    TargetLeftReach(usize),
+    /// A ferry reached its landing.
+    TargetMoored(usize),
+}
+
+/// As a record: `time_s`, `kind` (`asv-grounding`, `asv-collision`, `target-collision`,
+/// `target-grounding`, `target-left-reach`, `target-moored`) and the things involved (`with`, `target`, `obstacle`).
+impl Serialize for Event {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(None)?;
+        m.serialize_entry("time_s", &self.time)?;
+        match self.kind {
+            EventKind::AsvGrounding => m.serialize_entry("kind", "asv-grounding")?,
+            EventKind::AsvCollision(t) => {
+                m.serialize_entry("kind", "asv-collision")?;
+                m.serialize_entry("with", &t.label())?;
+            }
+            EventKind::TargetCollision { target, obstacle } => {
+                m.serialize_entry("kind", "target-collision")?;
+                m.serialize_entry("target", &target)?;
+                m.serialize_entry("obstacle", &obstacle)?;
+            }
+            EventKind::TargetGrounding(i) => {
+                m.serialize_entry("kind", "target-grounding")?;
+                m.serialize_entry("target", &i)?;
+            }
+            EventKind::TargetLeftReach(i) => {
+                m.serialize_entry("kind", "target-left-reach")?;
+                m.serialize_entry("target", &i)?;
+            }
+            EventKind::TargetMoored(i) => {
+                m.serialize_entry("kind", "target-moored")?;
+                m.serialize_entry("target", &i)?;
+            }
+        }
+        m.end()
+    }
+}
+
+/// Recorded trajectory, one sample per physics step (and the initial state).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trajectory {
+    pub time: Vec<f64>,
+    pub asv: Vec<VesselState>,
+    /// Station and lateral offset of the ASV, m.
+    pub asv_frame: Vec<(f64, f64)>,
+    /// Positions of each target ship.
+    pub targets: Vec<Vec<Vec2>>,
+}
+
+impl Trajectory {
+    /// Root-mean-square lateral offset of the ASV over samples whose x lies in `[lo, hi)`,
+    /// or `None` when the ASV was never there.
+    pub fn rms_offset_over_x(&self, lo: f64, hi: f64) -> Option<f64> {
+        let (mut sum, mut n) = (0.0, 0usize);
+        for (st, (_, off)) in self.asv.iter().zip(&self.asv_frame) {
+            if st.x >= lo && st.x < hi {
+                sum += off * off;
+                n += 1;
+            }
+        }
+        (n > 0).then(|| (sum / n as f64).sqrt())
+    }
+}

@@ -1,0 +1,120 @@
+//! What the planners and the COLREGs records see of the world: obstacle views, own-ship
+//! states, the experts' decisions and the vessels as seen.
+
+use super::World;
+use crate::colreg::Seen;
+use crate::geom::Vec2;
+use crate::planners::{Decision, Method, ObstacleView, OwnShip, plan};
+use crate::sensors::measure_banks;
+use crate::traffic::TargetShip;
+use crate::vessel::Vessel;
+
+impl World {
+    /// Everything the ASV may collide with, as the planners see it: obstacles, then the target
+    /// ships still on the reach.
+    pub fn obstacle_views(&self) -> Vec<ObstacleView> {
+        let mut v = Vec::with_capacity(self.obstacles.len() + self.targets.len());
+        self.obstacle_views_into(&mut v);
+        v
+    }
+
+    /// [`World::obstacle_views`] into a reused buffer.
+    pub fn obstacle_views_into(&self, v: &mut Vec<ObstacleView>) {
+        v.clear();
+        v.extend(self.static_views(true));
+        v.extend(self.present_targets().map(|(i, t)| self.target_view(i, t)));
+    }
+
+    /// The static obstacles as the planners see them, with the ASV's blocked starboard passages
+    /// when `passages` (the ASV plans) and without (a target ship plans).
+    pub(super) fn static_views(&self, passages: bool) -> impl Iterator<Item = ObstacleView> + '_ {
+        self.obstacles
+            .iter()
+            .zip(&self.records)
+            .map(move |(o, r)| ObstacleView {
+                position: o.position,
+                velocity: Vec2::ZERO,
+                radius: o.radius,
+                starboard_blocked: passages && r.starboard_blocked,
+            })
+    }
+
+    pub(super) fn target_view(&self, i: usize, t: &TargetShip) -> ObstacleView {
+        ObstacleView {
+            position: t.vessel.state.position(),
+            velocity: self.target_velocity(i),
+            radius: t.vessel.radius,
+            starboard_blocked: false,
+        }
+    }
+
+    /// Vessel `k` (0 the ASV, `i + 1` target `i`) as a planner sees itself.
+    pub(super) fn own_ship(&self, k: usize, vessel: &Vessel, velocity: Vec2, downstream: bool, lane: f64) -> OwnShip {
+        let m = measure_banks(
+            &self.river,
+            &self.probes[k],
+            vessel.state.psi,
+            velocity,
+            downstream,
+            self.sim.bank_sensor,
+        );
+        OwnShip {
+            position: vessel.state.position(),
+            velocity,
+            heading: vessel.state.psi,
+            radius: vessel.radius,
+            d_left: m.left,
+            d_right: m.right,
+            d_rate: m.rate,
+            lane_offset: lane,
+            channel_heading: self.probes[k].frame.tangent_heading + if downstream { 0.0 } else { std::f64::consts::PI },
+        }
+    }
+
+    /// The ASV as the planners see it.
+    pub fn asv_own_ship(&self) -> OwnShip {
+        self.own_ship(0, &self.asv, self.asv_velocity(), true, self.asv_lane)
+    }
+
+    /// What `method` would command for the ASV now.
+    pub fn expert(&self, method: Method) -> Decision {
+        plan(&self.planner, method, &self.asv_own_ship(), &self.obstacle_views())
+    }
+
+    /// [`World::expert`] with `views` as the buffer of obstacle views (cleared and filled), so
+    /// that a caller deciding every step reuses one buffer.
+    pub fn expert_with(&self, method: Method, views: &mut Vec<ObstacleView>) -> Decision {
+        self.obstacle_views_into(views);
+        plan(&self.planner, method, &self.asv_own_ship(), views)
+    }
+
+    /// The ASV as the COLREGs analysis sees it now.
+    pub fn asv_seen(&self) -> Seen {
+        Seen {
+            position: self.asv.state.position(),
+            velocity: self.asv_velocity(),
+            heading: self.asv.state.psi,
+            radius: self.asv.radius,
+            under_way: true,
+            frame: self.on_reach(self.probes[0].frame),
+        }
+    }
+
+    /// Target ship `i` as the COLREGs analysis sees it now (without its river frame unless
+    /// `framed`).
+    pub fn target_seen(&self, i: usize, framed: bool) -> Seen {
+        let v = &self.targets[i].vessel;
+        Seen {
+            position: v.state.position(),
+            velocity: self.target_velocity(i),
+            heading: v.state.psi,
+            radius: v.radius,
+            under_way: self.under_way(i + 1),
+            frame: if framed {
+                self.on_reach(self.probes[i + 1].frame)
+            } else {
+                None
+            },
+        }
+    }
+}
