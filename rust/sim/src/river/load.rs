@@ -19,7 +19,8 @@
 //! CSV: a header `bank,x,y` and one row per vertex in planar metres, `bank` being `left` or
 //! `right`, rows of each bank in upstream-to-downstream order.
 
-use super::{River, geodesy, polyline};
+use super::build::polyline;
+use super::{River, geodesy};
 use crate::error::{Error, Result};
 use crate::geom::{Vec2, cross};
 use geojson::{GeoJson, Geometry, GeometryValue as Value, JsonObject};
