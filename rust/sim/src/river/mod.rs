@@ -30,7 +30,7 @@ pub use kerian::kerian_reach;
 pub use load::{Crs, split_water_polygon};
 use probe::Segment;
 
-use crate::geom::{Vec2, cross, heading_of};
+use crate::geom::{Vec2, cross};
 use parry2d_f64::query::{PointQuery, PointQueryWithLocation, Ray, RayCast};
 use parry2d_f64::shape::{Polyline, SegmentPointLocation};
 
@@ -134,12 +134,6 @@ impl River {
     pub fn width_at(&self, s: f64) -> f64 {
         let (l, r) = self.half_widths_at(s);
         l + r
-    }
-
-    /// Heading of the centreline tangent at station `s`, rad.
-    pub fn tangent_heading_at(&self, s: f64) -> f64 {
-        let (i, _) = self.locate(s);
-        heading_of(self.centre[i + 1] - self.centre[i])
     }
 
     /// The point at station `s` and lateral `offset` (left positive): offset along the normal
