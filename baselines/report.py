@@ -47,7 +47,7 @@ COLUMNS: tuple[tuple[str, str, str], ...] = (
 #: Header and format of every column, ``tight``'s Rule 2(b) included.
 HEADER = {n: (h, spec) for n, h, spec in (*COLUMNS, ("rule_2b", "Rule 2(b)", ".2f"))}
 TIGHT_COLUMNS = ("collision_rate", "grounding_rate", "rule_2b", "cpa_p5_m", "mean_return")
-#: The per-family tables of the README: title, families, the metrics of each cell.
+#: The per-family tables of baselines/README.md: title, families, the metrics of each cell.
 FAMILY_TABLES: tuple[tuple[str, tuple[str, ...], tuple[str | tuple[str, ...], ...]], ...] = (
     (
         "Traffic that keeps the rules (collision / own fault, shared included / the rule of the encounter)",

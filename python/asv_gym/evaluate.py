@@ -220,7 +220,7 @@ class FamilyResult:
         return [e for e, _ in self.encounters_with_river()]
 
     def encounters_with_river(self) -> list[tuple[dict[str, Any], Any]]:
-        """The decided encounters (see the README's "Rule scores"), each with its episode's
+        """The decided encounters (see docs/rules.md), each with its episode's
         cluster (:func:`cluster_of`)."""
         return [
             (e, cluster_of(ep))
