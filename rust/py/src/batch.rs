@@ -102,7 +102,6 @@ impl PyBatch {
     }
 
     /// Steps every environment with `actions` (float64, shape (n,)), writing into the buffers.
-    #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
         py: Python<'_>,
@@ -166,7 +165,6 @@ impl PyBatch {
     }
 
     /// Environment `i`'s river and static obstacles: `(left_bank, right_bank, obstacles)`.
-    #[allow(clippy::type_complexity)]
     fn scene<'py>(
         &self,
         py: Python<'py>,

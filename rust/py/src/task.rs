@@ -101,7 +101,6 @@ impl PyTask {
     }
 
     /// One control period under `action` in [-1, 1]: `(obs, reward, terminated, truncated, terms)`.
-    #[allow(clippy::type_complexity)]
     fn step<'py>(
         &mut self,
         py: Python<'py>,

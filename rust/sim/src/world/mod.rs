@@ -84,7 +84,6 @@ pub struct World {
 
 impl World {
     /// Assembles a world; [`crate::scenario::Scenario::build`] is the usual way in.
-    #[allow(clippy::too_many_arguments)]
     pub fn new(
         river: Arc<River>,
         current: Current,
@@ -160,7 +159,6 @@ impl World {
     /// `contacts`, which are swapped in (`contacts` gets the last episode's lists back, for their
     /// buffers); every other piece of state is reset in its own buffer, which
     /// [`World::reserve`] sized. On an error nothing has changed.
-    #[allow(clippy::too_many_arguments)]
     pub(crate) fn start(
         &mut self,
         river: Arc<River>,
