@@ -124,7 +124,7 @@ pub(super) fn check_in_water(
     value: impl Display,
     river: &River,
     p: Vec2,
-    clearance: f64,
+    (clearance, radius_field): (f64, impl Display),
 ) -> Result<()> {
     let probe = river.probe_global(p);
     let f = probe.frame;
@@ -136,7 +136,11 @@ pub(super) fn check_in_water(
         return Err(Error::invalid(
             field,
             value,
-            format!("lies within {clearance} m of a bank"),
+            if clearance > 0.0 {
+                format!("lies within {clearance} m of a bank, the hull's radius (`{radius_field}`)")
+            } else {
+                "lies on a bank".to_string()
+            },
         ));
     }
     Ok(())
@@ -147,7 +151,13 @@ impl AsvSpec {
     pub(crate) fn place(&self, river: &River) -> Result<Vessel> {
         let at = place(self.position, self.station, self.offset);
         let p = at.resolve("asv", river, 10.0)?;
-        check_in_water(at.fields("asv"), at.values(10.0, p), river, p, self.radius)?;
+        check_in_water(
+            at.fields("asv"),
+            at.values(10.0, p),
+            river,
+            p,
+            (self.radius, "asv.radius"),
+        )?;
         let psi = self
             .heading_deg
             .map(deg)
@@ -184,7 +194,7 @@ impl ObstacleSpec {
         let at = place(self.position, self.station, self.offset);
         let mid = river.length() / 2.0;
         let q = at.resolve(field, river, mid)?;
-        check_in_water(at.fields(field), at.values(mid, q), river, q, 0.0)?;
+        check_in_water(at.fields(field), at.values(mid, q), river, q, (0.0, ""))?;
         clear_of_asv(field, &at, q, mid, self.radius, asv)?;
         Ok(Obstacle {
             position: q,
@@ -200,13 +210,21 @@ impl TargetSpec {
         let at = place(self.position, self.station, self.offset);
         let mid = river.length() / 2.0;
         let q = at.resolve(field, river, mid)?;
-        check_in_water(at.fields(field), at.values(mid, q), river, q, self.radius)?;
+        let radius = format_args!("{field}.radius");
+        check_in_water(at.fields(field), at.values(mid, q), river, q, (self.radius, radius))?;
         clear_of_asv(field, &at, q, mid, self.radius, asv)?;
         let landing = match self.landing_offset {
             Some(o) => {
                 let l = river.point_at(river.frame(q).s, o);
                 let shown = format_args!("{o} (the point [{:.3}, {:.3}])", l.x, l.y);
-                check_in_water(format_args!("{field}.landing_offset"), shown, river, l, self.radius)?;
+                let radius = format_args!("{field}.radius");
+                check_in_water(
+                    format_args!("{field}.landing_offset"),
+                    shown,
+                    river,
+                    l,
+                    (self.radius, radius),
+                )?;
                 Some(l)
             }
             None => None,

@@ -478,7 +478,7 @@ impl RandomParams {
         let (start, landing) = offsets;
         let in_water = |offset: f64| {
             let p = river.point_at(station, offset);
-            super::check_in_water("ferry", "", river, p, 2.0 + 1.0).is_ok()
+            super::check_in_water("ferry", "", river, p, (2.0 + 1.0, "radius")).is_ok()
         };
         let fits = station <= river.length() - 100.0
             && station >= self.asv_station + 60.0

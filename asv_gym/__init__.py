@@ -10,10 +10,23 @@ The simulation core lives in Rust (``asv_gym._core``); this package is the Pytho
 - :mod:`asv_gym.paper` — the source paper's reproduction (``asv-gym paper``).
 """
 
+import os
+
+try:
+    from asv_gym._core import River, World, __version__, builtin_scenarios, planner_methods
+except ModuleNotFoundError as e:
+    if e.name != "asv_gym._core":
+        raise
+    raise ImportError(
+        f"asv_gym's compiled core (asv_gym._core) is not in {os.path.dirname(os.path.abspath(__file__))}: "
+        "that is the source folder of a checkout, which Python imports instead of an installed asv_gym "
+        "when it runs in the repository root. Build it in place with `pip install -e .`, or run from "
+        "another folder to use the installed package."
+    ) from e
+
 import gymnasium
 
 import _asv_gym_ids
-from asv_gym._core import River, World, __version__, builtin_scenarios, planner_methods
 from asv_gym.env import RiverEnv
 from asv_gym.scenario import load_scenario, make_world
 
