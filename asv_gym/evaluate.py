@@ -384,9 +384,9 @@ def run_family(
             metrics[i] = m
             done[i] = True
             if i < samples and m is not None:
-                left, right, obstacles = venv._batch.scene(int(i))
+                left, right, obstacles = venv.scene(int(i))
                 kept.append(
-                    Sample(seeds[i], venv._batch.trail(int(i)), left, right, obstacles, m["end_reason"])
+                    Sample(seeds[i], venv.trail(int(i)), left, right, obstacles, m["end_reason"])
                 )
     episodes_done = [m for m in metrics if m is not None]
     return FamilyResult(policy.name, family.name, seeds, episodes_done, sorted(kept, key=lambda s: s.seed))

@@ -238,6 +238,18 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         metrics: dict[str, Any] = self._batch.metrics(i)
         return metrics
 
+    def scene(self, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Environment ``i``'s river and static obstacles now: the left and right banks, each
+        ``(n, 2)`` in metres upstream to downstream, and the obstacles ``(k, 3)`` as x, y, radius."""
+        left, right, obstacles = self._batch.scene(i)
+        return left, right, obstacles
+
+    def trail(self, i: int) -> np.ndarray:
+        """Environment ``i``'s recent ASV track, one point per control step (up to 600), ``(n, 2)``;
+        right after an episode ends under next-step autoreset, that episode's track."""
+        trail: np.ndarray = self._batch.trail(i)
+        return trail
+
     # -- helpers -----------------------------------------------------------------------------------
 
     def _out(self, a: np.ndarray) -> np.ndarray:

@@ -180,7 +180,7 @@ def test_tight_family_leaves_no_starboard_passage() -> None:
     blocked = 0
     for i in range(4):
         river = env.river_of(i)
-        _, right, obstacles = env._batch.scene(i)
+        _, right, obstacles = env.scene(i)
         for x, y, r in obstacles:
             gap = np.min(np.hypot(right[:, 0] - x, right[:, 1] - y)) - r
             _, offset, _, _, _ = river.frame(x, y)

@@ -295,10 +295,11 @@ mod tests {
             (Method::ColregApf, 22.0),
             (Method::KhatibApf, 15.0),
         ] {
-            let a = plan_apf(&p, method, &own, &[obstacle(x, 0.0)]);
-            let b = plan_apf(&p, method, &own, &[obstacle(x, 0.0)]);
-            assert_eq!(a, b);
-            assert!(a.turn < 0.0, "{method:?} {a:?}");
+            // Dead ahead, and a hair to either side: the tie never falls to round-off's sign.
+            for y in [0.0, 1e-12, -1e-12] {
+                let a = plan_apf(&p, method, &own, &[obstacle(x, y)]);
+                assert!(a.turn < 0.0, "{method:?} y = {y}: {a:?}");
+            }
         }
         assert_eq!(
             plan_apf(&p, Method::KhatibApf, &own, &[obstacle(22.0, 0.0)]).offset,
