@@ -385,9 +385,7 @@ def run_family(
             done[i] = True
             if i < samples and m is not None:
                 left, right, obstacles = venv.scene(int(i))
-                kept.append(
-                    Sample(seeds[i], venv.trail(int(i)), left, right, obstacles, m["end_reason"])
-                )
+                kept.append(Sample(seeds[i], venv.trail(int(i)), left, right, obstacles, m["end_reason"]))
     episodes_done = [m for m in metrics if m is not None]
     return FamilyResult(policy.name, family.name, seeds, episodes_done, sorted(kept, key=lambda s: s.seed))
 

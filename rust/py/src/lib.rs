@@ -62,6 +62,20 @@ fn task_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
     to_py_data(py, &TaskConfig::default())
 }
 
+/// The environment's contract as data: the action, every observation slot (name, meaning,
+/// scale), every reward term (name, default weight, what it charges), the episode metrics' keys,
+/// the end reasons and the planners, under the task settings `config` (the defaults if omitted).
+#[pyfunction]
+#[pyo3(signature = (config = None))]
+fn schema<'py>(py: Python<'py>, config: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+    let config: TaskConfig = match config {
+        Some(c) => depythonize("task settings", c)?,
+        None => TaskConfig::default(),
+    };
+    config.validate().map_err(to_py)?;
+    to_py_data(py, &asv_sim::task::schema::schema(&config))
+}
+
 /// The random scenario family's parameters with their defaults.
 #[pyfunction]
 fn random_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
@@ -95,6 +109,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(normalize_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(task_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(random_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(schema, m)?)?;
     m.add_function(wrap_pyfunction!(check_render, m)?)?;
     m.add("OBS_BOUND", asv_sim::task::OBS_BOUND)?;
     m.add("REWARD_TERMS", REWARD_TERMS.to_vec())?;

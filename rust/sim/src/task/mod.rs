@@ -6,35 +6,11 @@
 //! **Action**: one number `a` in [−1, 1] (values outside are clipped): the commanded heading is
 //! `ψ + a · max_turn`, held by the autopilot for one control period.
 //!
-//! **Observation** (f32, layout from [`Task::observation_names`], every slot clipped to
-//! ±[`OBS_BOUND`]):
-//!
-//! | slots | name | meaning | scale |
-//! |---|---|---|---|
-//! | 0 | `surge` | surge speed through the water | / 5 m/s |
-//! | 1 | `sway` | sway speed | / 2 m/s |
-//! | 2 | `yaw_rate` | yaw rate | / 10°/s |
-//! | 3, 4 | `heading_error_sin`, `_cos` | heading relative to the river tangent | sin, cos |
-//! | 5 | `offset` | lateral offset from the lane, positive to port | / local half-width |
-//! | 6, 7 | `bank_left`, `bank_right` | closest-point distance to the port / starboard bank | / 100 m |
-//! | 8 | `bank_rate` | rate of `bank_left − bank_right` | / 5 m/s |
-//! | 9, 10 | `current_surge`, `current_sway` | water velocity in the body frame | / 2 m/s |
-//! | 11 | `progress` | station along the reach | / reach length |
-//! | 12 | `last_action` | the previous action | as is |
-//! | 13 … | `ray_i` | rangefinder rays from starboard to port, to banks and obstacles | / ray range |
-//! | then 6 per obstacle | `obstacle_k_*` | the k-th nearest obstacle or ship within sensor range: `x` ahead, `y` to port, relative velocity `vx`, `vy` in the body frame, `radius`, `present` | / sensor range, / 5 m/s, / 10 m, 0 or 1 |
-//!
-//! **Reward** per control step, each term with its weight from [`RewardWeights`]:
-//! `progress` (+ stations gained / the distance the ASV sails in a step at its set speed),
-//! `centre` (− squared lane offset over the half-width, at most 1), `smooth` (− squared change of
-//! action), `collision` (− once, on hitting an obstacle, a ship or a bank), `near_miss` (− per
-//! step and per obstacle closer than the planner's `d_0`), `colreg` (− once per rule verdict
-//! broken — Rules 14, 13, 17, 15 and 2(b), as [`crate::colreg::Verdicts`] judges them for the
-//! benchmark — charged when the encounter is over or the episode ends), `rule_8` (− once per
-//! encounter where the ASV had to act, by what its graded Rule 8 score falls short of 1),
-//! `rule_9` (− per free step, by what its graded Rule 9 score falls short of 1; `centre` is not
-//! charged on those steps while `rule_9` is weighted) and `stand_on` (− per step off the
-//! track while the ASV must stand on).
+//! **Observation** (f32, every slot clipped to ±[`OBS_BOUND`]) and **reward** (each term with its
+//! weight from [`RewardWeights`]): the slots are declared once, in [`observation::OWN`],
+//! [`observation::RAY`] and [`observation::OBSTACLE`], in the order [`Task::observe`] writes them;
+//! the terms in [`REWARD_TERMS`] and [`REWARD_DOCS`]; [`schema::schema`] gathers them, with the
+//! metrics' keys, end reasons and planners, as the environment's contract.
 //!
 //! **Endings**: collision, grounding and the end of the reach *terminate*; the step limit, the
 //! scenario's time limit and a target ship hitting an obstacle (when the scenario ends on it)
@@ -43,8 +19,9 @@
 mod config;
 mod episodes;
 mod metrics;
-mod observation;
+pub mod observation;
 mod reward;
+pub mod schema;
 #[cfg(test)]
 mod tests;
 
@@ -52,7 +29,7 @@ pub use config::TaskConfig;
 pub use episodes::Episodes;
 pub use metrics::{EncounterOutcome, EpisodeMetrics};
 pub use observation::{OBS_BOUND, OBSTACLE_SLOTS, OWN_SLOTS};
-pub use reward::{MAX_REWARD_WEIGHT, REWARD_TERMS, RewardTerms, RewardWeights};
+pub use reward::{MAX_REWARD_WEIGHT, REWARD_DOCS, REWARD_TERMS, RewardTerms, RewardWeights};
 
 use crate::colreg::STAND_ON_TOLERANCE;
 use crate::colreg::verdicts::rule_9_score;

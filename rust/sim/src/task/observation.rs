@@ -4,7 +4,80 @@ use crate::colreg::STAND_ON_TOLERANCE;
 use crate::geom::{Vec2, deg, wrap_angle};
 use crate::sensors::measure_banks;
 
-use super::Task;
+use super::{Task, TaskConfig};
+use serde::Serialize;
+
+/// One observation slot of the environment's contract: its name, what it holds and how it is
+/// scaled (the documentation the README's table and `_core.schema()` are made from).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Slot {
+    pub name: &'static str,
+    pub meaning: &'static str,
+    pub scale: &'static str,
+}
+
+const fn slot(name: &'static str, meaning: &'static str, scale: &'static str) -> Slot {
+    Slot { name, meaning, scale }
+}
+
+/// The slots before the rays, in the order [`Task::observe`] writes them.
+pub const OWN: [Slot; OWN_SLOTS] = [
+    slot("surge", "surge speed through the water", "/ 5 m/s"),
+    slot("sway", "sway speed", "/ 2 m/s"),
+    slot("yaw_rate", "yaw rate", "/ 10°/s"),
+    slot(
+        "heading_error_sin",
+        "sine of the heading relative to the river tangent",
+        "as is",
+    ),
+    slot(
+        "heading_error_cos",
+        "cosine of the heading relative to the river tangent",
+        "as is",
+    ),
+    slot(
+        "offset",
+        "lateral offset from the lane, positive to port",
+        "/ local half-width, within ±2",
+    ),
+    slot("bank_left", "closest-point distance to the port bank", "/ 100 m"),
+    slot("bank_right", "closest-point distance to the starboard bank", "/ 100 m"),
+    slot("bank_rate", "rate of `bank_left − bank_right`", "/ 5 m/s"),
+    slot("current_surge", "water velocity along the body", "/ 2 m/s"),
+    slot("current_sway", "water velocity across the body, to port", "/ 2 m/s"),
+    slot("progress", "station along the reach", "/ reach length"),
+    slot("last_action", "the previous action", "as is"),
+    slot(
+        "stand_on",
+        "1 while the ASV must stand on for a ship (overtaken, or crossing with the ship on its port \
+         side: from the decision to the CPA or extremis), else 0",
+        "as is",
+    ),
+    slot(
+        "stand_on_drift",
+        "lateral offset from the track it must then hold (its offset at the decision), positive to \
+         port; 0 when not standing on",
+        "/ 5 m (the stand-on tolerance), within ±2",
+    ),
+];
+
+/// Each rangefinder ray, `ray_0` the most starboard (`rays` of them).
+pub const RAY: Slot = slot(
+    "ray_i",
+    "rangefinder ray (spread over `ray_fov_deg`, starboard to port) to the banks, obstacles and ships",
+    "/ `ray_range`",
+);
+
+/// The slots of each of the `nearest` obstacles or ships within `sensor_range`, nearest first
+/// (`obstacle_k_<name>`; all 0 where there is none).
+pub const OBSTACLE: [Slot; OBSTACLE_SLOTS] = [
+    slot("x", "position ahead, body frame", "/ `sensor_range`"),
+    slot("y", "position to port, body frame", "/ `sensor_range`"),
+    slot("vx", "velocity relative to the ASV, ahead", "/ 5 m/s"),
+    slot("vy", "velocity relative to the ASV, to port", "/ 5 m/s"),
+    slot("radius", "hull or obstacle radius", "/ 10 m"),
+    slot("present", "1 if the slot holds an obstacle or ship", "as is"),
+];
 
 /// Number of observation slots before the rays.
 pub const OWN_SLOTS: usize = 15;
@@ -14,34 +87,23 @@ pub const OBSTACLE_SLOTS: usize = 6;
 /// [−2, 2] in any sensible river; the clip only bounds the space).
 pub const OBS_BOUND: f32 = 10.0;
 
+/// Names of the observation slots under `config`, in order: [`OWN`], the rays, then each
+/// nearest obstacle's [`OBSTACLE`] slots.
+pub fn observation_names(config: &TaskConfig) -> Vec<String> {
+    let mut names: Vec<String> = OWN.iter().map(|s| s.name.to_string()).collect();
+    names.extend((0..config.rays).map(|i| format!("ray_{i}")));
+    for k in 0..config.nearest {
+        for f in &OBSTACLE {
+            names.push(format!("obstacle_{k}_{}", f.name));
+        }
+    }
+    names
+}
+
 impl Task {
     /// Names of the observation slots, in order.
     pub fn observation_names(&self) -> Vec<String> {
-        let own = [
-            "surge",
-            "sway",
-            "yaw_rate",
-            "heading_error_sin",
-            "heading_error_cos",
-            "offset",
-            "bank_left",
-            "bank_right",
-            "bank_rate",
-            "current_surge",
-            "current_sway",
-            "progress",
-            "last_action",
-            "stand_on",
-            "stand_on_drift",
-        ];
-        let mut names: Vec<String> = own.iter().map(|s| s.to_string()).collect();
-        names.extend((0..self.config.rays).map(|i| format!("ray_{i}")));
-        for k in 0..self.config.nearest {
-            for f in ["x", "y", "vx", "vy", "radius", "present"] {
-                names.push(format!("obstacle_{k}_{f}"));
-            }
-        }
-        names
+        observation_names(&self.config)
     }
 
     /// Writes the observation into `out` (length [`Task::observation_size`]).

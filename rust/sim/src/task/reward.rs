@@ -17,6 +17,28 @@ pub const REWARD_TERMS: [&str; 9] = [
     "stand_on",
 ];
 
+/// What each reward term charges, in the order of [`REWARD_TERMS`] (the documentation the
+/// README's table and `_core.schema()` are made from).
+pub const REWARD_DOCS: [&str; 9] = [
+    "+ stations gained / the distance sailed in a step at set speed (≈ 1 per step down the river)",
+    "− (lane offset / half-width)², at most 1; not charged on the steps Rule 9 scores while \
+     `rule_9_weight` is not 0 (the two would pull apart)",
+    "− (change of action)²",
+    "− once, on hitting an obstacle, a ship or a bank",
+    "− per step and per obstacle closer than `d_0` = 5 m",
+    "− once per rule verdict broken (Rules 14, 13, 17, 15, 2(b)), charged when the encounter is \
+     over or the episode ends (a verdict revised later is charged the difference at the episode's \
+     end); a Rule 2(b) departure that was the only safe passage is a kept verdict, never charged",
+    "− per control step free for Rule 9 (nothing within `d_m`, no ship to stand on for), by what \
+     the step's graded Rule 9 score falls short of 1",
+    "− once per encounter with a graded Rule 8 score (the ASV had to act, with a risk of \
+     collision), when it is judged: what the score falls short of 1 (in full without a lawful \
+     action)",
+    "− per control step while the ASV must stand on for a ship (the `stand_on` slot is 1) and is \
+     more than 5 m off the track it must hold: Rules 15 and 17 step by step, so that their \
+     verdicts are learnable (the `colreg` term still charges the verdict)",
+];
+
 /// Largest magnitude of a reward weight: with every term bounded per step, rewards stay finite.
 pub const MAX_REWARD_WEIGHT: f64 = 1e6;
 

@@ -1,0 +1,74 @@
+"""The environment's contract, as the core declares it (``_core.schema()``), written out as the
+README's observation and reward tables: ``python -m asv_gym.schema`` prints them, and a test
+checks that the README holds exactly what it prints, so a slot or a term added to the core alone
+fails the test until the README is regenerated."""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+from asv_gym import _core
+
+#: The markers around each generated table in the README.
+MARKERS = {"observation": "observation slots", "reward": "reward terms"}
+
+
+def _row(*cells: str) -> str:
+    return "| " + " | ".join(cells) + " |"
+
+
+def observation_table(schema: dict[str, Any]) -> str:
+    """The observation's slots as a Markdown table, for the default settings' ray and obstacle
+    counts (``rays`` and ``nearest`` change how many of each there are)."""
+    obs = schema["observation"]
+    own = obs["own"]
+    lines = [_row("slot", "name", "meaning", "scale"), _row("---", "---", "---", "---")]
+    lines += [_row(str(i), f"`{s['name']}`", s["meaning"], s["scale"]) for i, s in enumerate(own)]
+    ray = obs["ray"]
+    lines.append(
+        _row(
+            f"{len(own)} … {len(own)}+R−1", f"`{ray['name']}`", ray["meaning"] + " (R = `rays`)", ray["scale"]
+        )
+    )
+    parts = obs["obstacle"]
+    lines.append(
+        _row(
+            f"then {len(parts)} × K",
+            ", ".join(f"`obstacle_k_{p['name']}`" for p in parts),
+            "the K (`nearest`) nearest obstacles or ships within `sensor_range`, nearest first: "
+            + "; ".join(p["meaning"] for p in parts),
+            ", ".join(dict.fromkeys(p["scale"] for p in parts)),
+        )
+    )
+    return "\n".join(lines)
+
+
+def reward_table(schema: dict[str, Any]) -> str:
+    """The reward's terms as a Markdown table: name, keyword and default weight, what it charges."""
+    lines = [_row("term", "weight (keyword = default)", "charges"), _row("---", "---", "---")]
+    lines += [
+        _row(t["name"], f"`{t['name']}_weight` = {t['default_weight']:g}", t["doc"]) for t in schema["reward"]
+    ]
+    return "\n".join(lines)
+
+
+def tables() -> dict[str, str]:
+    """Each generated table by its marker name."""
+    schema = _core.schema()
+    return {"observation": observation_table(schema), "reward": reward_table(schema)}
+
+
+def marked(name: str, table: str) -> str:
+    """``table`` between the README markers of ``name``."""
+    what = MARKERS[name]
+    return f"<!-- generated: {what} (python -m asv_gym.schema) -->\n{table}\n<!-- end: {what} -->"
+
+
+def main() -> None:
+    for name, table in tables().items():
+        sys.stdout.write(marked(name, table) + "\n\n")
+
+
+if __name__ == "__main__":
+    main()
