@@ -1,8 +1,8 @@
 """The Gymnasium environment ``asv_gym/River-v0``: steer an ASV down a river.
 
 The simulation, observation, reward and endings are computed in Rust (``asv_gym._core.Task``);
-this class checks the actions, converts types and draws frames. The observation layout and the
-reward terms are documented in the README and returned by :meth:`RiverEnv.observation_names`.
+this class checks the actions, converts types and draws frames. Its docstring's observation and
+reward tables are written from the core's schema (``_core.schema()``) when the module loads.
 """
 
 from __future__ import annotations
@@ -128,36 +128,75 @@ def task_arguments(
 
 
 class RiverEnv(gym.Env[np.ndarray, Any]):
-    """An ASV on a river among static obstacles and target ships.
+    """An autonomous surface vessel (ASV) on a river among static obstacles and target ships.
 
-    Args:
-        scenario: ``"random"`` (a seeded procedural family), a built-in scenario name
-            (``"paper-overtaking"``, ``"paper-head-on"``, ``"paper-free"``), the path of a TOML
-            scenario file, or a scenario dict.
-        render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
-        discrete_actions: ``None`` for the continuous ``Box(-1, 1, (1,))`` action, or a number of
-            turn levels spread evenly over [-1, 1] for a ``Discrete`` action.
-        render_size: ``(width, height)`` of frames, pixels; ``render_view_m``: metres across.
-        **settings: the task's settings (:data:`TASK_DEFAULTS`: ``max_turn_deg`` — heading change
-            of an action of ±1, degrees; ``rays``, ``ray_fov_deg``, ``ray_range`` — the
-            rangefinder fan; ``nearest``, ``sensor_range`` — the observed obstacles;
-            ``max_steps`` — control steps before truncation), the reward weights
-            (:data:`REWARD_DEFAULTS`, as ``progress_weight=``, ``centre_weight=``, ...), and with
-            ``scenario="random"`` the random family's parameters (``static_obstacles=[0, 3]``,
-            ``targets=[0, 2]``, ``max_current=0.5``, ``starboard_clearance=25.0``,
-            ``river={...}``, ...). Unknown names raise ``ValueError`` naming them.
+        ## Description
 
-    Out-of-range continuous actions are clipped to [-1, 1]; NaN or infinite actions raise
-    ``ValueError``; a wrong shape raises ``ValueError`` and a non-numeric dtype ``TypeError``,
-    each saying what was expected.
+        Each control period (1 s, ten 0.1 s physics steps) the policy turns the ASV's commanded
+        heading; the simulation, the observation, the reward, the COLREGs rule verdicts and the
+        endings are computed in the Rust core (``asv_gym._core.Task``), which this class wraps.
 
-    Episodes are truncated by the task's own ``max_steps`` (the registration adds no
-    ``TimeLimit``), with ``info["episode_metrics"]["end_reason"] == "step-limit"``.
-    ``copy.copy`` and ``copy.deepcopy`` of a ``RiverEnv`` give independent environments; an
-    environment from ``gymnasium.make`` sits inside Gymnasium's wrappers, which ``copy.copy``
-    copies shallowly (the copy steps the same ``RiverEnv``), so copy those with
-    ``copy.deepcopy``. Pickling raises ``TypeError`` (make the environment in each process
-    instead).
+        ## Action Space
+
+        ``Box(-1, 1, (1,), float32)``: the commanded heading is ψ + a · ``max_turn_deg`` (10° by
+        default). Out-of-range actions are clipped; NaN or infinite actions raise ``ValueError``; a
+        wrong shape raises ``ValueError`` and a non-numeric dtype ``TypeError``. With
+        ``discrete_actions=n``, ``Discrete(n)`` turn levels spread evenly over [-1, 1].
+
+        ## Observation Space
+
+        One float32 vector, every slot clipped to ±%(bound)s (:meth:`observation_names` names them):
+
+    %(observation)s
+
+        ## Rewards
+
+        Per step, the sum of these terms (each weighted by its keyword; ``info["reward_terms"]``
+        gives them one by one):
+
+    %(rewards)s
+
+        ## Starting State
+
+        ``scenario="random"`` draws each episode from a seeded family: a river from a pool of the
+        training split, obstacles and target ships placed so that every placement builds; a fixed
+        scenario starts the same way every time. ``reset(seed=...)`` reseeds.
+
+        ## Episode End
+
+        Collision, grounding and the end of the reach terminate; ``max_steps`` (the registration
+        adds no ``TimeLimit``) and a scenario's own end truncate. The final ``info["episode_metrics"]``
+        holds %(metrics)s; ``end_reason`` is one of %(end_reasons)s.
+
+        ## Arguments
+
+        - ``scenario``: ``"random"`` (a seeded procedural family), a built-in scenario name
+          (``"paper-overtaking"``, ``"paper-head-on"``, ``"paper-free"``), the path of a TOML
+          scenario file, or a scenario dict.
+        - ``render_mode``: ``None``, ``"rgb_array"`` or ``"human"``; ``render_size``: ``(width,
+          height)`` of frames, pixels; ``render_view_m``: metres across.
+        - ``discrete_actions``: ``None`` for the continuous action, or a number of turn levels.
+        - ``**settings``: the task's settings (:data:`TASK_DEFAULTS`), the reward weights
+          (:data:`REWARD_DEFAULTS`, as ``progress_weight=``, ...), and with ``scenario="random"``
+          the random family's parameters (``static_obstacles=[0, 3]``, ``targets=[0, 2]``,
+          ``river={...}``, ...). Unknown names raise ``ValueError`` naming them.
+
+        ``copy.copy`` and ``copy.deepcopy`` of a ``RiverEnv`` give independent environments; an
+        environment from ``gymnasium.make`` sits inside Gymnasium's wrappers, which ``copy.copy``
+        copies shallowly (the copy steps the same ``RiverEnv``), so copy those with
+        ``copy.deepcopy``. Pickling raises ``TypeError`` (make the environment in each process
+        instead).
+
+        ## Vector Environment
+
+        ``gymnasium.make_vec("asv_gym/River-v0", num_envs=N)`` gives
+        :class:`asv_gym.vector.RiverVectorEnv`, every environment stepped in one Rust call, equal to a
+        ``SyncVectorEnv`` of this class bit for bit; :class:`asv_gym.sb3.RiverVecEnv` is the same batch
+        for stable-baselines3.
+
+        ## Version History
+
+        - v0: the current version (rule verdicts version %(verdicts)s).
     """
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array", "human"], "render_fps": 1}  # noqa: RUF012
@@ -347,3 +386,25 @@ def make_discrete(**kwargs: Any) -> RiverEnv:
     """The discrete-action variant: five turn levels unless ``discrete_actions`` says otherwise."""
     kwargs.setdefault("discrete_actions", 5)
     return RiverEnv(**kwargs)
+
+
+def _document(cls: type[RiverEnv]) -> None:
+    """Fills the class docstring's tables and lists from the core's schema (one fact, one place)."""
+    from asv_gym import schema
+
+    s = _core.schema()
+
+    def indented(text: str) -> str:
+        return "\n".join("    " + line for line in text.splitlines())
+
+    cls.__doc__ = (cls.__doc__ or "") % {
+        "bound": f"{s['observation']['bound']:g}",
+        "observation": indented(schema.observation_table(s)),
+        "rewards": indented(schema.reward_table(s)),
+        "metrics": ", ".join(f"``{k}``" for k in s["episode_metrics"]),
+        "end_reasons": ", ".join(f"``{r}``" for r in s["end_reasons"]),
+        "verdicts": _core.VERDICTS_VERSION,
+    }
+
+
+_document(RiverEnv)

@@ -56,3 +56,24 @@ def test_the_task_and_the_python_layer_read_the_schema() -> None:
     assert set(info["episode_metrics"]) == set(s["episode_metrics"])
     assert info["episode_metrics"]["end_reason"] in s["end_reasons"]
     assert set(info["reward_terms"]) == set(REWARD_TERMS)
+
+
+def test_the_env_docstring_is_written_from_the_schema() -> None:
+    doc = RiverEnv.__doc__ or ""
+    s = _core.schema()
+    for section in (
+        "Description",
+        "Action Space",
+        "Observation Space",
+        "Rewards",
+        "Starting State",
+        "Episode End",
+        "Arguments",
+        "Vector Environment",
+        "Version History",
+    ):
+        assert f"## {section}" in doc, section
+    for table in (schema.observation_table(s), schema.reward_table(s)):
+        assert all(line.strip() in doc for line in table.splitlines())
+    assert all(f"``{r}``" in doc for r in s["end_reasons"])
+    assert all(f"``{k}``" in doc for k in s["episode_metrics"])
