@@ -234,7 +234,13 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="episodes per family (default: the suite's; each family runs as one vector env)",
     )
-    b.add_argument("--max-steps", type=_int_in(1, 2**32 - 1), default=1000, help="control steps per episode")
+    max_steps = _core.task_defaults()["max_steps"]
+    b.add_argument(
+        "--max-steps",
+        type=_int_in(1, 2**32 - 1),
+        default=max_steps,
+        help=f"control steps per episode (default: {max_steps})",
+    )
     b.add_argument("--seed", type=_int_in(0, 2**63 - 1), default=0, help="seed of the random policy")
     b.add_argument(
         "--ray",

@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from asv_gym import evaluate, policies
+from asv_gym.env import TASK_DEFAULTS
 from asv_gym.suites import Suite
 
 #: ``--ray local`` starts a Ray instance on this machine instead of joining a cluster.
@@ -82,7 +83,7 @@ def run_suite(
     address: str,
     seed: int = 0,
     episodes: int | None = None,
-    max_steps: int = 1000,
+    max_steps: int = TASK_DEFAULTS["max_steps"],
     progress: bool = True,
 ) -> list[evaluate.FamilyResult]:
     """:func:`asv_gym.evaluate.run_suite` for the policies named ``specs``, one Ray task per

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from asv_gym import _core
+from asv_gym.env import TASK_DEFAULTS
 from asv_gym.policies import Policy
 from asv_gym.suites import Family, Suite
 from asv_gym.vector import RiverVectorEnv
@@ -363,7 +364,7 @@ def run_family(
     family: Family,
     *,
     episodes: int | None = None,
-    max_steps: int = 1000,
+    max_steps: int = TASK_DEFAULTS["max_steps"],
     samples: int = 2,
 ) -> FamilyResult:
     """Runs ``policy`` on every episode of ``family`` (the first episode of each environment)."""
@@ -390,7 +391,9 @@ def run_family(
     return FamilyResult(policy.name, family.name, seeds, episodes_done, sorted(kept, key=lambda s: s.seed))
 
 
-def check_policies(policies: Sequence[Policy], suite: Suite, *, max_steps: int = 1000) -> None:
+def check_policies(
+    policies: Sequence[Policy], suite: Suite, *, max_steps: int = TASK_DEFAULTS["max_steps"]
+) -> None:
     """Before a run: raises ``ValueError`` if a family cannot be built with these settings or a
     policy was made for observations of another size than a family's (a model trained with
     other sensor settings), naming both."""
@@ -410,7 +413,7 @@ def run_suite(
     suite: Suite,
     *,
     episodes: int | None = None,
-    max_steps: int = 1000,
+    max_steps: int = TASK_DEFAULTS["max_steps"],
     progress: bool = True,
 ) -> list[FamilyResult]:
     """Runs every policy on every family of ``suite``."""
