@@ -6,7 +6,7 @@
 //! lane) and the bank on the ASV's starboard side is at least `starboard_clearance`, because the
 //! COLREGs rule always evades to starboard and the banks do not repel (docs/design.md §2). Placements that
 //! cannot keep it, or that the scenario's build would refuse (out of the water, on a bank, on the
-//! ASV), are redrawn, and dropped after 20 tries; so every episode drawn builds.
+//! ASV), are redrawn, and dropped after [`TRIES`] tries; so every episode drawn builds.
 
 use super::{AsvSpec, Direction, Indexed, ObstacleSpec, RiverSpec, Scenario, TargetSpec};
 use crate::error::{Error, MAX_SPEED, Result, within};
@@ -308,28 +308,31 @@ impl RandomParams {
         obstacles.clear();
         let n_static = rng.random_range(self.static_obstacles[0]..=self.static_obstacles[1]);
         for _ in 0..n_static {
-            for _try in 0..20 {
-                let Some(s) = uniform(rng, s0 + 150.0, len - 100.0) else {
+            for _try in 0..TRIES {
+                let Some(s) = uniform(rng, s0 + OBSTACLES_FROM, len - OBSTACLES_TO_END) else {
                     break;
                 };
                 let mut radius = rng.random_range(self.obstacle_radius[0]..=self.obstacle_radius[1]);
                 let (hl, hr) = river.half_widths_at(s);
-                if obstacles.iter().any(|o| (o.station.unwrap_or(0.0) - s).abs() < 80.0) {
+                if obstacles
+                    .iter()
+                    .any(|o| (o.station.unwrap_or(0.0) - s).abs() < OBSTACLE_SPACING)
+                {
                     continue;
                 }
                 let offset = if let Some([g_lo, g_hi]) = self.starboard_gap {
                     // Tight: a shoal from `gap` off the starboard bank to 3 m past the centreline
                     // blocks the track, leaving only the port side open.
                     let gap = rng.random_range(g_lo..=g_hi);
-                    radius = (hr - gap + 3.0) / 2.0;
-                    if radius < 1.0 {
+                    radius = (hr - gap + SHOAL_PAST_CENTRE) / 2.0;
+                    if radius < SHOAL_MIN_RADIUS {
                         continue;
                     }
                     -hr + gap + radius
                 } else {
                     // Near the ASV's track (the centreline) but leaving the starboard passage.
-                    let lo = (-hr + radius + clear).max(-10.0);
-                    let hi = (hl - radius - 5.0).min(10.0);
+                    let lo = (-hr + radius + clear).max(-OBSTACLE_OFFSET);
+                    let hi = (hl - radius - OBSTACLE_PORT_ROOM).min(OBSTACLE_OFFSET);
                     if lo > hi {
                         continue;
                     }
@@ -362,7 +365,7 @@ impl RandomParams {
                     pick -= w;
                     pick < 0.0
                 })
-                .unwrap_or(3);
+                .map_or(TargetKind::Crossing, |k| TargetKind::ALL[k]);
             let conduct = if rng.random::<f64>() < self.rule_keeping {
                 Conduct::KeepsRules
             } else {
@@ -371,16 +374,16 @@ impl RandomParams {
             let spaced = |targets: &[TargetSpec], station: f64| {
                 targets
                     .iter()
-                    .all(|t| (t.station.unwrap_or(0.0) - station).abs() >= 30.0)
+                    .all(|t| (t.station.unwrap_or(0.0) - station).abs() >= SHIP_SPACING)
                     && obstacles
                         .iter()
-                        .all(|o| (o.station.unwrap_or(0.0) - station).abs() >= 30.0)
+                        .all(|o| (o.station.unwrap_or(0.0) - station).abs() >= SHIP_SPACING)
             };
             let fits = |targets: &[TargetSpec], t: &TargetSpec| {
                 t.place(Indexed("targets", targets.len()), &river, &asv).is_ok()
             };
-            for _try in 0..20 {
-                if kind == 3 {
+            for _try in 0..TRIES {
+                if kind == TargetKind::Crossing {
                     let Some(ferry) = self.draw_ferry(&river, rng) else {
                         continue;
                     };
@@ -391,20 +394,17 @@ impl RandomParams {
                     }
                     continue;
                 }
-                let (station, direction, speed) = match kind {
-                    0 => (uniform(rng, s0 + 80.0, s0 + 300.0), Direction::Downstream, 0.4..1.5),
-                    1 => (uniform(rng, s0 + 350.0, len - 50.0), Direction::Upstream, 0.8..2.0),
-                    _ => (uniform(rng, 5.0, s0 - 40.0), Direction::Downstream, 3.2..4.0),
-                };
+                let ((lo, hi), direction, speed) = kind.lane(s0, len);
+                let station = uniform(rng, lo, hi);
                 let Some(station) = station else {
                     break;
                 };
                 let speed = rng.random_range(speed);
-                if station >= len - 30.0 {
+                if station >= len - SHIP_TO_END {
                     continue;
                 }
                 // Lane offset in the target's own sense (positive to its port).
-                let lane = rng.random_range(-6.0..6.0);
+                let lane = rng.random_range(-LANE_OFFSET..LANE_OFFSET);
                 let river_offset = if direction == Direction::Downstream {
                     lane
                 } else {
@@ -498,3 +498,55 @@ impl RandomParams {
 
 /// How far from the banks a ferry of the random family starts and lands, m.
 const FERRY_BANK_MARGIN: f64 = 12.0;
+
+/// Tries at each placement before it is left out.
+const TRIES: usize = 20;
+/// Static obstacles start this far past the ASV's station and end this far before the reach's
+/// end, m, and are at least [`OBSTACLE_SPACING`] apart along the river.
+const OBSTACLES_FROM: f64 = 150.0;
+const OBSTACLES_TO_END: f64 = 100.0;
+const OBSTACLE_SPACING: f64 = 80.0;
+/// An obstacle's centre stays within this of the centreline, m, and this clear of the port bank.
+const OBSTACLE_OFFSET: f64 = 10.0;
+const OBSTACLE_PORT_ROOM: f64 = 5.0;
+/// A `tight` shoal reaches this far past the centreline, m, and is at least this wide in radius.
+const SHOAL_PAST_CENTRE: f64 = 3.0;
+const SHOAL_MIN_RADIUS: f64 = 1.0;
+/// Target ships start at least this far apart along the river, and from every obstacle, m.
+const SHIP_SPACING: f64 = 30.0;
+/// A lane-keeping ship keeps a lane within this of the centreline, m, and starts at least this
+/// far before the reach's end.
+const LANE_OFFSET: f64 = 6.0;
+const SHIP_TO_END: f64 = 30.0;
+
+/// The kinds of target ship the random family draws, in the order of `encounter_weights`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum TargetKind {
+    /// A slower ship ahead, sailing downstream, that the ASV overtakes.
+    Overtaking,
+    /// A ship ahead sailing upstream.
+    HeadOn,
+    /// A faster ship astern that overtakes the ASV.
+    Overtaken,
+    /// A ferry crossing ahead (see [`RandomParams::draw_ferry`]).
+    Crossing,
+}
+
+impl TargetKind {
+    const ALL: [TargetKind; 4] = [
+        TargetKind::Overtaking,
+        TargetKind::HeadOn,
+        TargetKind::Overtaken,
+        TargetKind::Crossing,
+    ];
+
+    /// For a lane-keeping kind: the stations it may start at (relative to the ASV's station
+    /// `s0` and the reach's length `len`), its direction and its speed range, m/s.
+    fn lane(self, s0: f64, len: f64) -> ((f64, f64), Direction, std::ops::Range<f64>) {
+        match self {
+            TargetKind::Overtaking => ((s0 + 80.0, s0 + 300.0), Direction::Downstream, 0.4..1.5),
+            TargetKind::HeadOn => ((s0 + 350.0, len - 50.0), Direction::Upstream, 0.8..2.0),
+            TargetKind::Overtaken | TargetKind::Crossing => ((5.0, s0 - 40.0), Direction::Downstream, 3.2..4.0),
+        }
+    }
+}
