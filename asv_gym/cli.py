@@ -65,7 +65,7 @@ def _paper(args: argparse.Namespace) -> int:
 def _benchmark(args: argparse.Namespace) -> int:
     import csv
 
-    from asv_gym import evaluate, gate, policies, suites
+    from asv_gym import bench, gate, policies, suites
 
     if args.out:
         _writable_folder(args.out, "--out")
@@ -102,7 +102,7 @@ def _benchmark(args: argparse.Namespace) -> int:
     except (ValueError, OSError) as e:
         raise UsageError(f"argument --policy: {e}") from None
     try:
-        evaluate.check_policies(chosen, suite, max_steps=args.max_steps)
+        bench.check_policies(chosen, suite, max_steps=args.max_steps)
     except ValueError as e:
         flag = "--max-steps" if "max_steps" in str(e) else "--policy"
         raise UsageError(f"argument {flag}: {e}") from None
@@ -120,7 +120,7 @@ def _benchmark(args: argparse.Namespace) -> int:
             f"{baseline.get('verdicts_version', 1)!r}, not this version's {_core.VERDICTS_VERSION}"
         )
     if args.ray is None:
-        results = evaluate.run_suite(
+        results = bench.run_suite(
             chosen, suite, episodes=args.episodes, max_steps=args.max_steps, progress=not args.quiet
         )
     else:
@@ -138,7 +138,7 @@ def _benchmark(args: argparse.Namespace) -> int:
             )
         except (ValueError, ConnectionError) as e:
             raise UsageError(f"argument --ray: {e}") from None
-    doc = evaluate.to_json(suite, results)
+    doc = bench.to_json(suite, results)
     checks = gate.check_requirements(doc, requirements, scope=args.require_on, strict=args.strict)
     if baseline is not None:
         try:
@@ -157,7 +157,7 @@ def _benchmark(args: argparse.Namespace) -> int:
     if args.out:
         with open(os.path.join(args.out, "results.json"), "w", encoding="utf-8") as f:
             json.dump(doc, f, indent=2)
-        rows = evaluate.to_csv_rows(results)
+        rows = bench.to_csv_rows(results)
         with open(os.path.join(args.out, "results.csv"), "w", newline="", encoding="utf-8") as f:
             writer = csv.DictWriter(f, fieldnames=list(rows[0]))
             writer.writeheader()
@@ -179,10 +179,10 @@ def _benchmark(args: argparse.Namespace) -> int:
         print(json.dumps(doc, indent=2))
     else:
         print(f"suite {suite.id} v{suite.version}; 95 % intervals in brackets")
-        print(evaluate.format_table(results))
+        print(bench.format_table(results))
         if len(suite.families) > 1:
             print("\nAll families pooled, `tight` apart:")
-            print(evaluate.format_table(evaluate.pooled(results)))
+            print(bench.format_table(bench.pooled(results)))
     if checks:
         for c in checks:
             if c.failed and not args.quiet:

@@ -1,7 +1,7 @@
 """Benchmark sweeps on a Ray cluster: ``asv-gym benchmark --ray ADDRESS``.
 
 Each (policy, family) pair is one Ray task that builds the policy from its name and runs the
-family in one :class:`asv_gym.vector.RiverVectorEnv` (:func:`asv_gym.evaluate.run_family`), so the
+family in one :class:`asv_gym.vector.RiverVectorEnv` (:func:`asv_gym.bench.run_family`), so the
 results are those of the local run, bit for bit: episode seeds come from the suite, the random
 policy restarts its generator for each family, and the planners and models are deterministic.
 Needs the ``ray`` extra on the driver and on every node, and model files (``sb3:``/``rllib:``
@@ -16,7 +16,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-from asv_gym import evaluate, policies
+from asv_gym import bench, policies
 from asv_gym.env import TASK_DEFAULTS
 from asv_gym.suites import Suite
 
@@ -34,10 +34,10 @@ def _absolute(spec: str) -> str:
 
 def _job(
     spec: str, name: str, seed: int, suite: Suite, family: int, episodes: int | None, max_steps: int
-) -> evaluate.FamilyResult:
+) -> bench.FamilyResult:
     policy = policies.make_policy(spec, seed=seed)
     policy.name = name
-    return evaluate.run_family(policy, suite, suite.families[family], episodes=episodes, max_steps=max_steps)
+    return bench.run_family(policy, suite, suite.families[family], episodes=episodes, max_steps=max_steps)
 
 
 def _probe(address: str, timeout: float = 10.0) -> None:
@@ -85,8 +85,8 @@ def run_suite(
     episodes: int | None = None,
     max_steps: int = TASK_DEFAULTS["max_steps"],
     progress: bool = True,
-) -> list[evaluate.FamilyResult]:
-    """:func:`asv_gym.evaluate.run_suite` for the policies named ``specs``, one Ray task per
+) -> list[bench.FamilyResult]:
+    """:func:`asv_gym.bench.run_suite` for the policies named ``specs``, one Ray task per
     policy and family on the cluster at ``address``; the results in the local run's order."""
     for spec in specs:
         if not isinstance(spec, str):
@@ -105,6 +105,6 @@ def run_suite(
         _, pending = ray.wait(pending, num_returns=1)
         if progress:
             done = len(refs) - len(pending)
-            evaluate.print_progress(done, len(refs), f"tasks on Ray ({time.monotonic() - started:.0f} s)")
-    results: list[evaluate.FamilyResult] = ray.get(refs)
+            bench.print_progress(done, len(refs), f"tasks on Ray ({time.monotonic() - started:.0f} s)")
+    results: list[bench.FamilyResult] = ray.get(refs)
     return results

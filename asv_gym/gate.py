@@ -1,7 +1,7 @@
 """Benchmark results as a CI gate: requirements, regressions against a stored run, and reports.
 
 A *requirement* is ``METRIC OP BOUND`` (``collision_rate<=0.01``, ``rule_14>=0.99``)
-with ``METRIC`` one of the JSON keys of a result row (:data:`asv_gym.evaluate.METRICS`) and
+with ``METRIC`` one of the JSON keys of a result row (:data:`asv_gym.bench.METRICS`) and
 ``OP`` one of ``<=``, ``<``, ``>=``, ``>``. It is checked on every policy's pooled row (families
 pooled, ``tight`` apart) or on each family's row, against the point estimate or, ``strict``,
 against the 95 % bound that makes the claim: the upper bound when the metric must stay below
@@ -11,7 +11,7 @@ head-on encounter in a family, say) skips the check; a requirement that no row c
 A *regression* check compares every policy × family (and pooled row) with the same row of a
 stored result of the same suite and version: for a rate, a one-sided two-proportion z-test; for a
 statistic, a seeded bootstrap of the difference of the statistic (new − stored), one-sided; each
-at level ``alpha`` in the metric's bad direction (:attr:`asv_gym.evaluate.Metric.better`).
+at level ``alpha`` in the metric's bad direction (:attr:`asv_gym.bench.Metric.better`).
 Metrics without a direction (``time_s``) are not checked. The same run twice never regresses.
 
 Reports: a JUnit XML file (one test case per check, so that CI dashboards list them) and a
@@ -30,7 +30,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from asv_gym.evaluate import METRIC, METRICS
+from asv_gym.bench import METRIC, METRICS
 
 _OPS: dict[str, Callable[[float, float], bool]] = {
     "<=": operator.le,
@@ -102,7 +102,7 @@ def _rows(doc: dict[str, Any], scope: str) -> list[dict[str, Any]]:
 def check_requirements(
     doc: dict[str, Any], requirements: Sequence[Requirement], *, scope: str = "pooled", strict: bool = False
 ) -> list[Check]:
-    """Checks each requirement on each row of ``doc`` (the JSON of :func:`asv_gym.evaluate.to_json`)."""
+    """Checks each requirement on each row of ``doc`` (the JSON of :func:`asv_gym.bench.to_json`)."""
     checks = []
     for req in requirements:
         mine = []

@@ -14,7 +14,7 @@ of a run share an episode stream, and the same config gives the same episodes pe
 - :func:`ppo_config` — RLlib's PPO on its current API stack for ``River-v0`` (continuous) or
   ``RiverDiscrete-v0`` (``discrete_actions``);
 - :func:`load_policy` — a saved checkpoint (an ``Algorithm.save`` folder) as a batched
-  deterministic policy for :mod:`asv_gym.evaluate` (``asv-gym benchmark --policy rllib:PATH``).
+  deterministic policy for :mod:`asv_gym.bench` (``asv-gym benchmark --policy rllib:PATH``).
 """
 
 from __future__ import annotations

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from asv_gym.evaluate import METRIC
+from asv_gym.bench import METRIC
 
 #: Two-sided 97.5 % quantiles of Student's t by degrees of freedom (seeds − 1).
 T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262}

@@ -137,7 +137,7 @@ def test_the_stored_quick_results_of_the_committed_models_reproduce() -> None:
     """``baselines/results/quick.json`` (the CI gate's baseline) is what the committed models
     score now, episode for episode: every outcome exactly, every distance and return to
     float32 rounding (exactly on the CPU that stored it; see :data:`CROSS_CPU_REL`)."""
-    from asv_gym import evaluate, policies, suites
+    from asv_gym import bench, policies, suites
 
     stored = json.loads((BASELINES / "results" / "quick.json").read_text())
     learned = [p for p in dict.fromkeys(r["policy"] for r in stored["results"]) if p.startswith("sb3:")]
@@ -145,7 +145,7 @@ def test_the_stored_quick_results_of_the_committed_models_reproduce() -> None:
     root = BASELINES.parent
     suite = suites.get_suite(stored["suite"])
     chosen = [policies.make_policy("sb3:" + str(root / p.removeprefix("sb3:"))) for p in learned]
-    fresh = evaluate.to_json(suite, evaluate.run_suite(chosen, suite, progress=False))
+    fresh = bench.to_json(suite, bench.run_suite(chosen, suite, progress=False))
     for old, new in zip(
         (r for r in stored["results"] if r["policy"] in learned), fresh["results"], strict=True
     ):

@@ -11,12 +11,12 @@ from typing import Any
 import numpy as np
 import pytest
 
-from asv_gym import World, cli, evaluate, policies, suites
+from asv_gym import World, bench, cli, policies, suites
 from tests.records import encounter, episode
 
 
 def summary(*eps: dict[str, Any]) -> dict[str, Any]:
-    return evaluate.FamilyResult("p", "f", list(range(len(eps))), list(eps)).summary()
+    return bench.FamilyResult("p", "f", list(range(len(eps))), list(eps)).summary()
 
 
 def test_a_pass_to_port_lowers_the_starboard_share() -> None:
@@ -134,9 +134,9 @@ def test_the_simulator_reports_the_hand_made_geometries() -> None:
 def test_same_command_same_numbers() -> None:
     suite = suites.get_suite("quick")
     chosen = [policies.make_policy("colreg-apf"), policies.make_policy("random", seed=1)]
-    a = evaluate.to_json(suite, evaluate.run_suite(chosen, suite, episodes=2, progress=False))
+    a = bench.to_json(suite, bench.run_suite(chosen, suite, episodes=2, progress=False))
     chosen = [policies.make_policy("colreg-apf"), policies.make_policy("random", seed=1)]
-    b = evaluate.to_json(suite, evaluate.run_suite(chosen, suite, episodes=2, progress=False))
+    b = bench.to_json(suite, bench.run_suite(chosen, suite, episodes=2, progress=False))
     assert a == b
     assert a["suite"] == "quick" and len(a["results"]) == 2 * len(suite.families)
 
@@ -146,8 +146,8 @@ def test_a_familys_numbers_do_not_depend_on_the_families_run_before_it() -> None
     # policy restarts its generator for each family.
     suite = suites.get_suite("quick")
     last = replace(suite, families=suite.families[-1:])
-    run = lambda s: evaluate.to_json(  # noqa: E731
-        s, evaluate.run_suite([policies.make_policy("random", seed=3)], s, episodes=3, progress=False)
+    run = lambda s: bench.to_json(  # noqa: E731
+        s, bench.run_suite([policies.make_policy("random", seed=3)], s, episodes=3, progress=False)
     )
     assert run(suite)["results"][-1] == run(last)["results"][0]
 
@@ -193,7 +193,7 @@ def test_tight_family_leaves_no_starboard_passage() -> None:
 def test_callables_and_unknown_policies() -> None:
     pol = policies.make_policy(lambda obs: np.zeros((len(obs), 1)))
     suite = suites.get_suite("quick")
-    (res,) = [evaluate.run_family(pol, suite, suite.families[0], episodes=2, max_steps=30)]
+    (res,) = [bench.run_family(pol, suite, suite.families[0], episodes=2, max_steps=30)]
     assert len(res.episodes) == 2 and all(e["steps"] <= 30 for e in res.episodes)
     with pytest.raises(ValueError, match="sb3:PATH"):
         policies.make_policy("clever")

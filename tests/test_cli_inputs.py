@@ -10,7 +10,7 @@ from typing import Any
 
 import pytest
 
-from asv_gym import evaluate
+from asv_gym import bench
 from asv_gym.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -22,7 +22,7 @@ def no_run(monkeypatch: pytest.MonkeyPatch) -> None:
     def refuse(*args: Any, **kwargs: Any) -> Any:
         raise AssertionError("the suite ran before the arguments were checked")
 
-    monkeypatch.setattr(evaluate, "run_suite", refuse)
+    monkeypatch.setattr(bench, "run_suite", refuse)
 
 
 def usage_error(argv: list[str], capsys: pytest.CaptureFixture[str]) -> str:

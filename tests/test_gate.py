@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import xmlschema
 
-from asv_gym import cli, evaluate, gate, policies, suites
+from asv_gym import bench, cli, gate, policies, suites
 from tests.records import episode
 
 SCHEMA = xmlschema.XMLSchema(pathlib.Path(__file__).parent / "data" / "junit.xsd")
@@ -23,9 +23,9 @@ def doc_of(*families: list[dict[str, Any]], policy: str = "p", version: int = 1)
     """A results document of hand-made episodes, one family per list."""
     suite = suites.Suite("hand", version, tuple(suites.Family(f"f{k}") for k in range(len(families))))
     results = [
-        evaluate.FamilyResult(policy, f"f{k}", list(range(len(eps))), eps) for k, eps in enumerate(families)
+        bench.FamilyResult(policy, f"f{k}", list(range(len(eps))), eps) for k, eps in enumerate(families)
     ]
-    return evaluate.to_json(suite, results)
+    return bench.to_json(suite, results)
 
 
 # Family f0: 1 collision in 20 episodes; family f1: none in 20.
@@ -100,14 +100,14 @@ def test_a_synthetic_regression_is_flagged_and_a_rerun_is_not() -> None:
             ),
         ),
     )
-    run = lambda p: evaluate.to_json(suite, evaluate.run_suite([p], suite, episodes=40, progress=False))  # noqa: E731
+    run = lambda p: bench.to_json(suite, bench.run_suite([p], suite, episodes=40, progress=False))  # noqa: E731
     base = run(policies.make_policy("colreg-apf"))
     again = run(policies.make_policy("colreg-apf"))
     assert not [c for c in gate.check_regressions(again, base) if c.failed]
     worse = run(noisy(1.0))
     failed = {c.name for c in gate.check_regressions(worse, base) if c.failed}
     assert "no regression in collision_rate" in failed, failed  # 0 of 40 collided before
-    assert failed <= {f"no regression in {m.name}" for m in evaluate.METRICS if m.better is not None}
+    assert failed <= {f"no regression in {m.name}" for m in bench.METRICS if m.better is not None}
 
 
 def test_rates_are_compared_with_a_one_sided_test() -> None:
@@ -191,8 +191,8 @@ def test_results_json_carries_pooled_rows_and_the_data_behind_each_metric() -> N
     assert (data["collision_rate"]["successes"], data["collision_rate"]["n"]) == (1, 40)
     assert sum(data["collision_rate"]["hits"]) == 1 and len(data["collision_rate"]["clusters"]) == 40
     assert len(data["rms_offset_m"]["values"]) == 40
-    assert set(data) == {m.name for m in evaluate.METRICS}
+    assert set(data) == {m.name for m in bench.METRICS}
     # The summary is recomputed from the data exactly.
-    for m in evaluate.METRICS:
-        again = evaluate.interval(m, copy.deepcopy(data[m.name])).as_dict()
+    for m in bench.METRICS:
+        again = bench.interval(m, copy.deepcopy(data[m.name])).as_dict()
         assert again == doc["pooled"][0][m.name]

@@ -10,7 +10,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from asv_gym import River, RiverEnv, evaluate, policies, suites
+from asv_gym import River, RiverEnv, bench, policies, suites
 from asv_gym.vector import RiverVectorEnv
 
 TEST_SEED_BASE = 2**62
@@ -113,18 +113,18 @@ def episodes_on(rivers: list[int], collided: set[int]) -> list[dict[str, object]
 
 
 def test_intervals_widen_when_outcomes_cluster_by_river() -> None:
-    clustered = evaluate.FamilyResult("p", "f", list(range(40)), episodes_on([1, 2, 3, 4], {1, 2})).summary()
+    clustered = bench.FamilyResult("p", "f", list(range(40)), episodes_on([1, 2, 3, 4], {1, 2})).summary()
     independent = episodes_on([1, 2, 3, 4], {1, 2})
     for k, ep in enumerate(independent):
         ep["river_seed"] = k  # every episode its own river
-    spread = evaluate.FamilyResult("p", "f", list(range(40)), independent).summary()
+    spread = bench.FamilyResult("p", "f", list(range(40)), independent).summary()
     rate, rate_iid = clustered["collision_rate"], spread["collision_rate"]
-    assert isinstance(rate, evaluate.Interval) and isinstance(rate_iid, evaluate.Interval)
+    assert isinstance(rate, bench.Interval) and isinstance(rate_iid, bench.Interval)
     assert rate.value == rate_iid.value == 0.5
     assert rate.lo is not None and rate.hi is not None and rate_iid.lo is not None and rate_iid.hi is not None
     assert rate.hi - rate.lo > 1.5 * (rate_iid.hi - rate_iid.lo)
     rms, rms_iid = clustered["rms_offset_m"], spread["rms_offset_m"]
-    assert isinstance(rms, evaluate.Interval) and isinstance(rms_iid, evaluate.Interval)
+    assert isinstance(rms, bench.Interval) and isinstance(rms_iid, bench.Interval)
     assert rms.lo is not None and rms.hi is not None and rms_iid.lo is not None and rms_iid.hi is not None
     assert rms.hi - rms.lo > 1.5 * (rms_iid.hi - rms_iid.lo)
 
@@ -134,22 +134,22 @@ def test_pooled_clusters_keep_fixed_and_generated_rivers_apart() -> None:
     fam = {f.name: f for f in standard.families}
     seed = TEST_SEED_BASE + 3
     labels = {
-        "kerian": evaluate.river_label(fam["kerian"], None),
-        "geojson": evaluate.river_label(fam["geojson"], None),
-        "mixed": evaluate.river_label(fam["mixed"], seed),
-        "narrow": evaluate.river_label(fam["narrow"], seed),
+        "kerian": bench.river_label(fam["kerian"], None),
+        "geojson": bench.river_label(fam["geojson"], None),
+        "mixed": bench.river_label(fam["mixed"], seed),
+        "narrow": bench.river_label(fam["narrow"], seed),
     }
     # Two fixed rivers, and one seed under two generator settings: four rivers.
     assert len(set(labels.values())) == 4, labels
     # One seed under the same settings in two families is one river.
-    assert evaluate.river_label(fam["mixed+current"], seed) == labels["mixed"]
+    assert bench.river_label(fam["mixed+current"], seed) == labels["mixed"]
     # Pooled over families, every episode's cluster is its family's river label.
     sub = replace(standard, families=(fam["kerian"], fam["geojson"], fam["mixed"], fam["narrow"]))
-    results = evaluate.run_suite([policies.make_policy("balance")], sub, episodes=2, progress=False)
-    (pool,) = evaluate.pooled(results)
+    results = bench.run_suite([policies.make_policy("balance")], sub, episodes=2, progress=False)
+    (pool,) = bench.pooled(results)
     clusters = pool.data()["collision_rate"]["clusters"]
     expected = [
-        evaluate.cluster_label(fam[r.family], ep.get("river_seed"), seed)
+        bench.cluster_label(fam[r.family], ep.get("river_seed"), seed)
         for r in results
         for ep, seed in zip(r.episodes, r.seeds, strict=True)
     ]

@@ -8,7 +8,7 @@ from typing import Any
 
 import pytest
 
-from asv_gym import evaluate, policies, suites
+from asv_gym import bench, policies, suites
 
 
 def family(name: str) -> suites.Family:
@@ -28,7 +28,7 @@ def test_every_family_says_its_traffic() -> None:
 def run(name: str, policy: str, episodes: int) -> list[dict[str, Any]]:
     suite = suites.get_suite("standard")
     sub = replace(suite, families=(family(name),))
-    (result,) = evaluate.run_suite([policies.make_policy(policy)], sub, episodes=episodes, progress=False)
+    (result,) = bench.run_suite([policies.make_policy(policy)], sub, episodes=episodes, progress=False)
     return result.episodes
 
 
@@ -78,11 +78,11 @@ def test_a_stand_on_asv_that_never_acts_shares_the_fault_of_being_run_down() -> 
     assert len(collided) >= 6, len(collided)
     faults = [e["fault"] for ep in collided for e in ep["encounters"] if e["fault"]]
     assert faults and all(f in ("own", "shared") for f in faults), faults
-    s = evaluate.FamilyResult("balance", "overtaken", list(range(len(episodes))), episodes).summary()
+    s = bench.FamilyResult("balance", "overtaken", list(range(len(episodes))), episodes).summary()
     own, shared, other = (
         s[k]
         for k in ("collision_own_fault_rate", "collision_shared_fault_rate", "collision_other_fault_rate")
     )
-    assert isinstance(own, evaluate.Interval) and isinstance(shared, evaluate.Interval)
-    assert isinstance(other, evaluate.Interval) and other.value == 0.0
+    assert isinstance(own, bench.Interval) and isinstance(shared, bench.Interval)
+    assert isinstance(other, bench.Interval) and other.value == 0.0
     assert own.value == s["collision_rate"].value and shared.value is not None and shared.value > 0.0

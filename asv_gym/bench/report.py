@@ -1,0 +1,91 @@
+"""The results as a table, pooled over families, as JSON (``results.json``) and CSV rows."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from asv_gym import _core
+from asv_gym.bench.metrics import FamilyResult
+from asv_gym.bench.stats import Interval
+from asv_gym.suites import Suite
+
+#: The table's columns: metric, heading, format.
+COLUMNS = (
+    ("collision_rate", "collision", ".2f"),
+    ("collision_own_fault_rate", "own fault", ".2f"),
+    ("collision_shared_fault_rate", "shared", ".2f"),
+    ("grounding_rate", "grounding", ".2f"),
+    ("rule_14", "R14", ".2f"),
+    ("rule_13", "R13", ".2f"),
+    ("rule_17", "R17", ".2f"),
+    ("rule_15", "R15", ".2f"),
+    ("rule_2b", "R2(b)", ".2f"),
+    ("rule_9", "R9", ".2f"),
+    ("rule_8_score", "R8", ".2f"),
+    ("starboard_share", "eq. 10 stbd", ".2f"),
+    ("cpa_p5_m", "CPA p5 m", ".1f"),
+    ("rms_offset_m", "RMS m", ".1f"),
+    ("progress", "progress", ".2f"),
+    ("mean_return", "return", ".0f"),
+)
+
+
+def format_table(results: Sequence[FamilyResult]) -> str:
+    """One Markdown table: a row per policy and family, 95 % intervals in brackets."""
+    head = "| policy | family | episodes | " + " | ".join(c[1] for c in COLUMNS) + " |"
+    lines = [head, "|" + "---|" * (3 + len(COLUMNS))]
+    for r in results:
+        s = r.summary()
+        cells = []
+        for key, _, spec in COLUMNS:
+            v = s[key]
+            cells.append(v.fmt(spec) if isinstance(v, Interval) else str(v))
+        lines.append(f"| {r.policy} | {r.family} | {s['episodes']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def pooled(results: Sequence[FamilyResult], apart: Sequence[str] = ("tight",)) -> list[FamilyResult]:
+    """Per policy, every family's episodes pooled into one result (families in ``apart`` are
+    left out: ``tight`` measures what happens when the rule cannot be kept)."""
+    out = []
+    for policy in dict.fromkeys(r.policy for r in results):
+        mine = [r for r in results if r.policy == policy and r.family not in apart]
+        if mine:
+            episodes = [e for r in mine for e in r.episodes]
+            seeds = [s for r in mine for s in r.seeds]
+            out.append(FamilyResult(policy, "pooled", seeds, episodes))
+    return out
+
+
+def to_json(suite: Suite, results: Sequence[FamilyResult]) -> dict[str, Any]:
+    """The results as one JSON object: per policy and family (``results``) and per policy with
+    the families pooled (``pooled``), every metric with its interval, and under ``data`` what
+    each metric was computed from (what ``--baseline`` compares against); ``families`` says
+    which traffic each family has."""
+
+    def row(r: FamilyResult) -> dict[str, Any]:
+        summary = {k: (v.as_dict() if isinstance(v, Interval) else v) for k, v in r.summary().items()}
+        return {"policy": r.policy, "family": r.family, **summary, "data": r.data()}
+
+    return {
+        "suite": suite.id,
+        "suite_version": suite.version,
+        "verdicts_version": _core.VERDICTS_VERSION,
+        "families": {f.name: {"traffic": f.traffic, "episodes": f.episodes} for f in suite.families},
+        "results": [row(r) for r in results],
+        "pooled": [row(r) for r in pooled(results)],
+    }
+
+
+def to_csv_rows(results: Sequence[FamilyResult]) -> list[dict[str, Any]]:
+    rows = []
+    for r in results:
+        row: dict[str, Any] = {"policy": r.policy, "family": r.family}
+        for k, v in r.summary().items():
+            if isinstance(v, Interval):
+                row[k], row[f"{k}_lo"], row[f"{k}_hi"] = v.value, v.lo, v.hi
+            else:
+                row[k] = v
+        rows.append(row)
+    return rows
