@@ -68,7 +68,7 @@ def random_policy(seed: int = 0) -> Policy:
 
 def sb3_policy(path: str) -> Policy:
     """Loads an SB3 model saved by ``baselines/train_ppo.py`` (or any SB3 ``.zip``) without
-    unpickling anything (:func:`asv_gym.sb3.load_model`); a ``normalization.json`` beside it
+    unpickling anything (:func:`asv_gym.bench.models.load_model`); a ``normalization.json`` beside it
     normalises the observations as the training ``VecNormalize`` did.
 
     Sets torch to one intra-op thread (``torch.set_num_threads(1)``, process-wide): a forward pass
@@ -77,13 +77,13 @@ def sb3_policy(path: str) -> Policy:
     depend on the machine's thread count."""
     import torch
 
-    from asv_gym import sb3
+    from asv_gym.bench import models
 
     torch.set_num_threads(1)
-    model = sb3.load_model(path)
-    stats = os.path.join(os.path.dirname(path), sb3.NORMALIZATION_FILE)
+    model = models.load_model(path)
+    stats = os.path.join(os.path.dirname(path), models.NORMALIZATION_FILE)
     size = model.observation_space.shape[0]
-    normalize = sb3.load_normalization(stats, size) if os.path.exists(stats) else None
+    normalize = models.load_normalization(stats, size) if os.path.exists(stats) else None
 
     def act(obs: np.ndarray, venv: RiverVectorEnv) -> np.ndarray:
         x = normalize(obs) if normalize is not None else obs

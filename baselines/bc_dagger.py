@@ -5,7 +5,7 @@ best on the standard suite).
     python baselines/bc_dagger.py --iterations 6 --out runs/dagger [--expert vo]
 
 Iteration 0 rolls the expert itself through the training mixture
-(``asv_gym.sb3.training_mixture``: the default random family on the training split, with
+(``baselines/mixture.py``: the default random family on the training split, with
 ``--tight-envs`` of the environments on blocked shoals) and records (observation, expert action)
 pairs; each later iteration rolls the learned policy (DAgger) and labels the states it visits
 with the expert's action, all experts of the batch in one Rust call. The policy is an SB3
@@ -28,16 +28,10 @@ import numpy as np
 import torch
 from stable_baselines3 import PPO
 
+from asv_gym.bench.models import NORMALIZATION_FILE, Normalization, load_normalization, write_normalization
 from asv_gym.env import EXPERTS
-from asv_gym.sb3 import (
-    NORMALIZATION_FILE,
-    MixedVecEnv,
-    Normalization,
-    RiverVecEnv,
-    load_normalization,
-    training_mixture,
-    write_normalization,
-)
+from asv_gym.sb3 import MixedVecEnv, RiverVecEnv
+from baselines.mixture import training_mixture
 
 #: VecNormalize's defaults, so that the statistics written here load like PPO's.
 CLIP_OBS, EPSILON = 10.0, 1e-8

@@ -4,7 +4,7 @@
     python baselines/train_ppo.py --init runs/dagger --steps 1000000 --out runs/ppo-dagger
 
 Trains on the training split: the environment's default random family, with ``--tight-envs``
-of the environments on blocked shoals (``asv_gym.sb3.training_mixture``), under the default
+of the environments on blocked shoals (``baselines/mixture.py``), under the default
 reward (its COLREGs, Rule 9 and Rule 8 terms charge what the benchmark scores).
 Writes ``OUT/model.zip`` (the SB3 model) and ``OUT/normalization.json`` (observation statistics,
 as JSON, so that loading them runs no code), which ``asv-gym benchmark --policy sb3:OUT/model.zip``
@@ -32,13 +32,8 @@ from stable_baselines3.common.callbacks import CheckpointCallback
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-from asv_gym.sb3 import (
-    NORMALIZATION_FILE,
-    load_model,
-    read_normalization,
-    save_normalization,
-    training_mixture,
-)
+from asv_gym.bench.models import NORMALIZATION_FILE, load_model, read_normalization, save_normalization
+from baselines.mixture import training_mixture
 
 
 def load_statistics(env: VecNormalize, path: str) -> None:

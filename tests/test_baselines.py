@@ -44,7 +44,7 @@ def test_the_seed_statistics_on_hand_made_values() -> None:
 
 
 def test_fine_tuning_starts_from_the_dagger_policy(tmp_path: Path) -> None:
-    from asv_gym.sb3 import load_model
+    from asv_gym.bench.models import load_model
 
     dagger, ppo = tmp_path / "dagger", tmp_path / "ppo"
     run = [

@@ -514,12 +514,12 @@ BAD_NORMALIZATION = [
 def test_malformed_normalization_files_name_the_file(
     tmp_path: os.PathLike[str], content: bytes, why: str
 ) -> None:
-    from asv_gym import sb3
+    from asv_gym.bench import models
 
-    path = os.path.join(os.fspath(tmp_path), sb3.NORMALIZATION_FILE)
+    path = os.path.join(os.fspath(tmp_path), models.NORMALIZATION_FILE)
     with open(path, "wb") as f:
         f.write(content)
-    error = raises_naming(why, sb3.read_normalization, path)
+    error = raises_naming(why, models.read_normalization, path)
     assert path in str(error)
 
 
@@ -528,15 +528,15 @@ def test_normalization_of_the_wrong_length_is_refused_when_the_model_loads(
 ) -> None:
     import shutil
 
-    from asv_gym import sb3
+    from asv_gym.bench import models
     from asv_gym.policies import make_policy
 
     model = os.path.join(os.path.dirname(__file__), "..", "baselines", "models", "dagger", "seed_0")
     folder = os.fspath(tmp_path)
     shutil.copy(os.path.join(model, "model.zip"), folder)
-    stats = sb3.read_normalization(os.path.join(model, sb3.NORMALIZATION_FILE))
-    short = sb3.Normalization(stats.mean[:-1], stats.var[:-1], stats.count, stats.clip_obs, stats.epsilon)
-    sb3.write_normalization(os.path.join(folder, sb3.NORMALIZATION_FILE), short)
+    stats = models.read_normalization(os.path.join(model, models.NORMALIZATION_FILE))
+    short = models.Normalization(stats.mean[:-1], stats.var[:-1], stats.count, stats.clip_obs, stats.epsilon)
+    models.write_normalization(os.path.join(folder, models.NORMALIZATION_FILE), short)
     raises_naming("observation slots", make_policy, "sb3:" + os.path.join(folder, "model.zip"))
 
 
@@ -544,9 +544,9 @@ def test_any_json_in_a_normalization_file_loads_or_names_the_file(tmp_path: os.P
     from hypothesis import given, settings
     from hypothesis import strategies as st
 
-    from asv_gym import sb3
+    from asv_gym.bench import models
 
-    path = os.path.join(os.fspath(tmp_path), sb3.NORMALIZATION_FILE)
+    path = os.path.join(os.fspath(tmp_path), models.NORMALIZATION_FILE)
     scalar = st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=5)
     value = st.recursive(scalar, lambda inner: st.lists(inner, max_size=4), max_leaves=8)
 
@@ -576,7 +576,7 @@ def test_any_json_in_a_normalization_file_loads_or_names_the_file(tmp_path: os.P
         with open(path, "w", encoding="utf-8") as f:
             json.dump(d, f)
         try:
-            stats = sb3.read_normalization(path)
+            stats = models.read_normalization(path)
         except ValueError as e:
             assert path in str(e)
             return

@@ -128,8 +128,8 @@ def test_committed_models_load_without_unpickling_and_act_as_sb3_loads_them(name
     acts exactly as SB3's own (unpickling) load of the same file."""
     from stable_baselines3 import PPO
 
+    from asv_gym.bench.models import load_model
     from asv_gym.policies import make_policy
-    from asv_gym.sb3 import load_model
 
     path = str(MODELS / name / "model.zip")
     safe = load_model(path)
