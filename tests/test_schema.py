@@ -5,6 +5,7 @@ core alone fails here."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -77,3 +78,11 @@ def test_the_env_docstring_is_written_from_the_schema() -> None:
         assert all(line.strip() in doc for line in table.splitlines())
     assert all(f"``{r}``" in doc for r in s["end_reasons"])
     assert all(f"``{k}``" in doc for k in s["episode_metrics"])
+
+
+def test_the_metrics_table_of_the_docs_names_every_key_the_core_writes() -> None:
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "environment.md").read_text(encoding="utf-8")
+    section = doc.split("## Endings and episode metrics", 1)[1].split("\n## ", 1)[0]
+    rows = [line for line in section.splitlines() if line.startswith("| `")]
+    documented = {key for row in rows for key in re.findall(r"`([a-z_0-9]+)`", row.split("|")[1])}
+    assert documented == set(_core.schema()["episode_metrics"])
