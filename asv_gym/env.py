@@ -53,7 +53,7 @@ def action_levels(discrete_actions: Any) -> np.ndarray | None:
     return np.linspace(-1.0, 1.0, int(discrete_actions))
 
 
-def action_values(actions: Any, levels: np.ndarray | None, num_envs: int | None) -> np.ndarray:
+def _action_values(actions: Any, levels: np.ndarray | None, num_envs: int | None) -> np.ndarray:
     """Checks actions and returns them as float64 values in [-1, 1], one per environment.
 
     ``num_envs=None`` is the single env (shape ``(1,)``, or a scalar index for discrete actions);
@@ -89,7 +89,7 @@ def action_values(actions: Any, levels: np.ndarray | None, num_envs: int | None)
     return np.clip(values, -1.0, 1.0).astype(np.float32).astype(np.float64)
 
 
-def check_seed(seed: Any, field: str = "seed") -> int:
+def _check_seed(seed: Any, field: str = "seed") -> int:
     """``seed`` as an int in [0, 2**64), or ``ValueError``/``TypeError`` naming ``field``."""
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
         raise TypeError(f"invalid `{field}` = {seed!r}: expected a non-negative integer or None")
@@ -98,7 +98,7 @@ def check_seed(seed: Any, field: str = "seed") -> int:
     return int(seed)
 
 
-def check_render_settings(
+def _check_render_settings(
     render_mode: Any, render_size: Any, render_view_m: Any, modes: list[str]
 ) -> tuple[int, int]:
     """Checks the render arguments of an environment drawing in ``modes``; returns
@@ -112,7 +112,7 @@ def check_render_settings(
     return int(width), int(height)
 
 
-def task_arguments(
+def _task_arguments(
     scenario: str | os.PathLike[str] | Mapping[str, Any], settings: Mapping[str, Any]
 ) -> tuple[dict[str, Any], str | dict[str, Any], dict[str, Any] | None]:
     """Splits keyword arguments into the task's settings, its scenario source and the random
@@ -211,11 +211,11 @@ class RiverEnv(gym.Env[np.ndarray, Any]):
         render_view_m: float = 200.0,
         **settings: Any,
     ) -> None:
-        self.render_size = check_render_settings(
+        self.render_size = _check_render_settings(
             render_mode, render_size, render_view_m, self.metadata["render_modes"]
         )
         self._levels = action_levels(discrete_actions)
-        config, source, random_params = task_arguments(scenario, settings)
+        config, source, random_params = _task_arguments(scenario, settings)
         self._task = _core.Task(config, source, random=random_params, seed=0)
         self._seeded = False
         self.scenario = scenario if isinstance(scenario, str) else "custom"
@@ -231,7 +231,7 @@ class RiverEnv(gym.Env[np.ndarray, Any]):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        super().reset(seed=None if seed is None else check_seed(seed))
+        super().reset(seed=None if seed is None else _check_seed(seed))
         if options:
             raise ValueError(f"invalid `options`: RiverEnv takes none, got {sorted(options)}")
         # Without a seed the next episode continues the task's own generator (seeded by the last
@@ -315,21 +315,21 @@ class RiverEnv(gym.Env[np.ndarray, Any]):
     # -- helpers -----------------------------------------------------------------------------------
 
     def _action_value(self, action: Any) -> float:
-        return float(action_values(action, self._levels, None)[0])
+        return float(_action_values(action, self._levels, None)[0])
 
     # -- copies ------------------------------------------------------------------------------------
 
     def __deepcopy__(self, memo: dict[int, Any]) -> RiverEnv:
         """An independent environment in the same state: stepping the copy leaves this one as it
         is (the Rust task is cloned, not shared)."""
-        return independent_copy(self, memo)
+        return _independent_copy(self, memo)
 
     def __copy__(self) -> RiverEnv:
         """As :meth:`__deepcopy__`: a shallow copy sharing the Rust task would step both."""
-        return independent_copy(self, {})
+        return _independent_copy(self, {})
 
     def __reduce__(self) -> NoReturn:
-        refuse_pickle(type(self).__name__)
+        _refuse_pickle(type(self).__name__)
 
     def _show(self, frame: np.ndarray) -> None:
         import matplotlib.pyplot as plt
@@ -348,7 +348,7 @@ class RiverEnv(gym.Env[np.ndarray, Any]):
 _T = TypeVar("_T")
 
 
-def independent_copy(env: _T, memo: dict[int, Any]) -> _T:
+def _independent_copy(env: _T, memo: dict[int, Any]) -> _T:
     """A deep copy of ``env`` whose Rust object (``_task`` or ``_batch``) is cloned with its
     ``copy()`` method rather than shared; a matplotlib window is not copied."""
     new = object.__new__(type(env))
@@ -363,7 +363,7 @@ def independent_copy(env: _T, memo: dict[int, Any]) -> _T:
     return new
 
 
-def refuse_pickle(name: str) -> NoReturn:
+def _refuse_pickle(name: str) -> NoReturn:
     raise TypeError(
         f"{name} cannot be pickled: build it in each process instead, e.g. with "
         "gymnasium.make('asv_gym/River-v0') or a factory function, as SB3's SubprocVecEnv does"

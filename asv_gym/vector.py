@@ -34,15 +34,15 @@ from gymnasium.vector.utils import batch_space
 from asv_gym import _core
 from asv_gym.env import (
     REWARD_TERMS,
+    _action_values,
+    _check_render_settings,
+    _check_seed,
+    _independent_copy,
+    _refuse_pickle,
+    _task_arguments,
     action_levels,
     action_space,
-    action_values,
-    check_render_settings,
-    check_seed,
-    independent_copy,
     observation_space,
-    refuse_pickle,
-    task_arguments,
 )
 
 
@@ -100,10 +100,10 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             raise ValueError(
                 f"invalid `num_envs` = {num_envs!r}: expected an integer from 1 to {_core.MAX_ENVS}"
             )
-        self.render_size = check_render_settings(render_mode, render_size, render_view_m, ["rgb_array"])
+        self.render_size = _check_render_settings(render_mode, render_size, render_view_m, ["rgb_array"])
         self.render_view_m = float(render_view_m)
         self._levels = action_levels(discrete_actions)
-        config, source, random_params = task_arguments(scenario, settings)
+        config, source, random_params = _task_arguments(scenario, settings)
         self._batch = _core.Batch(
             config,
             source,
@@ -149,14 +149,14 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         if seed is None or isinstance(seed, int | np.integer):
             if seed is None and not self._seeded:
                 seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> np.uint64(1))
-            first = None if seed is None else check_seed(seed)
+            first = None if seed is None else _check_seed(seed)
             if first is not None:
-                check_seed(first + self.num_envs - 1, "seed + num_envs - 1")
+                _check_seed(first + self.num_envs - 1, "seed + num_envs - 1")
             seeds: list[int | None] = [None if first is None else first + i for i in range(self.num_envs)]
         else:
             if isinstance(seed, str | bytes) or not hasattr(seed, "__len__"):
                 raise TypeError(f"invalid `seed` = {seed!r}: expected an int, a list of ints, or None")
-            seeds = [None if s is None else check_seed(s, f"seed[{i}]") for i, s in enumerate(seed)]
+            seeds = [None if s is None else _check_seed(s, f"seed[{i}]") for i, s in enumerate(seed)]
             if len(seeds) != self.num_envs:
                 raise ValueError(f"invalid `seed`: expected {self.num_envs} seeds, got {len(seeds)}")
         self._seeded = True
@@ -256,17 +256,17 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         return a.copy() if self.copy else a
 
     def _action_values(self, actions: Any) -> np.ndarray:
-        return action_values(actions, self._levels, self.num_envs)
+        return _action_values(actions, self._levels, self.num_envs)
 
     def __deepcopy__(self, memo: dict[int, Any]) -> RiverVectorEnv:
         """An independent vector env in the same state (the Rust batch is cloned)."""
-        return independent_copy(self, memo)
+        return _independent_copy(self, memo)
 
     def __copy__(self) -> RiverVectorEnv:
-        return independent_copy(self, {})
+        return _independent_copy(self, {})
 
     def __reduce__(self) -> NoReturn:
-        refuse_pickle(type(self).__name__)
+        _refuse_pickle(type(self).__name__)
 
     def _infos(self, ended: np.ndarray) -> dict[str, Any]:
         """This step's infos exactly as a ``SyncVectorEnv`` of ``River-v0`` merges them: the same
