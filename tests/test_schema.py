@@ -86,3 +86,17 @@ def test_the_metrics_table_of_the_docs_names_every_key_the_core_writes() -> None
     rows = [line for line in section.splitlines() if line.startswith("| `")]
     documented = {key for row in rows for key in re.findall(r"`([a-z_0-9]+)`", row.split("|")[1])}
     assert documented == set(_core.schema()["episode_metrics"])
+
+
+def test_encounter_records_have_the_keys_the_schema_and_the_docs_give() -> None:
+    from asv_gym import World
+
+    keys = set(_core.schema()["encounter"])
+    world = World("paper-head-on")
+    world.run("colreg-apf")
+    assert all(set(e) == keys for e in world.encounters())
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "environment.md").read_text(encoding="utf-8")
+    row = next(line for line in doc.splitlines() if line.startswith("| `encounters` |"))
+    tokens = set(re.findall(r"`([a-z_0-9]+)`", row.split("|", 2)[2]))
+    values = {"static", "target", "true", "false", "null", "own", "shared", "other"}
+    assert keys <= tokens and tokens - keys <= values, (keys - tokens, tokens - keys - values)

@@ -1,14 +1,15 @@
 //! The environment's contract as data, the one place each of its facts is written: the action,
 //! every observation slot (name, meaning, scale), every reward term (name, default weight, what it
-//! charges), the episode metrics' keys, the end reasons and the planners. Exported to Python as
+//! charges), the episode metrics' and encounter records' keys, the end reasons and the planners. Exported to Python as
 //! `_core.schema()`; the README's tables are generated from it (`python -m asv_gym.schema`) and a
 //! test fails when they drift.
 
 use super::observation::{OBSTACLE, OWN, RAY, Slot, observation_names};
 use super::reward::{REWARD_DOCS, REWARD_TERMS};
-use super::{EpisodeMetrics, OBS_BOUND, RewardWeights, TaskConfig};
-use crate::planners::Method;
-use crate::world::EndReason;
+use super::{EncounterOutcome, EpisodeMetrics, OBS_BOUND, RewardWeights, TaskConfig};
+use crate::colreg::EncounterRecord;
+use crate::planners::{ApfParams, Method};
+use crate::world::{EndReason, Thing};
 use serde::Serialize;
 
 /// A reward term: its name, its weight by default and what it charges.
@@ -43,6 +44,8 @@ pub struct Schema {
     pub reward: Vec<Term>,
     /// The keys of `info["episode_metrics"]`.
     pub episode_metrics: Vec<String>,
+    /// The keys of each of its `encounters` (and of `World.encounters()`).
+    pub encounter: Vec<String>,
     pub end_reasons: Vec<&'static str>,
     pub planners: Vec<&'static str>,
 }
@@ -50,7 +53,11 @@ pub struct Schema {
 /// The contract under `config`.
 pub fn schema(config: &TaskConfig) -> Schema {
     let weights = RewardWeights::default().values();
-    let metrics = serde_json::to_value(EpisodeMetrics::default()).unwrap_or_default();
+    let keys = |v: serde_json::Value| -> Vec<String> {
+        v.as_object().map(|m| m.keys().cloned().collect()).unwrap_or_default()
+    };
+    let d_0 = ApfParams::default().d_0;
+    let encounter = EncounterOutcome::new(Thing::Obstacle(0), &EncounterRecord::new(d_0), d_0);
     Schema {
         action: format!(
             "one number in [−1, 1] (clipped): the commanded heading is ψ + a · {}°, held for one control period",
@@ -70,10 +77,8 @@ pub fn schema(config: &TaskConfig) -> Schema {
                 doc: REWARD_DOCS[k],
             })
             .collect(),
-        episode_metrics: metrics
-            .as_object()
-            .map(|m| m.keys().cloned().collect())
-            .unwrap_or_default(),
+        episode_metrics: keys(serde_json::to_value(EpisodeMetrics::default()).unwrap_or_default()),
+        encounter: keys(serde_json::to_value(encounter).unwrap_or_default()),
         end_reasons: EndReason::NAMES.to_vec(),
         planners: Method::ALL.iter().map(|m| m.name()).collect(),
     }
