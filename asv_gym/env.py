@@ -34,6 +34,8 @@ TASK_DEFAULTS: dict[str, Any] = {k: v for k, v in _DEFAULTS.items() if k != "rew
 REWARD_DEFAULTS: dict[str, float] = dict(_DEFAULTS["reward"])
 #: Most turn levels of a discrete action space.
 MAX_DISCRETE_ACTIONS = 1001
+#: Turn levels of ``asv_gym/RiverDiscrete-v0`` unless ``discrete_actions`` says otherwise.
+DISCRETE_LEVELS = 5
 
 
 def action_levels(discrete_actions: Any) -> np.ndarray | None:
@@ -383,8 +385,9 @@ def action_space(levels: np.ndarray | None) -> spaces.Space[Any]:
 
 
 def make_discrete(**kwargs: Any) -> RiverEnv:
-    """The discrete-action variant: five turn levels unless ``discrete_actions`` says otherwise."""
-    kwargs.setdefault("discrete_actions", 5)
+    """The discrete-action variant: :data:`DISCRETE_LEVELS` turn levels unless
+    ``discrete_actions`` says otherwise."""
+    kwargs.setdefault("discrete_actions", DISCRETE_LEVELS)
     return RiverEnv(**kwargs)
 
 

@@ -33,6 +33,7 @@ from gymnasium.vector.utils import batch_space
 
 from asv_gym import _core
 from asv_gym.env import (
+    DISCRETE_LEVELS,
     REWARD_TERMS,
     _action_values,
     _check_render_settings,
@@ -366,5 +367,5 @@ def merge_infos(num_envs: int, entries: list[tuple[int, dict[str, Any]]]) -> dic
 
 def make_discrete_vector(num_envs: int = 1, **kwargs: Any) -> RiverVectorEnv:
     """The vector form of ``asv_gym/RiverDiscrete-v0``."""
-    kwargs.setdefault("discrete_actions", 5)
+    kwargs.setdefault("discrete_actions", DISCRETE_LEVELS)
     return RiverVectorEnv(num_envs, **kwargs)
