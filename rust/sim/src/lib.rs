@@ -3,9 +3,12 @@
 //! An autonomous surface vessel (ASV) sails a river among static obstacles and target ships. The
 //! crate holds everything that simulates: river geometry and its arc-length frame ([`river`]),
 //! vessel dynamics and the heading autopilot ([`vessel`]), traffic ([`traffic`]), on-board
-//! measurements ([`sensors`]), the artificial potential field planners of the source paper
-//! ([`planners`]), COLREGs encounter analysis ([`colreg`]), scenario specifications ([`scenario`])
-//! and one episode's state ([`world`]). It knows nothing of Python; `asv-py` wraps it.
+//! measurements ([`sensors`]), the planners ([`planners`]: the source paper's potential fields,
+//! velocity obstacles and scenario-based MPC, every [`planners::Method`]), COLREGs encounter
+//! analysis and verdicts ([`colreg`]), scenario specifications ([`scenario`]), one episode's state
+//! ([`world`]), the reinforcement-learning task and its contract ([`task`], [`task::schema`]), a
+//! batch of tasks ([`batch`]) and frames ([`render`]). It knows nothing of Python; `asv-py` wraps
+//! it. The modules import downwards only, in the layers `tests/test_layers.py` declares.
 //!
 //! Conventions used everywhere: positions in metres with x east and y north; headings in radians,
 //! counter-clockwise positive from east (so a positive heading change turns to port, a negative
