@@ -124,3 +124,73 @@ fn what_cannot_be_split_is_refused_saying_why() {
         .to_string();
     assert!(e.contains("islands"), "{e}");
 }
+
+mod props {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn point() -> impl Strategy<Value = (f64, f64)> {
+        prop_oneof![
+            6 => (-500.0f64..500.0, -500.0f64..500.0),
+            1 => (prop_oneof![Just(0.0), Just(1e300), Just(-1e300), Just(f64::NAN)], -1.0f64..1.0),
+        ]
+    }
+
+    fn line(max: usize) -> impl Strategy<Value = Vec<(f64, f64)>> {
+        proptest::collection::vec(point(), 0..max)
+    }
+
+    fn coords(pts: &[(f64, f64)]) -> String {
+        pts.iter()
+            .map(|(x, y)| format!("[{},{}]", finite(*x), finite(*y)))
+            .collect::<Vec<_>>()
+            .join(",")
+    }
+
+    /// JSON has no NaN: write it as a huge number, which the loader must refuse too.
+    fn finite(v: f64) -> f64 {
+        if v.is_finite() { v } else { 1e308 }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 300, .. ProptestConfig::default() })]
+
+        #[test]
+        fn any_water_polygon_and_centreline_split_or_name_the_geometry(ring in line(40), centre in line(12)) {
+            let pts = |v: &[(f64, f64)]| v.iter().map(|(x, y)| Vec2::new(*x, *y)).collect::<Vec<_>>();
+            match split_water_polygon(&pts(&ring), &pts(&centre)) {
+                Ok((l, r)) => prop_assert!(l.len() >= 2 && r.len() >= 2),
+                Err(e) => {
+                    let msg = e.to_string();
+                    prop_assert!(msg.contains("LineString") || msg.contains("Polygon"), "{msg}");
+                }
+            }
+        }
+
+        #[test]
+        fn any_geojson_in_degrees_or_metres_loads_or_names_the_field(
+            ring in line(30),
+            centre in line(10),
+            scale in prop_oneof![Just(1e-4), Just(0.01), Just(1.0)],
+            planar in any::<bool>(),
+        ) {
+            // Near the paper's river in degrees (or anywhere in metres), a polygon with a centreline.
+            let shift = |v: &[(f64, f64)]| -> Vec<(f64, f64)> {
+                v.iter().map(|(x, y)| (100.5 + x * scale, 5.1 + y * scale)).collect()
+            };
+            let (ring, centre) = if planar { (ring, centre) } else { (shift(&ring), shift(&centre)) };
+            let text = format!(
+                r#"{{"type":"FeatureCollection","features":[
+                {{"type":"Feature","properties":{{}},"geometry":{{"type":"Polygon","coordinates":[[{}]]}}}},
+                {{"type":"Feature","properties":{{}},"geometry":{{"type":"LineString","coordinates":[{}]}}}}]}}"#,
+                coords(&ring),
+                coords(&centre)
+            );
+            let crs = if planar { Some(Crs::Planar) } else { None };
+            if let Err(e) = River::from_geojson_str(&text, crs) {
+                let msg = e.to_string();
+                prop_assert!(msg.contains('`') || msg.contains("could not"), "{msg}");
+            }
+        }
+    }
+}
