@@ -6,7 +6,8 @@ start method — knows ``asv_gym/River-v0`` only if something imports asv_gym th
 ``asv_gym_ids.pth`` file installed beside this module makes the interpreter call :func:`install`
 at start-up; it adds an import hook that registers the ids (with string entry points, so asv_gym
 itself is imported only when an env is made) the moment Gymnasium is imported. It costs nothing in
-a process that never imports Gymnasium, and ``ASV_GYM_NO_IMPORT_HOOK=1`` turns it off.
+a process that never imports Gymnasium, and ``ASV_GYM_NO_IMPORT_HOOK=1`` (any value but ``0``,
+``false`` or ``no``) turns it off.
 
 This module is the one place the ids are written; ``asv_gym`` registers them through it too.
 """
@@ -46,23 +47,34 @@ def register(gymnasium: Any) -> None:
 
 
 class _RegisterAfterImport(importlib.abc.MetaPathFinder):
-    """Finds nothing itself: on the first import of ``gymnasium`` it wraps the loader that would
-    run the module, so that :func:`register` runs right after it, and then leaves ``sys.meta_path``."""
+    """Finds nothing itself: on each lookup of ``gymnasium`` it wraps the loader that would run
+    the module, so that :func:`register` runs right after it; once that has happened it leaves
+    ``sys.meta_path``. A lookup that only probes (``importlib.util.find_spec("gymnasium")``) and
+    runs nothing leaves it in place for the real import."""
+
+    def __init__(self) -> None:
+        self._looking = False
 
     def find_spec(
         self, fullname: str, path: Sequence[str] | None, target: ModuleType | None = None
     ) -> importlib.machinery.ModuleSpec | None:
-        if fullname != "gymnasium":
+        if fullname != "gymnasium" or self._looking:
             return None
-        sys.meta_path.remove(self)
-        spec = importlib.util.find_spec(fullname)
+        self._looking = True
+        try:
+            spec = importlib.util.find_spec(fullname)
+        finally:
+            self._looking = False
         loader = spec.loader if spec is not None else None
         if loader is None or not hasattr(loader, "exec_module"):
             return spec
         run = loader.exec_module
+        finder = self
 
         def exec_module(module: ModuleType) -> None:
             run(module)
+            if finder in sys.meta_path:
+                sys.meta_path.remove(finder)
             try:
                 register(module)
             except Exception as e:  # never break the import of Gymnasium itself
@@ -74,7 +86,7 @@ class _RegisterAfterImport(importlib.abc.MetaPathFinder):
 
 def install() -> None:
     """Called by ``asv_gym_ids.pth`` at interpreter start-up."""
-    if os.environ.get("ASV_GYM_NO_IMPORT_HOOK"):
+    if os.environ.get("ASV_GYM_NO_IMPORT_HOOK", "0").strip().lower() not in ("", "0", "false", "no"):
         return
     if "gymnasium" in sys.modules:
         register(sys.modules["gymnasium"])

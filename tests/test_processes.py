@@ -58,3 +58,15 @@ def test_async_vector_env_makes_the_plain_id_and_needs_the_hook_for_it(tmp_path:
     # Without the hook the workers do not know the namespace: the hook is what the test measures.
     off = run([str(HERE / "fresh_processes.py")], tmp_path, ASV_GYM_NO_IMPORT_HOOK="1")
     assert off.returncode != 0 and "NamespaceNotFound" in off.stderr, off.stderr[-3000:]
+
+
+def test_a_probe_for_gymnasium_before_importing_it_leaves_the_hook_in_place(tmp_path: Path) -> None:
+    # Libraries test for optional dependencies with find_spec; the ids must survive that.
+    probe = (
+        "import importlib.util; importlib.util.find_spec('gymnasium'); import gymnasium; "
+        "assert 'asv_gym/River-v0' in gymnasium.envs.registry"
+    )
+    done = run(["-c", probe], tmp_path)
+    assert done.returncode == 0, done.stderr[-3000:]
+    off = run(["-c", probe], tmp_path, ASV_GYM_NO_IMPORT_HOOK="1")
+    assert off.returncode != 0

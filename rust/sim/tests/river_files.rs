@@ -54,7 +54,7 @@ fn a_water_polygon_and_its_centreline_give_the_banks_it_was_drawn_from() {
     let reference = River::from_banks(left.clone(), right.clone()).unwrap();
     for start in [0, 7, 40, 41, 55, 81] {
         for reversed in [false, true] {
-            for (from, to) in [(-0.2, 1.2), (0.1, 0.9), (0.0, 1.0), (-0.05, 0.6)] {
+            for (from, to) in [(-0.2, 1.2), (0.0, 1.0), (-0.05, 1.0), (0.0, 1.3)] {
                 let ring = ring_of(&left, &right, start, reversed);
                 let centre = centreline(&left, &right, from, to);
                 let case = format!("start {start}, reversed {reversed}, centreline {from}..{to}");
@@ -105,13 +105,92 @@ fn a_geojson_water_polygon_with_a_waterway_loads_as_its_bank_lines() {
 }
 
 #[test]
+fn a_centreline_that_stops_short_in_the_water_is_refused() {
+    // Straight extension past an end that stops short would leave through a bank in a bend
+    // (a reach 80 m wide turning 90° left: the ray from the end heads into the outer bank).
+    let (left, right) = banks();
+    let ring = ring_of(&left, &right, 0, false);
+    for (from, to, end) in [(0.1, 1.1, "first"), (-0.1, 0.9, "last"), (-0.05, 0.6, "last")] {
+        let e = split_water_polygon(&ring, &centreline(&left, &right, from, to))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(&format!("{end} vertex lies inside the water polygon")),
+            "{e}"
+        );
+    }
+    let bend_left: Vec<Vec2> = (0..=12)
+        .map(|i| Vec2::new(i as f64 * 100.0, 40.0))
+        .chain((1..=6).map(|k| {
+            let a = k as f64 * (std::f64::consts::PI / 12.0);
+            Vec2::new(1200.0 + 260.0 * a.sin(), 40.0 + 260.0 * (1.0 - a.cos()))
+        }))
+        .collect();
+    let bend_right: Vec<Vec2> = (0..=12)
+        .map(|i| Vec2::new(i as f64 * 100.0, -40.0))
+        .chain((1..=6).map(|k| {
+            let a = k as f64 * (std::f64::consts::PI / 12.0);
+            Vec2::new(1200.0 + 340.0 * a.sin(), -40.0 + 340.0 * (1.0 - a.cos()))
+        }))
+        .collect();
+    let ring = ring_of(&bend_left, &bend_right, 3, false);
+    let short: Vec<Vec2> = (-1..=11).map(|i| Vec2::new(i as f64 * 100.0 + 18.6, 0.0)).collect();
+    let e = split_water_polygon(&ring, &short).unwrap_err().to_string();
+    assert!(e.contains("last vertex lies inside the water polygon"), "{e}");
+}
+
+#[test]
+fn bank_labels_and_left_counts_that_cannot_be_meant_are_refused() {
+    let (left, right) = banks();
+    let coords = |pts: &[Vec2]| {
+        pts.iter()
+            .map(|p| format!("[{},{}]", p.x, p.y))
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let feature = |pts: &[Vec2], bank: &str| {
+        format!(
+            r#"{{"type":"Feature","properties":{{"bank":"{bank}"}},"geometry":{{"type":"LineString","coordinates":[{}]}}}}"#,
+            coords(pts)
+        )
+    };
+    for bank in ["left", "right"] {
+        let text = format!(
+            r#"{{"type":"FeatureCollection","features":[{},{}]}}"#,
+            feature(&right, bank),
+            feature(&left, bank)
+        );
+        let e = River::from_geojson_str(&text, Some(Crs::Planar))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("properties.bank") && e.contains("twice"), "{e}");
+    }
+    let mut ring = ring_of(&left, &right, 0, false);
+    ring.push(ring[0]);
+    let polygon = format!(
+        r#"{{"type":"Feature","properties":{{"left_count":"41"}},"geometry":{{"type":"Polygon","coordinates":[[{}]]}}}}"#,
+        coords(&ring)
+    );
+    let e = River::from_geojson_str(&polygon, Some(Crs::Planar))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("properties.left_count") && e.contains("whole number"), "{e}");
+    // `"crs": null` declares nothing: RFC 7946's degrees, which 400 is not.
+    let null = polygon
+        .replacen(r#""left_count":"41""#, r#""left_count":41"#, 1)
+        .replacen(r#"{"type":"Feature","#, r#"{"type":"Feature","crs":null,"#, 1);
+    let e = River::from_geojson_str(&null, None).unwrap_err().to_string();
+    assert!(e.contains("longitude and latitude"), "{e}");
+}
+
+#[test]
 fn what_cannot_be_split_is_refused_saying_why() {
     let (left, right) = banks();
     let ring = ring_of(&left, &right, 0, false);
     let far: Vec<Vec2> = vec![Vec2::new(0.0, 500.0), Vec2::new(400.0, 500.0)];
     let across: Vec<Vec2> = vec![Vec2::new(200.0, -100.0), Vec2::new(200.0, -90.0)];
     let short: Vec<Vec2> = vec![Vec2::new(-50.0, 0.0), Vec2::new(-40.0, 0.0), Vec2::new(-30.0, 0.0)];
-    for (centre, needle) in [(far, "outside"), (across, "outside"), (short, "outside")] {
+    for (centre, needle) in [(far, "no vertex"), (across, "no vertex"), (short, "no vertex")] {
         let e = split_water_polygon(&ring, &centre).unwrap_err().to_string();
         assert!(e.contains("LineString") && e.contains(needle), "{e}");
     }

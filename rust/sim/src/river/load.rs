@@ -41,8 +41,9 @@ pub enum Crs {
 impl Crs {
     /// The CRS a document declares with a `crs` member (GeoJSON 2008; RFC 7946 dropped it), if any.
     fn declared(members: Option<&JsonObject>) -> Option<Crs> {
-        let crs = members?.get("crs")?;
-        let name = crs.pointer("/properties/name").and_then(|n| n.as_str()).unwrap_or("");
+        // Only a named CRS declares one (`null`, or a linked CRS this loader cannot follow, leaves
+        // RFC 7946's longitude and latitude).
+        let name = members?.get("crs")?.pointer("/properties/name")?.as_str()?;
         let lon_lat = name.contains("CRS84") || name.ends_with("4326");
         Some(if lon_lat { Crs::Wgs84 } else { Crs::Planar })
     }
@@ -129,7 +130,13 @@ impl River {
                     if polygon.is_some() {
                         return Err(Error::invalid("Polygon", "a second Polygon", "give one water polygon"));
                     }
-                    let left_count = props.and_then(|p| p.get("left_count")).and_then(|v| v.as_f64());
+                    let left_count = match props.and_then(|p| p.get("left_count")) {
+                        None => None,
+                        Some(v) => Some(
+                            v.as_f64()
+                                .ok_or_else(|| Error::invalid("properties.left_count", v, "must be a whole number"))?,
+                        ),
+                    };
                     polygon = Some((positions("Polygon", ring)?, left_count));
                 }
                 other => {
@@ -223,6 +230,15 @@ impl River {
                 ));
             }
         }
+        if let (Some(x), Some(y)) = (&a.0, &b.0)
+            && x == y
+        {
+            return Err(Error::invalid(
+                "properties.bank",
+                format!("{x:?} twice"),
+                "the two bank lines must be one \"left\" and one \"right\"",
+            ));
+        }
         let swapped = a.0.as_deref() == Some("right") || b.0.as_deref() == Some("left");
         let (left, right) = if swapped { (b.1, a.1) } else { (a.1, b.1) };
         River::from_banks(left, right)
@@ -296,6 +312,21 @@ fn first_crossing(ring: &parry2d_f64::shape::Polyline, path: &[Vec2], backward: 
     })
 }
 
+/// How far inside the water a centreline may stop short of the polygon's end, m.
+const END_TOLERANCE: f64 = 1.0;
+
+/// Distance from `p` to the nearest edge of the closed `ring`.
+fn distance_to_ring(ring: &[Vec2], p: Vec2) -> f64 {
+    (0..ring.len())
+        .map(|i| {
+            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+            let d = b - a;
+            let t = ((p - a).dot(d) / d.length_squared().max(1e-300)).clamp(0.0, 1.0);
+            (a + d * t - p).length()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Whether `p` lies inside the polygon `ring` (even-odd rule).
 fn inside(ring: &[Vec2], p: Vec2) -> bool {
     let mut odd = false;
@@ -313,8 +344,9 @@ fn inside(ring: &[Vec2], p: Vec2) -> bool {
 /// downstream. The centreline is extended straight past both ends by the size of the whole
 /// figure; the ring edge where it first enters the polygon closes the reach upstream and the edge
 /// where it last leaves closes it downstream, and the two chains of ring vertices between those
-/// edges are the banks, the left one to the left of the centreline looking downstream. The
-/// centreline's middle vertex must lie in the water.
+/// edges are the banks, the left one to the left of the centreline looking downstream. Some
+/// vertex of the centreline must lie in the water, and each end must reach the polygon's edge
+/// (within [`END_TOLERANCE`]) or run on past it.
 pub fn split_water_polygon(ring: &[Vec2], centre: &[Vec2]) -> Result<(Vec<Vec2>, Vec<Vec2>)> {
     if ring.len() < 4 || centre.len() < 2 {
         return Err(Error::invalid(
@@ -327,13 +359,28 @@ pub fn split_water_polygon(ring: &[Vec2], centre: &[Vec2]) -> Result<(Vec<Vec2>,
         (Vec2::splat(f64::INFINITY), Vec2::splat(f64::NEG_INFINITY)),
         |(lo, hi), p| (lo.min(*p), hi.max(*p)),
     );
-    let mid = centre[centre.len() / 2];
-    if !inside(ring, mid) {
+    if !centre.iter().any(|p| inside(ring, *p)) {
         return Err(Error::invalid(
             "LineString",
-            format!("[{:.3}, {:.3}]", mid.x, mid.y),
-            "the centreline's middle vertex lies outside the water polygon: is it the river's centreline?",
+            format!("[{:.3}, {:.3}]", centre[0].x, centre[0].y),
+            "no vertex of the centreline lies in the water polygon: is it the river's centreline?",
         ));
+    }
+    // An end that stops short inside the water would be extended straight, which in a bend
+    // leaves through a bank instead of the reach's end: the centreline must reach the ends.
+    for (end, p) in [("first", centre[0]), ("last", centre[centre.len() - 1])] {
+        if inside(ring, p) && distance_to_ring(ring, p) > END_TOLERANCE {
+            return Err(Error::invalid(
+                "LineString",
+                format!("[{:.3}, {:.3}]", p.x, p.y),
+                format!(
+                    "the centreline's {end} vertex lies inside the water polygon, {:.1} m from its \
+                     edge: it must reach or cross the polygon's end there (an OpenStreetMap waterway \
+                     usually runs on past it)",
+                    distance_to_ring(ring, p)
+                ),
+            ));
+        }
     }
     let reach = 2.0 * (hi - lo).length() + 1.0;
     let beyond = |from: Vec2, towards: Vec2| from + (from - towards).normalize_or_zero() * reach;
