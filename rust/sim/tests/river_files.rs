@@ -67,15 +67,17 @@ fn a_water_polygon_and_its_centreline_give_the_banks_it_was_drawn_from() {
     }
 }
 
+/// Points as GeoJSON coordinates, `[x,y],[x,y],…`.
+fn coords(pts: &[Vec2]) -> String {
+    pts.iter()
+        .map(|p| format!("[{},{}]", p.x, p.y))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
 #[test]
 fn a_geojson_water_polygon_with_a_waterway_loads_as_its_bank_lines() {
     let (left, right) = banks();
-    let coords = |pts: &[Vec2]| {
-        pts.iter()
-            .map(|p| format!("[{},{}]", p.x, p.y))
-            .collect::<Vec<_>>()
-            .join(",")
-    };
     let mut ring = ring_of(&left, &right, 13, true);
     let first = ring[0];
     ring.push(first);
@@ -142,12 +144,6 @@ fn a_centreline_that_stops_short_in_the_water_is_refused() {
 #[test]
 fn bank_labels_and_left_counts_that_cannot_be_meant_are_refused() {
     let (left, right) = banks();
-    let coords = |pts: &[Vec2]| {
-        pts.iter()
-            .map(|p| format!("[{},{}]", p.x, p.y))
-            .collect::<Vec<_>>()
-            .join(",")
-    };
     let feature = |pts: &[Vec2], bank: &str| {
         format!(
             r#"{{"type":"Feature","properties":{{"bank":"{bank}"}},"geometry":{{"type":"LineString","coordinates":[{}]}}}}"#,
@@ -219,7 +215,7 @@ mod props {
         proptest::collection::vec(point(), 0..max)
     }
 
-    fn coords(pts: &[(f64, f64)]) -> String {
+    fn tuple_coords(pts: &[(f64, f64)]) -> String {
         pts.iter()
             .map(|(x, y)| format!("[{},{}]", finite(*x), finite(*y)))
             .collect::<Vec<_>>()
@@ -262,8 +258,8 @@ mod props {
                 r#"{{"type":"FeatureCollection","features":[
                 {{"type":"Feature","properties":{{}},"geometry":{{"type":"Polygon","coordinates":[[{}]]}}}},
                 {{"type":"Feature","properties":{{}},"geometry":{{"type":"LineString","coordinates":[{}]}}}}]}}"#,
-                coords(&ring),
-                coords(&centre)
+                tuple_coords(&ring),
+                tuple_coords(&centre)
             );
             let crs = if planar { Some(Crs::Planar) } else { None };
             if let Err(e) = River::from_geojson_str(&text, crs) {

@@ -327,16 +327,65 @@ fn distance_to_ring(ring: &[Vec2], p: Vec2) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Whether `p` lies inside the polygon `ring` (even-odd rule).
-fn inside(ring: &[Vec2], p: Vec2) -> bool {
-    let mut odd = false;
-    for (i, a) in ring.iter().enumerate() {
-        let b = ring[(i + 1) % ring.len()];
-        if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (b.x - a.x) * (p.y - a.y) / (b.y - a.y) {
-            odd = !odd;
+/// The edges of a closed ring bucketed by horizontal bands, so that the even-odd test of a point
+/// looks only at the edges whose band holds its y (the rest cannot straddle it): a centreline of
+/// many vertices tested against a ring of many edges stays near O(n √m), not O(n m).
+struct RingBands<'a> {
+    ring: &'a [Vec2],
+    lo: f64,
+    height: f64,
+    bands: Vec<Vec<usize>>,
+}
+
+impl<'a> RingBands<'a> {
+    fn new(ring: &'a [Vec2]) -> Self {
+        let (lo, hi) = ring.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.y), hi.max(p.y))
+        });
+        let count = ((ring.len() as f64).sqrt().ceil() as usize).max(1);
+        let height = (hi - lo) / count as f64;
+        let usable = height.is_finite() && height > 0.0;
+        let count = if usable { count } else { 1 };
+        let mut bands = vec![Vec::new(); count];
+        let band = |y: f64| (((y - lo) / height).floor().max(0.0) as usize).min(count - 1);
+        for i in 0..ring.len() {
+            let (a, b) = (ring[i].y, ring[(i + 1) % ring.len()].y);
+            // An edge the bands cannot place (a coordinate not finite) goes in every band.
+            let (first, last) = if usable && a.is_finite() && b.is_finite() {
+                (band(a.min(b)), band(a.max(b)))
+            } else {
+                (0, count - 1)
+            };
+            for edges in &mut bands[first..=last] {
+                edges.push(i);
+            }
+        }
+        RingBands {
+            ring,
+            lo,
+            height,
+            bands,
         }
     }
-    odd
+
+    /// Whether `p` lies inside the ring (even-odd rule).
+    fn inside(&self, p: Vec2) -> bool {
+        let count = self.bands.len();
+        let k = if count == 1 {
+            0
+        } else {
+            (((p.y - self.lo) / self.height).floor().max(0.0) as usize).min(count - 1)
+        };
+        let ring = self.ring;
+        let mut odd = false;
+        for &i in &self.bands[k] {
+            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (b.x - a.x) * (p.y - a.y) / (b.y - a.y) {
+                odd = !odd;
+            }
+        }
+        odd
+    }
 }
 
 /// Splits a water polygon's exterior `ring` (not closed: its last vertex is not its first) into
@@ -359,7 +408,8 @@ pub fn split_water_polygon(ring: &[Vec2], centre: &[Vec2]) -> Result<(Vec<Vec2>,
         (Vec2::splat(f64::INFINITY), Vec2::splat(f64::NEG_INFINITY)),
         |(lo, hi), p| (lo.min(*p), hi.max(*p)),
     );
-    if !centre.iter().any(|p| inside(ring, *p)) {
+    let water = RingBands::new(ring);
+    if !centre.iter().any(|p| water.inside(*p)) {
         return Err(Error::invalid(
             "LineString",
             format!("[{:.3}, {:.3}]", centre[0].x, centre[0].y),
@@ -369,7 +419,7 @@ pub fn split_water_polygon(ring: &[Vec2], centre: &[Vec2]) -> Result<(Vec<Vec2>,
     // An end that stops short inside the water would be extended straight, which in a bend
     // leaves through a bank instead of the reach's end: the centreline must reach the ends.
     for (end, p) in [("first", centre[0]), ("last", centre[centre.len() - 1])] {
-        if inside(ring, p) && distance_to_ring(ring, p) > END_TOLERANCE {
+        if water.inside(p) && distance_to_ring(ring, p) > END_TOLERANCE {
             return Err(Error::invalid(
                 "LineString",
                 format!("[{:.3}, {:.3}]", p.x, p.y),
@@ -435,4 +485,45 @@ pub fn split_water_polygon(ring: &[Vec2], centre: &[Vec2]) -> Result<(Vec<Vec2>,
         .min_by(|x, y| x.0.total_cmp(&y.0))
         .map_or(0.0, |(_, c)| c);
     Ok(if side > 0.0 { (a, b) } else { (b, a) })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The even-odd rule over every edge, as [`RingBands::inside`] must answer it.
+    fn inside_brute(ring: &[Vec2], p: Vec2) -> bool {
+        let mut odd = false;
+        for (i, a) in ring.iter().enumerate() {
+            let b = ring[(i + 1) % ring.len()];
+            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (b.x - a.x) * (p.y - a.y) / (b.y - a.y) {
+                odd = !odd;
+            }
+        }
+        odd
+    }
+
+    #[test]
+    fn the_banded_test_answers_as_every_edge_would() {
+        // A meandering ring, a degenerate flat one, and one with a vertex far off.
+        let wave: Vec<Vec2> = (0..200)
+            .map(|i| {
+                let t = i as f64 / 200.0 * std::f64::consts::TAU;
+                Vec2::new(300.0 * t.cos() + 40.0 * (7.0 * t).sin(), 120.0 * t.sin())
+            })
+            .collect();
+        let flat = vec![Vec2::new(0.0, 1.0), Vec2::new(10.0, 1.0), Vec2::new(5.0, 1.0)];
+        let far = vec![Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0), Vec2::new(5.0, 1e300)];
+        for ring in [wave, flat, far] {
+            let bands = RingBands::new(&ring);
+            for i in 0..4000 {
+                let p = Vec2::new((i % 80) as f64 * 9.0 - 360.0, (i / 80) as f64 * 5.5 - 140.0);
+                assert_eq!(bands.inside(p), inside_brute(&ring, p), "{p:?}");
+            }
+            assert_eq!(
+                bands.inside(Vec2::new(1.0, f64::NAN)),
+                inside_brute(&ring, Vec2::new(1.0, f64::NAN))
+            );
+        }
+    }
 }
