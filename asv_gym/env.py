@@ -291,11 +291,6 @@ class RiverEnv(gym.Env[np.ndarray, Any]):
             return np.array([value], dtype=np.float32)
         return int(np.argmin(np.abs(self._levels - value)))
 
-    def episode_metrics(self) -> dict[str, Any]:
-        """Metrics of the episode so far (complete once it has ended)."""
-        metrics: dict[str, Any] = self._task.metrics()
-        return metrics
-
     @property
     def river(self) -> _core.River:
         """The river of the current episode."""

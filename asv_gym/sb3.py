@@ -71,7 +71,7 @@ class RiverVecEnv(VecEnv):
         if dones.any():
             final_obs = vinfos["final_obs"]
             for i in np.flatnonzero(dones):
-                metrics = self.venv.final_metrics(int(i))
+                metrics = self.venv._final_metrics(int(i))
                 infos[i] = {
                     "terminal_observation": final_obs[i],
                     "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
@@ -100,13 +100,11 @@ class RiverVecEnv(VecEnv):
         if method_name == "expert_action":
             actions = self.venv.expert_actions(*method_args, **method_kwargs)
             return [actions[i] for i in self._indices(indices)]
-        if method_name == "episode_metrics":
-            return [self.venv.episode_metrics(i) for i in self._indices(indices)]
         if method_name == "observation_names":
             return [self.venv.observation_names() for _ in self._indices(indices)]
         raise AttributeError(
             f"RiverVecEnv has no per-environment method {method_name!r} "
-            "(available: expert_action, episode_metrics, observation_names)"
+            "(available: expert_action, observation_names; episode metrics come in infos)"
         )
 
     def env_is_wrapped(

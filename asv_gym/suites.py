@@ -98,8 +98,8 @@ class Suite:
 
 #: The random family's defaults, read from the core.
 RANDOM_DEFAULTS: dict[str, Any] = _core.random_defaults()
-#: What each entry of ``encounter_weights`` weighs.
-TARGET_KINDS = ("overtaking", "head-on", "overtaken", "crossing")
+#: What each entry of ``encounter_weights`` weighs, read from the core.
+TARGET_KINDS: tuple[str, ...] = tuple(_core.schema()["target_kinds"])
 
 STILL = {"max_current": 0.0}
 CURRENT = {"max_current": 0.6}

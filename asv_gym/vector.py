@@ -85,7 +85,7 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
                 f"invalid `max_episode_steps` = {max_episode_steps!r}: RiverVectorEnv truncates episodes "
                 "by its own `max_steps` setting; pass max_steps= instead"
             )
-        modes = {AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP}
+        modes = {AutoresetMode(value) for value in _core.schema()["autoreset_modes"]}
         names = {m.name: m for m in modes} | {m.value: m for m in modes}
         mode: AutoresetMode | None = None
         if isinstance(autoreset_mode, AutoresetMode):
@@ -111,7 +111,7 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             num_envs,
             random=random_params,
             seed=0,
-            autoreset="next-step" if mode == AutoresetMode.NEXT_STEP else "same-step",
+            autoreset=mode.value,
         )
         self.num_envs = num_envs
         self.render_mode = render_mode
@@ -224,20 +224,10 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         names: list[str] = self._batch.observation_names()
         return names
 
-    def final_metrics(self, i: int) -> dict[str, Any] | None:
-        """Metrics of the episode environment ``i`` finished on the last step, or ``None``."""
-        metrics: dict[str, Any] | None = self._batch.final_metrics(i)
-        return metrics
-
     def river_of(self, i: int) -> _core.River:
         """The river of environment ``i``'s current episode."""
         river: _core.River = self._batch.river(i)
         return river
-
-    def episode_metrics(self, i: int) -> dict[str, Any]:
-        """Metrics of environment ``i``'s running episode."""
-        metrics: dict[str, Any] = self._batch.metrics(i)
-        return metrics
 
     def scene(self, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Environment ``i``'s river and static obstacles now: the left and right banks, each
@@ -246,12 +236,19 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         return left, right, obstacles
 
     def trail(self, i: int) -> np.ndarray:
-        """Environment ``i``'s recent ASV track, one point per control step (up to 600), ``(n, 2)``;
-        right after an episode ends under next-step autoreset, that episode's track."""
+        """Environment ``i``'s recent ASV track, one point per control step (up to the schema's
+        ``trail_length``), ``(n, 2)``; right after an episode ends under next-step autoreset, that
+        episode's track."""
         trail: np.ndarray = self._batch.trail(i)
         return trail
 
     # -- helpers -----------------------------------------------------------------------------------
+
+    def _final_metrics(self, i: int) -> dict[str, Any] | None:
+        """Metrics of the episode environment ``i`` finished on the last step, or ``None``: what
+        ``infos["episode_metrics"]`` holds for it, as one dictionary (for the package's adapters)."""
+        metrics: dict[str, Any] | None = self._batch.final_metrics(i)
+        return metrics
 
     def _out(self, a: np.ndarray) -> np.ndarray:
         return a.copy() if self.copy else a
@@ -306,7 +303,7 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     def _env_info(self, i: np.integer[Any] | int, terms: bool = True) -> dict[str, Any]:
         """The info ``River-v0`` returns for environment ``i``'s step that ended its episode
         (without its ``reward_terms`` when ``terms`` is false)."""
-        metrics = self.final_metrics(int(i))
+        metrics = self._final_metrics(int(i))
         info: dict[str, Any] = {}
         if terms:
             info["reward_terms"] = {name: float(self._terms[i, k]) for k, name in enumerate(REWARD_TERMS)}

@@ -69,7 +69,7 @@ def core_batch(n: int, rays: int, random: dict[str, Any] | None = None, expert: 
     overriding its defaults), with zero actions or, when ``expert`` names a planner, its batched
     actions computed each step."""
     config = {**TASK_DEFAULTS, "rays": rays, "reward": dict(REWARD_DEFAULTS)}
-    batch = _core.Batch(config, "random", n, autoreset="same-step", random=random)
+    batch = _core.Batch(config, "random", n, autoreset="SameStep", random=random)
     d = batch.observation_size
     obs, final_obs = np.zeros((n, d), np.float32), np.zeros((n, d), np.float32)
     rewards, terms = np.zeros(n), np.zeros((n, len(REWARD_TERMS)))
@@ -113,7 +113,7 @@ def expert_cost(name: str, n: int, seconds: float) -> float:
     """Microseconds per environment of one batched call of the planner ``name`` (the decision
     alone, no step), on the default random family."""
     config = {**TASK_DEFAULTS, "rays": 0, "reward": dict(REWARD_DEFAULTS)}
-    batch = _core.Batch(config, "random", n, autoreset="same-step")
+    batch = _core.Batch(config, "random", n, autoreset="SameStep")
     batch.reset(list(range(n)), np.zeros((n, batch.observation_size), np.float32))
     actions = np.zeros(n)
     return 1e6 / rate(lambda: batch.expert_actions(name, actions), n, seconds)

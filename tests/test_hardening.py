@@ -344,7 +344,7 @@ def test_the_sb3_adapter_refuses_no_actions_and_indices_out_of_range() -> None:
         with pytest.raises(IndexError, match="indices"):
             venv.get_attr("observation_space", indices=bad)
     with pytest.raises(TypeError, match="indices"):
-        venv.env_method("episode_metrics", indices=[True])
+        venv.env_method("observation_names", indices=[True])
     assert venv.get_attr("render_mode", indices=-1) == [None]
 
 

@@ -172,7 +172,9 @@ def test_a_mixed_vec_env_is_its_parts_side_by_side() -> None:
         np.concatenate([a.expert_actions("colreg-apf-r2"), b.expert_actions("colreg-apf-r2")]),
     )
     # Indices reach the part that holds them; environment 4 is the second tight one.
-    assert mixed.env_method("episode_metrics", indices=[4]) == b.env_method("episode_metrics", indices=[1])
+    np.testing.assert_array_equal(
+        mixed.env_method("expert_action", "vo", indices=[4]), b.env_method("expert_action", "vo", indices=[1])
+    )
     assert len(mixed.get_attr("observation_space")) == 5
     with pytest.raises(ValueError, match=r"parts\[1\] has spaces"):
         MixedVecEnv([RiverVecEnv(1, rays=3), RiverVecEnv(1, rays=5)])

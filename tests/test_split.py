@@ -25,16 +25,18 @@ def geometry_key(river: River) -> str:
 
 
 def rivers_seen(venv: RiverVectorEnv, seeds: list[int]) -> tuple[set[str], set[object]]:
-    """The bank geometries and river seeds of the episodes ``venv`` starts with ``seeds``."""
+    """The bank geometries and river seeds of the episodes ``venv`` starts with ``seeds`` (built
+    with ``max_steps=1``, so that each episode reports its metrics on its first step)."""
     venv.reset(seed=seeds)
     keys = {geometry_key(venv.river_of(i)) for i in range(venv.num_envs)}
-    river_seeds = {venv.episode_metrics(i)["river_seed"] for i in range(venv.num_envs)}
-    return keys, river_seeds
+    _, _, _, truncated, infos = venv.step(np.zeros((venv.num_envs, 1), dtype=np.float32))
+    assert truncated.all()
+    return keys, set(infos["episode_metrics"]["river_seed"].tolist())
 
 
 def training_rivers() -> tuple[set[str], set[object]]:
     """Every river of the environment's default (training) pool: enough episodes to meet all."""
-    venv = RiverVectorEnv(256, rays=0)
+    venv = RiverVectorEnv(256, rays=0, max_steps=1)
     return rivers_seen(venv, list(range(256)))
 
 
@@ -48,7 +50,7 @@ def test_no_test_suite_river_is_a_training_river(suite_id: str) -> None:
         if family.scenario != "random":
             continue
         seeds = suite.seeds(family)
-        venv = RiverVectorEnv(len(seeds), rays=0, **family.env_params(suite.split))
+        venv = RiverVectorEnv(len(seeds), rays=0, max_steps=1, **family.env_params(suite.split))
         keys, river_seeds = rivers_seen(venv, seeds)
         assert not keys & train_keys, f"{suite_id}/{family.name} evaluates on a training river"
         if family.params.get("fixed_river") is None:
@@ -65,7 +67,7 @@ def test_the_training_suite_runs_on_training_rivers_only() -> None:
     assert names == {f.name for f in suites.get_suite("standard").families} - set(suites.OTHER_RIVERS)
     for family in suite.families:
         seeds = suite.seeds(family, 20)
-        venv = RiverVectorEnv(len(seeds), rays=0, **family.env_params(suite.split))
+        venv = RiverVectorEnv(len(seeds), rays=0, max_steps=1, **family.env_params(suite.split))
         keys, _ = rivers_seen(venv, seeds)
         assert keys <= train_keys, f"standard-train/{family.name} leaves the training pool"
     # Its episodes are not the test suite's.

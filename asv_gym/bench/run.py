@@ -35,7 +35,7 @@ def run_family(
     while not done.all():
         obs, _, terminated, truncated, _ = venv.step(policy.act(obs, venv))
         for i in np.flatnonzero((terminated | truncated) & ~done):
-            m = venv.final_metrics(int(i))
+            m = venv._final_metrics(int(i))
             if m is not None:
                 m["river"] = river_label(family, m["river_seed"])
                 m["cluster"] = cluster_label(family, m["river_seed"], seeds[i])

@@ -25,9 +25,10 @@ pub(crate) fn slice_mut<'a, T: numpy::Element>(
 
 #[pymethods]
 impl PyBatch {
-    /// `autoreset` is `"next-step"` or `"same-step"`; environment `i` is seeded with `seed + i`.
+    /// `autoreset` names a mode as Gymnasium's `AutoresetMode` values do (`"NextStep"`,
+    /// `"SameStep"`); environment `i` is seeded with `seed + i`.
     #[new]
-    #[pyo3(signature = (config, scenario, num_envs, random = None, seed = 0, autoreset = "next-step"))]
+    #[pyo3(signature = (config, scenario, num_envs, random = None, seed = 0, autoreset = "NextStep"))]
     fn new(
         config: &Bound<'_, PyAny>,
         scenario: &Bound<'_, PyAny>,
@@ -37,15 +38,13 @@ impl PyBatch {
         autoreset: &str,
     ) -> PyResult<Self> {
         let (config, episodes) = task_args(config, scenario, random)?;
-        let mode = match autoreset {
-            "next-step" => Autoreset::NextStep,
-            "same-step" => Autoreset::SameStep,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "invalid `autoreset` = {other:?}: expected \"next-step\" or \"same-step\""
-                )));
-            }
-        };
+        let mode = Autoreset::from_name(autoreset).ok_or_else(|| {
+            let known: Vec<&str> = Autoreset::ALL.iter().map(|m| m.name()).collect();
+            PyValueError::new_err(format!(
+                "invalid `autoreset` = {autoreset:?}: expected one of {}",
+                known.join(", ")
+            ))
+        })?;
         Ok(PyBatch {
             inner: Batch::new(config, episodes, num_envs, seed, mode).map_err(to_py)?,
         })
@@ -132,12 +131,6 @@ impl PyBatch {
     fn final_metrics<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Option<Bound<'py, PyAny>>> {
         self.check_index(i)?;
         self.inner.final_metrics(i).map(|m| to_py_data(py, m)).transpose()
-    }
-
-    /// Metrics of environment `i`'s running episode.
-    fn metrics<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyAny>> {
-        self.check_index(i)?;
-        to_py_data(py, &self.inner.task(i).metrics())
     }
 
     /// The action `method` would take now in every environment, written into `out` (float64, (n,)).

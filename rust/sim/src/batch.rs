@@ -29,16 +29,10 @@
 
 use crate::error::{Error, Result};
 use crate::planners::Method;
+pub use crate::task::Autoreset;
 use crate::task::{EpisodeMetrics, Episodes, StepResult, Task, TaskConfig};
 use crate::world::reserve_total;
 use rayon::prelude::*;
-
-/// Gymnasium's autoreset modes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Autoreset {
-    NextStep,
-    SameStep,
-}
 
 /// One environment of the batch with its per-step bookkeeping.
 #[derive(Debug)]

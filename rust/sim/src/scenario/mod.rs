@@ -32,7 +32,7 @@ mod specs;
 
 pub(crate) use placement::Indexed;
 use placement::check_in_water;
-pub use random::{RandomParams, Split};
+pub use random::{RandomParams, Split, TargetKind};
 pub use specs::{AsvSpec, Direction, ObstacleSpec, RiverSpec, TargetSpec};
 
 use crate::error::{Error, MAX_SPEED, Result, within};

@@ -73,10 +73,11 @@ pub struct RandomParams {
     pub static_obstacles: [usize; 2],
     /// Smallest and largest number of target ships.
     pub targets: [usize; 2],
-    /// Relative weights of overtaking, head-on, overtaken and crossing target ships. A crossing
+    /// Relative weights of the [`TargetKind`]s, in their order: overtaking, head-on, overtaken and
+    /// crossing target ships. A crossing
     /// target is a ferry from one bank to the other, ahead of the ASV, timed to reach the ASV's
     /// track about when the ASV gets there (0.8 to 1.25 times the ferry's time).
-    pub encounter_weights: [f64; 4],
+    pub encounter_weights: [f64; TargetKind::ALL.len()],
     /// Chance that each target ship keeps the rules (gives way where the COLREGs say so and
     /// stands on otherwise) rather than ignoring them.
     pub rule_keeping: f64,
@@ -285,7 +286,7 @@ impl RandomParams {
 
     /// [`RandomParams::draw`] into `scenario`, reusing its lists: once they have room for
     /// `static_obstacles[1]` obstacles and `targets[1]` ships, a draw allocates nothing.
-    pub fn draw_into<R: Rng>(
+    pub(crate) fn draw_into<R: Rng>(
         &self,
         pool: &[(Option<u64>, Arc<River>)],
         rng: &mut R,
@@ -521,7 +522,7 @@ const SHIP_TO_END: f64 = 30.0;
 
 /// The kinds of target ship the random family draws, in the order of `encounter_weights`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum TargetKind {
+pub enum TargetKind {
     /// A slower ship ahead, sailing downstream, that the ASV overtakes.
     Overtaking,
     /// A ship ahead sailing upstream.
@@ -533,12 +534,22 @@ enum TargetKind {
 }
 
 impl TargetKind {
-    const ALL: [TargetKind; 4] = [
+    pub const ALL: [TargetKind; 4] = [
         TargetKind::Overtaking,
         TargetKind::HeadOn,
         TargetKind::Overtaken,
         TargetKind::Crossing,
     ];
+
+    /// The kind's name, as the suites' families are named.
+    pub fn name(self) -> &'static str {
+        match self {
+            TargetKind::Overtaking => "overtaking",
+            TargetKind::HeadOn => "head-on",
+            TargetKind::Overtaken => "overtaken",
+            TargetKind::Crossing => "crossing",
+        }
+    }
 
     /// For a lane-keeping kind: the stations it may start at (relative to the ASV's station
     /// `s0` and the reach's length `len`), its direction and its speed range, m/s.

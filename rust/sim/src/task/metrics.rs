@@ -157,7 +157,7 @@ impl Task {
     }
 
     /// [`Task::metrics`] into `out`, reusing its list of encounters.
-    pub fn metrics_into(&self, out: &mut EpisodeMetrics) {
+    pub(crate) fn metrics_into(&self, out: &mut EpisodeMetrics) {
         let end = self.world.end().or(self.step_limit.then_some(EndReason::StepLimit));
         let len = self.world.river().length();
         let s = self.last_station;

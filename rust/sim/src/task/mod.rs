@@ -46,7 +46,31 @@ use std::collections::VecDeque;
 const ENCOUNTER_OVER: f64 = 10.0;
 
 /// Control steps of recent track kept for rendering.
-const TRAIL: usize = 600;
+pub const TRAIL: usize = 600;
+
+/// Gymnasium's autoreset modes, as [`crate::batch::Batch`] implements them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Autoreset {
+    NextStep,
+    SameStep,
+}
+
+impl Autoreset {
+    pub const ALL: [Autoreset; 2] = [Autoreset::NextStep, Autoreset::SameStep];
+
+    /// The mode's name: the value of Gymnasium's `AutoresetMode` member.
+    pub fn name(self) -> &'static str {
+        match self {
+            Autoreset::NextStep => "NextStep",
+            Autoreset::SameStep => "SameStep",
+        }
+    }
+
+    /// The mode named `name` (see [`Autoreset::name`]).
+    pub fn from_name(name: &str) -> Option<Autoreset> {
+        Autoreset::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
 
 /// The outcome of one step.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,14 +1,16 @@
 //! The environment's contract as data, the one place each of its facts is written: the action,
 //! every observation slot (name, meaning, scale), every reward term (name, default weight, what it
-//! charges), the episode metrics' and encounter records' keys, the end reasons and the planners. Exported to Python as
+//! charges), the episode metrics' and encounter records' keys, the end reasons, the planners, the
+//! random family's target kinds, the autoreset modes and the trail's length. Exported to Python as
 //! `_core.schema()`; the README's tables are generated from it (`python -m asv_gym.schema`) and a
 //! test fails when they drift.
 
 use super::observation::{OBSTACLE, OWN, RAY, Slot, observation_names};
 use super::reward::{REWARD_DOCS, REWARD_TERMS};
-use super::{EncounterOutcome, EpisodeMetrics, OBS_BOUND, RewardWeights, TaskConfig};
+use super::{Autoreset, EncounterOutcome, EpisodeMetrics, OBS_BOUND, RewardWeights, TRAIL, TaskConfig};
 use crate::colreg::EncounterRecord;
 use crate::planners::{ApfParams, Method};
+use crate::scenario::TargetKind;
 use crate::world::{EndReason, Thing};
 use serde::Serialize;
 
@@ -48,6 +50,12 @@ pub struct Schema {
     pub encounter: Vec<String>,
     pub end_reasons: Vec<&'static str>,
     pub planners: Vec<&'static str>,
+    /// The random family's kinds of target ship, in the order of its `encounter_weights`.
+    pub target_kinds: Vec<&'static str>,
+    /// The vector environment's autoreset modes (the values of Gymnasium's `AutoresetMode`).
+    pub autoreset_modes: Vec<&'static str>,
+    /// The most control steps of the ASV's recent track a render or a trail holds.
+    pub trail_length: usize,
 }
 
 /// The contract under `config`.
@@ -81,6 +89,9 @@ pub fn schema(config: &TaskConfig) -> Schema {
         encounter: keys(serde_json::to_value(encounter).unwrap_or_default()),
         end_reasons: EndReason::NAMES.to_vec(),
         planners: Method::ALL.iter().map(|m| m.name()).collect(),
+        target_kinds: TargetKind::ALL.iter().map(|k| k.name()).collect(),
+        autoreset_modes: Autoreset::ALL.iter().map(|m| m.name()).collect(),
+        trail_length: TRAIL,
     }
 }
 

@@ -19,7 +19,7 @@ impl World {
     }
 
     /// [`World::obstacle_views`] into a reused buffer.
-    pub fn obstacle_views_into(&self, v: &mut Vec<ObstacleView>) {
+    pub(crate) fn obstacle_views_into(&self, v: &mut Vec<ObstacleView>) {
         v.clear();
         v.extend(self.static_views(true));
         v.extend(self.present_targets().map(|(i, t)| self.target_view(i, t)));
@@ -83,7 +83,7 @@ impl World {
 
     /// [`World::expert`] with `views` as the buffer of obstacle views (cleared and filled), so
     /// that a caller deciding every step reuses one buffer.
-    pub fn expert_with(&self, method: Method, views: &mut Vec<ObstacleView>) -> Decision {
+    pub(crate) fn expert_with(&self, method: Method, views: &mut Vec<ObstacleView>) -> Decision {
         self.obstacle_views_into(views);
         plan(&self.planner, method, &self.asv_own_ship(), views)
     }
