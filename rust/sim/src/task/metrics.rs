@@ -158,9 +158,12 @@ impl Task {
 
     /// [`Task::metrics`] into `out`, reusing its list of encounters.
     pub(crate) fn metrics_into(&self, out: &mut EpisodeMetrics) {
-        let end = self.world.end().or(self.step_limit.then_some(EndReason::StepLimit));
+        let end = self
+            .world
+            .end()
+            .or(self.tally.step_limit.then_some(EndReason::StepLimit));
         let len = self.world.river().length();
-        let s = self.last_station;
+        let s = self.tally.last_station;
         let d_0 = self.world.planner_params().d_0;
         let mut encounters = std::mem::take(&mut out.encounters);
         encounters.clear();
@@ -176,17 +179,17 @@ impl Task {
             river_seed: self.river_seed,
             collision: matches!(end, Some(EndReason::Collision(_))),
             grounding: matches!(end, Some(EndReason::Grounding)),
-            steps: self.steps,
+            steps: self.tally.steps,
             time: self.world.time(),
-            episode_return: self.episode_return,
-            progress: ((s - self.start_station) / (len - self.start_station).max(1e-9)).clamp(0.0, 1.0),
-            rms_offset: if self.steps > 0 {
-                (self.sum_sq_offset / self.steps as f64).sqrt()
+            episode_return: self.tally.episode_return,
+            progress: ((s - self.tally.start_station) / (len - self.tally.start_station).max(1e-9)).clamp(0.0, 1.0),
+            rms_offset: if self.tally.steps > 0 {
+                (self.tally.sum_sq_offset / self.tally.steps as f64).sqrt()
             } else {
                 0.0
             },
-            near_miss_steps: self.near_miss_steps,
-            rule_9: (self.free_steps > 0).then(|| self.rule_9_sum / self.free_steps as f64),
+            near_miss_steps: self.tally.near_miss_steps,
+            rule_9: (self.tally.free_steps > 0).then(|| self.tally.rule_9_sum / self.tally.free_steps as f64),
             encounters,
         };
     }

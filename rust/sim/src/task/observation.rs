@@ -2,7 +2,9 @@
 
 use crate::colreg::STAND_ON_TOLERANCE;
 use crate::geom::{Vec2, deg, wrap_angle};
+use crate::planners::ObstacleView;
 use crate::sensors::measure_banks;
+use crate::world::reserve_total;
 
 use super::{Task, TaskConfig};
 use serde::Serialize;
@@ -100,6 +102,36 @@ pub fn observation_names(config: &TaskConfig) -> Vec<String> {
     names
 }
 
+/// The buffers [`Task::observe`] (and the experts) fill each step, kept so that stepping
+/// allocates nothing.
+#[derive(Debug, Clone)]
+pub(super) struct Scratch {
+    /// Every obstacle and ship as a circle, for the rays.
+    circles: Vec<(Vec2, f64)>,
+    rays: Vec<f64>,
+    pub views: Vec<ObstacleView>,
+    /// The views within sensor range, by gap, nearest first.
+    order: Vec<(f64, usize)>,
+}
+
+impl Scratch {
+    pub fn new(config: &TaskConfig) -> Scratch {
+        Scratch {
+            circles: Vec::new(),
+            rays: vec![0.0; config.rays],
+            views: Vec::new(),
+            order: Vec::new(),
+        }
+    }
+
+    /// Room for `things` obstacles and ships.
+    pub fn reserve(&mut self, things: usize) {
+        reserve_total(&mut self.circles, things);
+        reserve_total(&mut self.views, things);
+        reserve_total(&mut self.order, things);
+    }
+}
+
 impl Task {
     /// Names of the observation slots, in order.
     pub fn observation_names(&self) -> Vec<String> {
@@ -141,7 +173,7 @@ impl Task {
             c_body.x / 2.0,
             c_body.y / 2.0,
             f.s / river.length(),
-            self.last_action,
+            self.tally.last_action,
             // Rules 15 and 17: whether the ASV must stand on now, and how far it has drifted
             // from the track it must hold, in stand-on tolerances.
             if stand_on.is_some() { 1.0 } else { 0.0 },
@@ -151,35 +183,39 @@ impl Task {
             *o = v as f32;
         }
 
-        self.circles.clear();
-        self.circles
-            .extend(world.obstacles().iter().map(|o| (o.position, o.radius)));
-        self.circles.extend(
+        let Scratch {
+            circles,
+            rays,
+            views,
+            order,
+        } = &mut self.scratch;
+        circles.clear();
+        circles.extend(world.obstacles().iter().map(|o| (o.position, o.radius)));
+        circles.extend(
             world
                 .present_targets()
                 .map(|(_, t)| (t.vessel.state.position(), t.vessel.radius)),
         );
         let finder = self.config.rangefinder();
-        finder.scan(river, p, st.psi, &self.circles, &mut self.rays);
-        for (o, d) in out[OWN_SLOTS..].iter_mut().zip(&self.rays) {
+        finder.scan(river, p, st.psi, circles, rays);
+        for (o, d) in out[OWN_SLOTS..].iter_mut().zip(rays.iter()) {
             *o = (d / finder.range) as f32;
         }
 
         let base = OWN_SLOTS + self.config.rays;
         out[base..].fill(0.0);
-        world.obstacle_views_into(&mut self.views);
-        self.order.clear();
-        self.order.extend(
-            self.views
+        world.obstacle_views_into(views);
+        order.clear();
+        order.extend(
+            views
                 .iter()
                 .enumerate()
                 .map(|(i, v)| ((v.position - p).length() - v.radius - asv.radius, i))
                 .filter(|(gap, _)| *gap <= self.config.sensor_range),
         );
-        self.order
-            .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        for (slot, (_, i)) in self.order.iter().take(self.config.nearest).enumerate() {
-            let v = self.views[*i];
+        order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for (slot, (_, i)) in order.iter().take(self.config.nearest).enumerate() {
+            let v = views[*i];
             let rel = to_body(v.position - p);
             let rel_v = to_body(v.velocity - vel);
             let o = &mut out[base + slot * OBSTACLE_SLOTS..base + (slot + 1) * OBSTACLE_SLOTS];

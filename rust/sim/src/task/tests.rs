@@ -69,7 +69,7 @@ fn a_reset_builds_the_world_a_fresh_build_would() {
     for _ in 0..3 {
         // Turn 90° to port, then straight on into the bank.
         while !task.done() {
-            task.step(if task.steps < 9 { 1.0 } else { 0.0 }).unwrap();
+            task.step(if task.tally.steps < 9 { 1.0 } else { 0.0 }).unwrap();
         }
         assert!(task.metrics().grounding && !task.world().events().is_empty());
         task.reset(None).unwrap();
@@ -103,7 +103,7 @@ fn collision_is_penalised_and_terminal() {
     // Turn 90° to port, then straight on into the bank.
     let mut last = None;
     while !task.done() {
-        last = Some(task.step(if task.steps < 9 { 1.0 } else { 0.0 }).unwrap());
+        last = Some(task.step(if task.tally.steps < 9 { 1.0 } else { 0.0 }).unwrap());
     }
     let r = last.unwrap();
     assert!(r.terminated && !r.truncated);
