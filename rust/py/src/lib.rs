@@ -89,6 +89,13 @@ fn check_render(width: &Bound<'_, PyAny>, height: &Bound<'_, PyAny>, view: &Boun
     render_args(width, height, view).map(|_| ())
 }
 
+/// The project's colours (name, RGB, what each marks), in the order of a legend: the frames'
+/// and the figures'.
+#[pyfunction]
+fn palette(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    to_py_data(py, &asv_sim::render::palette::PALETTE)
+}
+
 /// Names of the planner methods.
 #[pyfunction]
 fn planner_methods() -> Vec<&'static str> {
@@ -111,6 +118,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(random_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(schema, m)?)?;
     m.add_function(wrap_pyfunction!(check_render, m)?)?;
+    m.add_function(wrap_pyfunction!(palette, m)?)?;
     m.add("OBS_BOUND", asv_sim::task::OBS_BOUND)?;
     m.add("REWARD_TERMS", REWARD_TERMS.to_vec())?;
     m.add("END_REASONS", asv_sim::world::EndReason::NAMES.to_vec())?;

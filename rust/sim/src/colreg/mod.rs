@@ -25,7 +25,7 @@ pub use classify::{
     ChannelTrack, classify, classify_in_river, course_of, gives_way_in_crossing, meeting_soon, predicted_cpa,
     relative_bearing,
 };
-pub use record::EncounterRecord;
+pub use record::{Duty, EncounterRecord};
 pub use verdicts::Verdicts;
 
 use crate::geom::{Vec2, cross};

@@ -41,6 +41,15 @@ impl Fix {
     }
 }
 
+/// What one vessel of an encounter must do towards the other (see
+/// [`EncounterRecord::other_duty`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Duty {
+    GiveWay,
+    StandOn,
+    None,
+}
+
 /// The stand-on vessel's conduct under Rule 17, judged with the ASV on the track it decided on
 /// (so that its own manoeuvres cannot change which phase it is in): (a)(i) keep course and speed;
 /// (a)(ii) it *may* act, once the give-way vessel has visibly not acted ([`MAY_ACT_TIME`]);
@@ -426,6 +435,24 @@ impl EncounterRecord {
     pub fn stand_on_role(&self) -> bool {
         let kind = self.encounter_type();
         kind == Encounter::Overtaken || kind == Encounter::Crossing && !self.give_way
+    }
+
+    /// The other vessel's duty towards the ASV now, under the COLREGs: while the encounter is
+    /// decided and its CPA not yet passed, a ship meeting the ASV head-on, overtaking it or
+    /// crossing from its port side must keep out of its way (both give way head-on), and one the
+    /// ASV overtakes or that crosses from the ASV's starboard side stands on; otherwise (a static
+    /// obstacle, an encounter not decided or over) none.
+    pub fn other_duty(&self) -> Duty {
+        if self.decided_at.is_none() || self.passed_cpa || self.complete() {
+            return Duty::None;
+        }
+        match self.encounter_type() {
+            Encounter::HeadOn | Encounter::Overtaken => Duty::GiveWay,
+            Encounter::Overtaking => Duty::StandOn,
+            Encounter::Crossing if self.give_way => Duty::StandOn,
+            Encounter::Crossing => Duty::GiveWay,
+            Encounter::Static => Duty::None,
+        }
     }
 
     /// Whether the ASV must act for this encounter now: decided, with a risk of collision, the

@@ -77,7 +77,8 @@ impl TaskConfig {
         OWN_SLOTS + self.rays + OBSTACLE_SLOTS * self.nearest
     }
 
-    pub(super) fn rangefinder(&self) -> Rangefinder {
+    /// The rangefinder these settings describe.
+    pub fn rangefinder(&self) -> Rangefinder {
         Rangefinder {
             count: self.rays,
             fov: deg(self.ray_fov_deg),

@@ -158,10 +158,7 @@ impl Task {
 
     /// [`Task::metrics`] into `out`, reusing its list of encounters.
     pub(crate) fn metrics_into(&self, out: &mut EpisodeMetrics) {
-        let end = self
-            .world
-            .end()
-            .or(self.tally.step_limit.then_some(EndReason::StepLimit));
+        let end = self.end_reason();
         let len = self.world.river().length();
         let s = self.tally.last_station;
         let d_0 = self.world.planner_params().d_0;

@@ -168,6 +168,16 @@ impl Task {
     pub fn observation_size(&self) -> usize {
         self.config.observation_size()
     }
+    /// Control steps taken in this episode.
+    pub fn steps(&self) -> u32 {
+        self.tally.steps
+    }
+    /// How the episode ended: the world's ending, or the step limit; `None` while it runs.
+    pub fn end_reason(&self) -> Option<EndReason> {
+        self.world
+            .end()
+            .or(self.tally.step_limit.then_some(EndReason::StepLimit))
+    }
 
     fn begin_episode(&mut self) {
         let w = &self.world;
