@@ -156,7 +156,7 @@ def _benchmark(args: argparse.Namespace) -> int:
         checks += regressions
     if args.out:
         with open(os.path.join(args.out, "results.json"), "w", encoding="utf-8") as f:
-            json.dump(doc, f, indent=2)
+            json.dump(doc, f)
         rows = bench.to_csv_rows(results)
         with open(os.path.join(args.out, "results.csv"), "w", newline="", encoding="utf-8") as f:
             writer = csv.DictWriter(f, fieldnames=list(rows[0]))

@@ -191,8 +191,14 @@ def test_results_json_carries_pooled_rows_and_the_data_behind_each_metric() -> N
     assert (data["collision_rate"]["successes"], data["collision_rate"]["n"]) == (1, 40)
     assert sum(data["collision_rate"]["hits"]) == 1 and len(data["collision_rate"]["clusters"]) == 40
     assert len(data["rms_offset_m"]["values"]) == 40
-    assert set(data) == {m.name for m in bench.METRICS}
+    assert set(data) == {"cluster_labels"} | {m.name for m in bench.METRICS}
+    # Each unit's cluster is an index into the row's labels, the labels in order of appearance.
+    clusters = data["collision_rate"]["clusters"]
+    assert sorted(set(clusters)) == list(range(len(data["cluster_labels"]))) == sorted(dict.fromkeys(clusters))
     # The summary is recomputed from the data exactly.
     for m in bench.METRICS:
         again = bench.interval(m, copy.deepcopy(data[m.name])).as_dict()
         assert again == doc["pooled"][0][m.name]
+        labels = [data["cluster_labels"][k] for k in data[m.name].get("clusters", [])]
+        named = bench.interval(m, {**data[m.name], "clusters": labels}).as_dict()
+        assert named == again, m.name

@@ -76,6 +76,7 @@ class FamilyResult:
     seeds: list[int]
     episodes: list[dict[str, Any]]
     samples: list[Sample] = field(default_factory=list)
+    _summary: dict[str, Interval | int] | None = field(default=None, init=False, repr=False, compare=False)
 
     def encounters(self) -> list[dict[str, Any]]:
         """The decided encounters."""
@@ -167,12 +168,17 @@ class FamilyResult:
         return values
 
     def summary(self) -> dict[str, Interval | int]:
+        """Every metric with its interval (computed once: the bootstraps are most of a
+        benchmark's cost after the stepping)."""
+        if self._summary is not None:
+            return self._summary
         out: dict[str, Interval | int] = {
             "episodes": len(self.episodes),
             "encounters": len(self.encounters()),
         }
         for name, d in self.data().items():
             out[name] = interval(METRIC[name], d)
+        self._summary = out
         return out
 
 

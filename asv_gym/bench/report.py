@@ -66,7 +66,7 @@ def to_json(suite: Suite, results: Sequence[FamilyResult]) -> dict[str, Any]:
 
     def row(r: FamilyResult) -> dict[str, Any]:
         summary = {k: (v.as_dict() if isinstance(v, Interval) else v) for k, v in r.summary().items()}
-        return {"policy": r.policy, "family": r.family, **summary, "data": r.data()}
+        return {"policy": r.policy, "family": r.family, **summary, "data": compact(r.data())}
 
     return {
         "suite": suite.id,
@@ -76,6 +76,23 @@ def to_json(suite: Suite, results: Sequence[FamilyResult]) -> dict[str, Any]:
         "results": [row(r) for r in results],
         "pooled": [row(r) for r in pooled(results)],
     }
+
+
+def compact(data: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """A row's ``data`` as results.json stores it: each unit's cluster an index into the row's
+    ``cluster_labels`` (written once, not once per unit and metric) and each hit 0 or 1. The
+    intervals come out the same: a bootstrap groups units by cluster in the order they first
+    appear, whatever the clusters are called."""
+    labels: dict[Any, int] = {}
+    out: dict[str, Any] = {}
+    for name, d in data.items():
+        d = dict(d)
+        if "clusters" in d:
+            d["clusters"] = [labels.setdefault(c, len(labels)) for c in d["clusters"]]
+        if "hits" in d:
+            d["hits"] = [int(h) for h in d["hits"]]
+        out[name] = d
+    return {"cluster_labels": list(labels), **out}
 
 
 def to_csv_rows(results: Sequence[FamilyResult]) -> list[dict[str, Any]]:

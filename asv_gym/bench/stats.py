@@ -69,10 +69,19 @@ def _cluster_index(clusters: Sequence[Any]) -> list[np.ndarray] | None:
     return [np.asarray(g) for g in groups.values()] if len(groups) > 1 else None
 
 
-def _cluster_resample(groups: list[np.ndarray], rng: np.random.Generator) -> np.ndarray:
-    """Unit indices of one bootstrap resample of whole clusters."""
-    picked = rng.integers(0, len(groups), len(groups))
-    return np.concatenate([groups[k] for k in picked])
+def _cluster_picks(groups: list[np.ndarray], resamples: int) -> np.ndarray:
+    """The clusters of each of ``resamples`` seeded bootstrap resamples of whole clusters:
+    ``(resamples, clusters)`` indices into ``groups``."""
+    rng = np.random.default_rng(0)
+    return rng.integers(0, len(groups), (resamples, len(groups)))
+
+
+def _cluster_means(x: np.ndarray, groups: list[np.ndarray], picks: np.ndarray) -> np.ndarray:
+    """The mean of ``x`` over each resample's units, from per-cluster sums and counts."""
+    sums = np.array([x[g].sum() for g in groups])
+    counts = np.array([len(g) for g in groups], dtype=np.float64)
+    means: np.ndarray = sums[picks].sum(axis=1) / counts[picks].sum(axis=1)
+    return means
 
 
 def clustered_rate(hits: Sequence[bool], clusters: Sequence[Any], resamples: int = 1000) -> Interval:
@@ -91,8 +100,7 @@ def clustered_rate(hits: Sequence[bool], clusters: Sequence[Any], resamples: int
         # size, one unit per cluster.
         return wilson(k, len(groups), k / n)
     p = k / n
-    rng = np.random.default_rng(0)
-    boot = np.array([x[_cluster_resample(groups, rng)].mean() for _ in range(resamples)])
+    boot = _cluster_means(x, groups, _cluster_picks(groups, resamples))
     deff = max(1.0, float(boot.var()) / (p * (1 - p) / n))
     return wilson(k, n / deff, p)
 
@@ -104,13 +112,17 @@ def clustered_bootstrap(
     resamples: int = 1000,
 ) -> Interval:
     """Seeded percentile bootstrap of ``stat`` resampling whole clusters (rivers); the plain
-    bootstrap over units when there are not two clusters."""
+    bootstrap over units when there are not two clusters. The mean is resampled from the
+    clusters' sums, any other statistic from each resample's units."""
     groups = _cluster_index(clusters)
     if groups is None:
         return bootstrap(values, stat, resamples)
     x = np.asarray(values, dtype=np.float64)
-    rng = np.random.default_rng(0)
-    stats = [float(stat(x[_cluster_resample(groups, rng)])) for _ in range(resamples)]
+    picks = _cluster_picks(groups, resamples)
+    if stat is mean:
+        stats = _cluster_means(x, groups, picks)
+    else:
+        stats = np.array([float(stat(x[np.concatenate([groups[k] for k in row])])) for row in picks])
     lo, hi = np.percentile(stats, [2.5, 97.5])
     return Interval(float(stat(x)), float(lo), float(hi))
 
