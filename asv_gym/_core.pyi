@@ -21,10 +21,10 @@ __all__ = [
     "builtin_scenarios",
     "check_render",
     "normalize_scenario",
+    "palette",
     "parse_scenario_toml",
     "planner_methods",
     "random_defaults",
-    "palette",
     "schema",
     "task_defaults",
 ]

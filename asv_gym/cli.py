@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 import tempfile
 from collections.abc import Callable, Sequence
+from typing import Any
 
 from asv_gym import _core
 
@@ -42,6 +44,45 @@ def _int_in(lo: int, hi: int | None = None) -> Callable[[str], int]:
         return value
 
     return parse
+
+
+def _read_results(path: str, flag: str) -> dict[str, Any]:
+    """A results document (``results.json``) read and checked, or a usage error naming ``flag``."""
+    from asv_gym import gate
+
+    try:
+        with open(path, encoding="utf-8") as f:
+            doc = json.load(f)
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
+        raise UsageError(f"argument {flag}: cannot read {path!r}: {e}") from None
+    try:
+        gate.check_results_document(doc)
+    except gate.GateError as e:
+        raise UsageError(f"argument {flag}: {path!r} {e}") from None
+    checked: dict[str, Any] = doc
+    return checked
+
+
+def _number(text: str, positive: bool) -> float:
+    """A finite number, at least 0 (above 0 where ``positive``), or an argparse error."""
+    want = "a finite number above 0" if positive else "a finite number of at least 0"
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected {want}, got {text!r}") from None
+    if not math.isfinite(value) or value < 0.0 or (positive and value == 0.0):
+        raise argparse.ArgumentTypeError(f"expected {want}, got {text!r}")
+    return value
+
+
+def _seconds(text: str) -> float:
+    """An argparse type: a number of seconds, at least 0."""
+    return _number(text, positive=False)
+
+
+def _positive(text: str) -> float:
+    """An argparse type: a number above 0."""
+    return _number(text, positive=True)
 
 
 def _paper(args: argparse.Namespace) -> int:
@@ -80,15 +121,7 @@ def _benchmark(args: argparse.Namespace) -> int:
         raise UsageError(f"argument --require: {e}") from None
     baseline = None
     if args.baseline:
-        try:
-            with open(args.baseline, encoding="utf-8") as f:
-                baseline = json.load(f)
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
-            raise UsageError(f"argument --baseline: cannot read {args.baseline!r}: {e}") from None
-        try:
-            gate.check_results_document(baseline)
-        except gate.GateError as e:
-            raise UsageError(f"argument --baseline: {args.baseline!r} {e}") from None
+        baseline = _read_results(args.baseline, "--baseline")
     elif args.require_no_regression:
         raise UsageError("argument --require-no-regression: needs --baseline")
     if not 0.0 < args.alpha < 0.5:
@@ -138,7 +171,7 @@ def _benchmark(args: argparse.Namespace) -> int:
             )
         except (ValueError, ConnectionError) as e:
             raise UsageError(f"argument --ray: {e}") from None
-    doc = bench.to_json(suite, results)
+    doc = bench.to_json(suite, results, episodes=args.episodes, max_steps=args.max_steps, seed=args.seed)
     checks = gate.check_requirements(doc, requirements, scope=args.require_on, strict=args.strict)
     if baseline is not None:
         try:
@@ -192,7 +225,109 @@ def _benchmark(args: argparse.Namespace) -> int:
     return 0
 
 
+def _suite_of(doc: dict[str, Any], flag: str) -> Any:
+    """The suite a results document ran, checked to be the version this asv-gym has."""
+    from asv_gym import suites
+
+    try:
+        suite = suites.get_suite(str(doc["suite"]))
+    except (KeyError, ValueError) as e:
+        raise UsageError(f"argument {flag}: {e}") from None
+    if doc.get("suite_version") != suite.version:
+        raise UsageError(
+            f"argument {flag}: it ran suite {suite.id!r} version {doc.get('suite_version')!r}; this "
+            f"asv-gym has version {suite.version}, whose episodes differ: they cannot be rerun"
+        )
+    if doc.get("verdicts_version", 1) != _core.VERDICTS_VERSION:
+        print(
+            f"asv-gym: note: the results were judged by rule verdicts version "
+            f"{doc.get('verdicts_version', 1)}, this asv-gym by version {_core.VERDICTS_VERSION}: the "
+            "episodes rerun the same, but may be judged otherwise",
+            file=sys.stderr,
+        )
+    return suite
+
+
+def _replay(args: argparse.Namespace) -> int:
+    from asv_gym import policies, replay
+
+    doc = _read_results(args.results, "RESULTS")
+    suite = _suite_of(doc, "RESULTS")
+    ran = list(dict.fromkeys(r["policy"] for r in doc["results"]))
+    spec = args.policy if args.policy is not None else (ran[0] if len(ran) == 1 else None)
+    if spec is None:
+        raise UsageError(f"argument --policy: the results hold several policies; choose one of {ran}")
+    if spec not in ran:
+        raise UsageError(f"argument --policy: {spec!r} is not in the results (they hold {ran})")
+    family = next((f for f in suite.families if f.name == args.family), None)
+    if family is None:
+        raise UsageError(
+            f"argument --family: {args.family!r} is not a family of {suite.id} "
+            f"(its families: {', '.join(f.name for f in suite.families)})"
+        )
+    settings = doc.get("run") or {}
+    episodes = settings.get("episodes")
+    max_steps = settings.get("max_steps", _core.task_defaults()["max_steps"])
+    out = args.out or f"replay-{family.name}-{args.seed}.gif"
+    still = args.still or os.path.splitext(out)[0] + "-moment.png"
+    for path, flag in ((out, "--out"), (still, "--still")):
+        _writable_folder(os.path.dirname(os.path.abspath(path)), flag)
+    if os.path.splitext(out)[1].lower() not in (".gif", ".mp4"):
+        raise UsageError(f"argument --out: {out!r} is neither a .gif nor an .mp4 file")
+    try:
+        _core.check_render(args.width, args.height, args.view)
+    except ValueError as e:
+        raise UsageError(f"argument --view: {e}") from None
+    try:
+        policy = policies.make_policy(spec, seed=int(settings.get("seed", 0)))
+    except (ValueError, OSError) as e:
+        raise UsageError(f"argument --policy: {e}") from None
+    row = next((r for r in doc["results"] if r["policy"] == spec and r["family"] == family.name), None)
+    stored = next((f for f in (row or {}).get("failures", []) if f.get("seed") == args.seed), None)
+    common = {"episodes": episodes, "max_steps": max_steps}
+    try:
+        if stored is None:
+            # No failure of this episode is listed: a first pass finds its moment.
+            first = replay.watch(policy, suite, family, [args.seed], **common)[args.seed]
+            at = replay.moment(first.metrics)
+        else:
+            at = float(stored["moment_s"])
+    except ValueError as e:
+        raise UsageError(f"argument --seed: {e}") from None
+    window = (0.0, float("inf")) if args.full else (at - args.before, at + args.after)
+    size = (args.width, args.height)
+    seen = replay.watch(
+        policy,
+        suite,
+        family,
+        [args.seed],
+        windows={args.seed: window},
+        stills={args.seed: at},
+        render_size=size,
+        render_view_m=args.view,
+        **common,
+    )[args.seed]
+    m = seen.metrics
+    ended = (m.get("end_reason"), m.get("steps"))
+    if stored is not None and ended != (stored["end_reason"], stored["steps"]):
+        print(
+            f"asv-gym: error: the rerun ended {ended[0]} after {ended[1]} steps; the results say "
+            f"{stored['end_reason']} after {stored['steps']}: the policy or the simulator changed",
+            file=sys.stderr,
+        )
+        return 1
+    replay.write_video(seen.frames, out, args.fps)
+    if seen.still is not None:
+        replay.write_still(seen.still, still)
+    what = ", ".join(stored["what"]) if stored is not None else m.get("end_reason")
+    print(f"{suite.id}/{family.name} seed {args.seed}, {spec}: {what}; moment at {at:.0f} s")
+    print(f"wrote {out} ({len(seen.frames)} frames, steps {seen.steps[0]}-{seen.steps[-1]}) and {still}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
+    from asv_gym.replay import AFTER_S, BEFORE_S
+
     parser = argparse.ArgumentParser(
         prog="asv-gym",
         description="River ASV simulator with the COLREGs-compliant APF planner of Mei and Arshad.",
@@ -288,6 +423,32 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--markdown", metavar="PATH", help="write a Markdown summary, failures first")
     g.add_argument("--quiet", action="store_true", help="print only the verdict line")
     b.set_defaults(func=_benchmark)
+    r = sub.add_parser(
+        "replay",
+        help="rerun one episode of a benchmark's results and write it as a GIF or MP4",
+        description=(
+            "Reruns one episode of RESULTS (a results.json of `asv-gym benchmark --out`) "
+            "deterministically, stepping its family as the benchmark did, and writes the frames around "
+            "its moment (the collision or grounding, else the CPA of its first broken encounter, else of "
+            "its closest one) as a GIF or MP4 and a still of the moment as a PNG."
+        ),
+    )
+    r.add_argument("results", metavar="RESULTS", help="a results.json written by asv-gym benchmark --out")
+    r.add_argument("--policy", help="the policy, as given to the benchmark (default: the only one)")
+    r.add_argument("--family", required=True, help="the family of the suite")
+    r.add_argument("--seed", type=_int_in(0, 2**64 - 1), required=True, help="the episode's seed")
+    r.add_argument("--out", help="the .gif or .mp4 to write (default: replay-FAMILY-SEED.gif)")
+    r.add_argument("--still", help="the .png of the moment (default: beside --out, ending -moment.png)")
+    r.add_argument(
+        "--before", type=_seconds, default=BEFORE_S, help=f"seconds before the moment ({BEFORE_S:g})"
+    )
+    r.add_argument("--after", type=_seconds, default=AFTER_S, help=f"seconds after the moment ({AFTER_S:g})")
+    r.add_argument("--full", action="store_true", help="show the whole episode")
+    r.add_argument("--fps", type=_positive, default=10.0, help="frames per second of the video (default 10)")
+    r.add_argument("--width", type=_int_in(16, 4096), default=640, help="frame width, pixels (default 640)")
+    r.add_argument("--height", type=_int_in(16, 4096), default=480, help="frame height, pixels (default 480)")
+    r.add_argument("--view", type=_positive, default=200.0, help="metres across a frame (default 200)")
+    r.set_defaults(func=_replay)
     return parser
 
 

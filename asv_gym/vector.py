@@ -201,8 +201,7 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         if self.render_mode is None:
             gym.logger.warn("RiverVectorEnv.render() called without a render_mode")
             return None
-        width, height = self.render_size
-        return tuple(self._batch.render(i, width, height, self.render_view_m) for i in range(self.num_envs))
+        return tuple(self.frame(i) for i in range(self.num_envs))
 
     # -- extras ------------------------------------------------------------------------------------
 
@@ -234,6 +233,14 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         ``(n, 2)`` in metres upstream to downstream, and the obstacles ``(k, 3)`` as x, y, radius."""
         left, right, obstacles = self._batch.scene(i)
         return left, right, obstacles
+
+    def frame(self, i: int) -> np.ndarray:
+        """Environment ``i``'s frame now, ``(height, width, 3)`` uint8, as :meth:`render` draws
+        each (``render_size``, ``render_view_m``), whatever the render mode: one environment's
+        frame without drawing the others'."""
+        width, height = self.render_size
+        frame: np.ndarray = self._batch.render(i, width, height, self.render_view_m)
+        return frame
 
     def trail(self, i: int) -> np.ndarray:
         """Environment ``i``'s recent ASV track, one point per control step (up to the schema's

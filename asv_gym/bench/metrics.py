@@ -55,6 +55,8 @@ METRICS: tuple[Metric, ...] = (
 )
 #: The metrics by name.
 METRIC = {m.name: m for m in METRICS}
+#: The rules an encounter's verdicts judge, as its record's keys.
+RULES = ("rule_14", "rule_13", "rule_17", "rule_15", "rule_2b")
 
 
 @dataclass
@@ -91,6 +93,33 @@ class FamilyResult:
             for e in ep["encounters"]
             if e["decided"] and e.get("complete", True)
         ]
+
+    def failures(self) -> list[dict[str, Any]]:
+        """Every episode that collided, grounded or broke a rule, as what reruns it (its seed)
+        and what went wrong: ``what`` (``collision``, ``grounding``, ``rule_14 broken`` …, with
+        the obstacle or ship), ``moment_s`` (the collision or grounding, else the first broken
+        encounter's CPA), the end reason and the steps."""
+        out = []
+        for ep in self.episodes:
+            what: list[str] = [k for k in ("collision", "grounding") if ep[k]]
+            moment = float(ep["time_s"]) if what else None
+            for e in ep["encounters"]:
+                for rule in RULES:
+                    if e.get(rule) is False:
+                        what.append(f"{rule} broken ({e['obstacle']})")
+                        if moment is None:
+                            moment = float(e["cpa_time_s"])
+            if what:
+                out.append(
+                    {
+                        "seed": ep.get("seed"),
+                        "what": what,
+                        "moment_s": moment,
+                        "end_reason": ep["end_reason"],
+                        "steps": ep["steps"],
+                    }
+                )
+        return out
 
     def data(self) -> dict[str, dict[str, Any]]:
         """What each metric is computed from: ``{"successes", "n", "hits"}`` for a rate,

@@ -8,6 +8,7 @@ from typing import Any
 from asv_gym import _core
 from asv_gym.bench.metrics import FamilyResult
 from asv_gym.bench.stats import Interval
+from asv_gym.env import TASK_DEFAULTS
 from asv_gym.suites import Suite
 
 #: The table's columns: metric, heading, format.
@@ -58,23 +59,35 @@ def pooled(results: Sequence[FamilyResult], apart: Sequence[str] = ("tight",)) -
     return out
 
 
-def to_json(suite: Suite, results: Sequence[FamilyResult]) -> dict[str, Any]:
+def to_json(
+    suite: Suite,
+    results: Sequence[FamilyResult],
+    *,
+    episodes: int | None = None,
+    max_steps: int = TASK_DEFAULTS["max_steps"],
+    seed: int = 0,
+) -> dict[str, Any]:
     """The results as one JSON object: per policy and family (``results``) and per policy with
     the families pooled (``pooled``), every metric with its interval, and under ``data`` what
     each metric was computed from (what ``--baseline`` compares against); ``families`` says
-    which traffic each family has."""
+    which traffic each family has. Each per-family row lists its ``failures``
+    (:meth:`FamilyResult.failures`), and ``run`` holds the settings that rerun any episode
+    (``asv-gym replay``): the episodes per family (``None``: each family's own), the step limit and
+    the seed of a ``random`` policy."""
 
-    def row(r: FamilyResult) -> dict[str, Any]:
+    def row(r: FamilyResult, failures: bool) -> dict[str, Any]:
         summary = {k: (v.as_dict() if isinstance(v, Interval) else v) for k, v in r.summary().items()}
-        return {"policy": r.policy, "family": r.family, **summary, "data": compact(r.data())}
+        listed = {"failures": r.failures()} if failures else {}
+        return {"policy": r.policy, "family": r.family, **summary, **listed, "data": compact(r.data())}
 
     return {
         "suite": suite.id,
         "suite_version": suite.version,
         "verdicts_version": _core.VERDICTS_VERSION,
+        "run": {"episodes": episodes, "max_steps": max_steps, "seed": seed},
         "families": {f.name: {"traffic": f.traffic, "episodes": f.episodes} for f in suite.families},
-        "results": [row(r) for r in results],
-        "pooled": [row(r) for r in pooled(results)],
+        "results": [row(r, True) for r in results],
+        "pooled": [row(r, False) for r in pooled(results)],
     }
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -13,6 +13,32 @@ from asv_gym.env import TASK_DEFAULTS
 from asv_gym.policies import Policy
 from asv_gym.suites import Family, Suite
 from asv_gym.vector import RiverVectorEnv
+
+
+def family_env(
+    suite: Suite, family: Family, seeds: Sequence[int], max_steps: int, **settings: Any
+) -> RiverVectorEnv:
+    """The vector env a family's episodes run in: one environment per seed (``settings``, e.g. a
+    render mode, change nothing of what happens in it)."""
+    params = family.env_params(suite.split)
+    return RiverVectorEnv(len(seeds), family.scenario, max_steps=max_steps, **params, **settings)
+
+
+def family_steps(
+    policy: Policy, venv: RiverVectorEnv, seeds: Sequence[int], family: Family
+) -> Iterator[np.ndarray]:
+    """Steps ``venv`` under ``policy`` from the episodes seeded ``seeds`` until each environment's
+    first episode has ended; after each step, yields the environments whose first episode ended
+    on it. The benchmark and its replays (:mod:`asv_gym.replay`) both step a family this way, so
+    a replay sees the policy act on the same batches, bit for bit."""
+    policy.start(family.name)
+    obs, _ = venv.reset(seed=list(seeds))
+    done = np.zeros(len(seeds), dtype=np.bool_)
+    while not done.all():
+        obs, _, terminated, truncated, _ = venv.step(policy.act(obs, venv))
+        ended = np.flatnonzero((terminated | truncated) & ~done)
+        done[ended] = True
+        yield ended
 
 
 def run_family(
@@ -26,21 +52,17 @@ def run_family(
 ) -> FamilyResult:
     """Runs ``policy`` on every episode of ``family`` (the first episode of each environment)."""
     seeds = suite.seeds(family, episodes)
-    policy.start(family.name)
-    venv = RiverVectorEnv(len(seeds), family.scenario, max_steps=max_steps, **family.env_params(suite.split))
-    obs, _ = venv.reset(seed=seeds)
-    done = np.zeros(len(seeds), dtype=np.bool_)
+    venv = family_env(suite, family, seeds, max_steps)
     metrics: list[dict[str, Any] | None] = [None] * len(seeds)
     kept: list[Sample] = []
-    while not done.all():
-        obs, _, terminated, truncated, _ = venv.step(policy.act(obs, venv))
-        for i in np.flatnonzero((terminated | truncated) & ~done):
+    for ended in family_steps(policy, venv, seeds, family):
+        for i in ended:
             m = venv._final_metrics(int(i))
             if m is not None:
+                m["seed"] = seeds[i]
                 m["river"] = river_label(family, m["river_seed"])
                 m["cluster"] = cluster_label(family, m["river_seed"], seeds[i])
             metrics[i] = m
-            done[i] = True
             if i < samples and m is not None:
                 left, right, obstacles = venv.scene(int(i))
                 kept.append(Sample(seeds[i], venv.trail(int(i)), left, right, obstacles, m["end_reason"]))
@@ -55,7 +77,7 @@ def check_policies(
     policy was made for observations of another size than a family's (a model trained with
     other sensor settings), naming both."""
     for family in suite.families:
-        venv = RiverVectorEnv(1, family.scenario, max_steps=max_steps, **family.env_params(suite.split))
+        venv = family_env(suite, family, [0], max_steps)
         (size,) = venv.single_observation_space.shape or (0,)
         for policy in policies:
             if policy.observation_size is not None and policy.observation_size != size:

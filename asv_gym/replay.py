@@ -1,0 +1,145 @@
+"""Replays: rerun one benchmark episode, deterministically, and watch it.
+
+An episode is identified by what reruns it — the suite and its version, the family, the policy
+and the episode's seed, with the run's settings (``run`` in ``results.json``) — not by a stored
+trajectory. :func:`watch` steps the episode's whole family again exactly as the benchmark did
+(:func:`asv_gym.bench.run.family_steps`: the policy sees the same batches, so even a learned
+policy acts bit for bit as it did), drawing only the watched episodes' frames; :func:`write_video`
+writes them as a GIF (Pillow) or an MP4 (imageio-ffmpeg, the ``video`` extra).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from asv_gym.bench.run import family_env, family_steps
+from asv_gym.env import TASK_DEFAULTS
+from asv_gym.policies import Policy
+from asv_gym.suites import Family, Suite
+
+#: Seconds of an episode a replay shows before its moment and after it, by default.
+BEFORE_S = 90.0
+AFTER_S = 30.0
+
+
+@dataclass
+class Watched:
+    """One rerun episode: its metrics, the steps drawn and their frames, and the still."""
+
+    seed: int
+    metrics: dict[str, Any] = field(default_factory=dict)
+    steps: list[int] = field(default_factory=list)
+    frames: list[np.ndarray] = field(default_factory=list)
+    #: The frame of the episode's moment (see :func:`moment`).
+    still: np.ndarray | None = None
+
+
+def moment(metrics: dict[str, Any]) -> float:
+    """The moment of an episode worth a still, s: its collision or grounding; else the CPA of
+    its first broken encounter, else of its closest decided encounter; else its end."""
+    if metrics["collision"] or metrics["grounding"]:
+        return float(metrics["time_s"])
+    decided = [e for e in metrics["encounters"] if e["decided"]]
+    broken = [e for e in decided if any(e.get(r) is False for r in _RULES)]
+    for chosen in (broken, sorted(decided, key=lambda e: e["min_distance_m"])):
+        if chosen:
+            return float(min(chosen[0]["cpa_time_s"], metrics["time_s"]))
+    return float(metrics["time_s"])
+
+
+_RULES = ("rule_14", "rule_13", "rule_17", "rule_15", "rule_2b")
+
+
+def watch(
+    policy: Policy,
+    suite: Suite,
+    family: Family,
+    seeds: Sequence[int],
+    *,
+    episodes: int | None = None,
+    max_steps: int = TASK_DEFAULTS["max_steps"],
+    windows: dict[int, tuple[float, float] | None] | None = None,
+    stills: dict[int, float] | None = None,
+    render_size: tuple[int, int] = (640, 480),
+    render_view_m: float = 200.0,
+) -> dict[int, Watched]:
+    """Reruns ``family`` of ``suite`` under ``policy`` as the benchmark ran it (``episodes`` and
+    ``max_steps`` as there) and watches the episodes seeded ``seeds``: the frames of each step
+    inside its window (``windows[seed]``: from, to in s; ``None`` or absent: no frames) and its
+    still, the frame of the step nearest ``stills[seed]`` s (absent: none). Raises
+    ``ValueError`` for a seed that is not one of the family's episodes."""
+    all_seeds = suite.seeds(family, episodes)
+    index = {s: i for i, s in enumerate(all_seeds)}
+    for s in seeds:
+        if s not in index:
+            raise ValueError(
+                f"invalid `seed` = {s}: not an episode of {suite.id}/{family.name} with "
+                f"{len(all_seeds)} episodes (its seeds run from {all_seeds[0]} to {all_seeds[-1]})"
+            )
+    windows, stills = windows or {}, stills or {}
+    venv = family_env(
+        suite, family, all_seeds, max_steps, render_size=render_size, render_view_m=render_view_m
+    )
+    dt = 1.0 / float(venv.metadata["render_fps"])
+    out = {s: Watched(s) for s in seeds}
+    live = {index[s]: out[s] for s in seeds}
+
+    def look(i: int, w: Watched, step: int, last: bool) -> None:
+        t = step * dt
+        window = windows.get(w.seed)
+        if window is not None and window[0] - dt / 2 <= t <= window[1] + dt / 2:
+            w.steps.append(step)
+            w.frames.append(venv.frame(i))
+        at = stills.get(w.seed)
+        if at is not None and w.still is None and (abs(t - at) <= dt / 2 or last):
+            w.still = venv.frame(i)
+
+    for i, w in live.items():
+        look(i, w, 0, False)
+    for step, ended in enumerate(family_steps(policy, venv, all_seeds, family), start=1):
+        finished = set(int(i) for i in ended)
+        for i, w in list(live.items()):
+            look(i, w, step, i in finished)
+            if i in finished:
+                w.metrics = venv._final_metrics(i) or {}
+                del live[i]
+        if not live:
+            break
+    return out
+
+
+def write_video(frames: Sequence[np.ndarray], path: str, fps: float) -> None:
+    """Writes ``frames`` to ``path``: a GIF (``.gif``) or an MP4 (``.mp4``, needs the ``video``
+    extra: imageio with imageio-ffmpeg)."""
+    if not frames:
+        raise ValueError("no frames to write: the episode has no step in the window asked for")
+    ext = os.path.splitext(path)[1].lower()
+    if ext == ".gif":
+        from PIL import Image
+
+        images = [Image.fromarray(f).quantize(colors=128, method=Image.Quantize.MEDIANCUT) for f in frames]
+        images[0].save(
+            path, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0, optimize=True
+        )
+    elif ext == ".mp4":
+        try:
+            import imageio.v2 as imageio
+        except ImportError as e:
+            raise ValueError("writing an .mp4 needs the `video` extra: pip install 'asv-gym[video]'") from e
+        with imageio.get_writer(path, fps=fps, codec="libx264", quality=7, macro_block_size=8) as writer:
+            for f in frames:
+                writer.append_data(f)  # type: ignore[attr-defined]
+    else:
+        raise ValueError(f"invalid output {path!r}: expected a .gif or .mp4 file")
+
+
+def write_still(frame: np.ndarray, path: str) -> None:
+    """Writes one frame as a PNG."""
+    from PIL import Image
+
+    Image.fromarray(frame).save(path)

@@ -1,0 +1,126 @@
+"""Replays: an episode of a benchmark's results reruns exactly (every metric as the benchmark
+recorded it), the video holds the frames of the window around its moment, the still is the
+moment's frame, and bad requests get one clear error."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from asv_gym import bench, policies, replay, suites
+from asv_gym.cli import main
+
+SUITE = suites.get_suite("quick")
+FAMILY = next(f for f in SUITE.families if f.name == "static")
+EPISODES = 6
+
+
+def same_episode(a: dict[str, Any], b: dict[str, Any]) -> bool:
+    """The benchmark's record of an episode and a rerun's, the labels the harness adds apart."""
+    return {k: v for k, v in a.items() if k not in ("seed", "river", "cluster")} == b
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A results.json of the random policy (which collides and grounds) on one family."""
+    out = tmp_path_factory.mktemp("bench")
+    assert main(["benchmark", "--suite", "quick", "--policy", "random", "--episodes", str(EPISODES),
+                 "--out", str(out), "--quiet"]) == 0  # fmt: skip
+    return out / "results.json"
+
+
+def test_a_rerun_reproduces_every_episode_of_its_family_exactly() -> None:
+    for spec in ("random", "colreg-apf"):
+        policy = policies.make_policy(spec)
+        ran = bench.run_family(policy, SUITE, FAMILY, episodes=EPISODES)
+        seeds = ran.seeds
+        watched = replay.watch(policies.make_policy(spec), SUITE, FAMILY, seeds, episodes=EPISODES)
+        assert all(same_episode(ep, watched[ep["seed"]].metrics) for ep in ran.episodes), spec
+
+
+def test_the_video_holds_the_window_and_the_still_the_moment(results: Path, tmp_path: Path) -> None:
+    doc = json.loads(results.read_text())
+    row = next(r for r in doc["results"] if r["family"] == FAMILY.name)
+    failure = row["failures"][0]
+    assert any(w in ("collision", "grounding") for w in failure["what"]), failure
+    seed, moment = failure["seed"], failure["moment_s"]
+    out, still = tmp_path / "r.gif", tmp_path / "r.png"
+    argv = ["replay", str(results), "--family", FAMILY.name, "--seed", str(seed), "--out", str(out),
+            "--still", str(still), "--before", "20", "--after", "5"]  # fmt: skip
+    assert main(argv) == 0
+    with Image.open(out) as gif:
+        # The episode ends at its collision or grounding: 20 s before it, and the moment itself.
+        assert gif.n_frames == min(21, int(moment) + 1)
+    watched = replay.watch(
+        policies.make_policy("random"),
+        SUITE,
+        FAMILY,
+        [seed],
+        episodes=EPISODES,
+        stills={seed: moment},
+        windows={seed: (moment, moment)},
+    )[seed]
+    assert watched.still is not None and len(watched.frames) == 1
+    with Image.open(still) as png:
+        np.testing.assert_array_equal(np.asarray(png.convert("RGB")), watched.still)
+    np.testing.assert_array_equal(watched.frames[0], watched.still)
+    assert watched.metrics["end_reason"] == failure["end_reason"]
+    assert watched.metrics["steps"] == failure["steps"]
+
+
+def test_an_episode_without_a_listed_failure_is_watched_around_its_closest_encounter(
+    results: Path, tmp_path: Path
+) -> None:
+    doc = json.loads(results.read_text())
+    row = next(r for r in doc["results"] if r["family"] == FAMILY.name)
+    listed = {f["seed"] for f in row["failures"]}
+    seeds = SUITE.seeds(FAMILY, EPISODES)
+    clean = [s for s in seeds if s not in listed]
+    seed = clean[0] if clean else seeds[0]
+    out = tmp_path / "r.mp4"
+    assert main(["replay", str(results), "--family", FAMILY.name, "--seed", str(seed), "--out", str(out),
+                 "--full", "--width", "320", "--height", "240"]) == 0  # fmt: skip
+    import imageio.v2 as imageio
+
+    with imageio.get_reader(str(out)) as video:
+        frame = video.get_data(0)
+    assert frame.shape == (240, 320, 3)
+
+
+@pytest.mark.parametrize(
+    ("extra", "flag"),
+    [
+        (["--family", "static", "--seed", "7"], "--seed"),
+        (["--family", "nowhere", "--seed", "7"], "--family"),
+        (["--family", "static", "--seed", "7", "--policy", "vo"], "--policy"),
+        (["--family", "static", "--seed", "7", "--out", "r.avi"], "--out"),
+        (["--family", "static", "--seed", "7", "--fps", "0"], "--fps"),
+        (["--family", "static", "--seed", "7", "--view", "0.5"], "--view"),
+        (["--family", "static", "--seed", "-1"], "--seed"),
+    ],
+)
+def test_a_bad_replay_request_names_its_flag(
+    results: Path, extra: list[str], flag: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["replay", str(results), *extra])
+    err = capsys.readouterr().err.strip()
+    assert info.value.code == 2 and "Traceback" not in err, err
+    assert flag in err.splitlines()[-1], err
+
+
+def test_results_of_another_suite_version_are_refused(
+    results: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    doc = json.loads(results.read_text())
+    stale = tmp_path / "stale.json"
+    stale.write_text(json.dumps({**doc, "suite_version": doc["suite_version"] - 1}))
+    with pytest.raises(SystemExit) as info:
+        main(["replay", str(stale), "--family", "static", "--seed", "7"])
+    assert info.value.code == 2
+    assert "cannot be rerun" in capsys.readouterr().err
