@@ -194,7 +194,7 @@ def test_results_json_carries_pooled_rows_and_the_data_behind_each_metric() -> N
     assert set(data) == {"cluster_labels"} | {m.name for m in bench.METRICS}
     # Each unit's cluster is an index into the row's labels, the labels in order of appearance.
     clusters = data["collision_rate"]["clusters"]
-    assert sorted(set(clusters)) == list(range(len(data["cluster_labels"]))) == sorted(dict.fromkeys(clusters))
+    assert list(dict.fromkeys(clusters)) == list(range(len(data["cluster_labels"])))
     # The summary is recomputed from the data exactly.
     for m in bench.METRICS:
         again = bench.interval(m, copy.deepcopy(data[m.name])).as_dict()
