@@ -110,6 +110,8 @@ def _benchmark(args: argparse.Namespace) -> int:
 
     if args.out:
         _writable_folder(args.out, "--out")
+    elif args.html:
+        raise UsageError("argument --html: needs --out (the report is written there as report.html)")
     for flag, path in (("--junit", args.junit), ("--markdown", args.markdown)):
         if path:
             if os.path.isdir(path):
@@ -198,6 +200,10 @@ def _benchmark(args: argparse.Namespace) -> int:
         from asv_gym import plotting
 
         paths = plotting.benchmark_figures(results, args.out)
+        if args.html:
+            paths.append(
+                _write_report(doc, os.path.join(args.out, "report.html"), "results.json", args.gallery)
+            )
         if not args.quiet:
             print(f"wrote results.json, results.csv and {len(paths)} figures to {args.out}/", file=sys.stderr)
     if args.junit:
@@ -222,6 +228,27 @@ def _benchmark(args: argparse.Namespace) -> int:
                 print(f"FAIL {c.policy} / {c.family}: {c.name}: {c.message}", file=sys.stderr)
         print(gate.verdict(checks), file=sys.stdout if args.quiet else sys.stderr)
         return 1 if any(c.failed for c in checks) else 0
+    return 0
+
+
+def _write_report(doc: dict[str, Any], path: str, results_path: str, per_policy: int) -> str:
+    """Writes the HTML report of ``doc`` to ``path``; returns the path."""
+    from asv_gym.bench import html
+
+    failures = html.choose_failures(doc, per_policy)
+    html.draw_stills(doc, failures)
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(html.page(doc, failures, results_path))
+    return path
+
+
+def _report(args: argparse.Namespace) -> int:
+    doc = _read_results(args.results, "RESULTS")
+    _suite_of(doc, "RESULTS")
+    out = args.out or os.path.join(os.path.dirname(os.path.abspath(args.results)), "report.html")
+    _writable_folder(os.path.dirname(os.path.abspath(out)), "--out")
+    path = _write_report(doc, out, args.results, args.gallery)
+    print(f"wrote {path}")
     return 0
 
 
@@ -386,6 +413,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     b.add_argument("--json", action="store_true", help="print the results as one JSON object")
     b.add_argument("--out", default=None, help="folder for results.json, results.csv and figures")
+    b.add_argument("--html", action="store_true", help="write the HTML report to --out as report.html")
+    b.add_argument(
+        "--gallery",
+        type=_int_in(0, 1000),
+        default=6,
+        help="failures shown per policy in the HTML report, each rerun for its still (default 6)",
+    )
     g = b.add_argument_group(
         "CI gate",
         "Exit status 0 when every check holds, 1 when one fails (listed on stderr), 2 on a usage error.",
@@ -449,6 +483,22 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--height", type=_int_in(16, 4096), default=480, help="frame height, pixels (default 480)")
     r.add_argument("--view", type=_positive, default=200.0, help="metres across a frame (default 200)")
     r.set_defaults(func=_replay)
+    h = sub.add_parser(
+        "report",
+        help="write the HTML report of a benchmark's results",
+        description=(
+            "Writes one self-contained HTML page from RESULTS (a results.json of `asv-gym benchmark "
+            "--out`): per-rule charts with 95 %% intervals for every policy, the pooled and per-family "
+            "tables, and a gallery of failures, each with a still of its moment (rerun) and the command "
+            "that replays it."
+        ),
+    )
+    h.add_argument("results", metavar="RESULTS", help="a results.json written by asv-gym benchmark --out")
+    h.add_argument("--out", help="the .html to write (default: report.html beside RESULTS)")
+    h.add_argument(
+        "--gallery", type=_int_in(0, 1000), default=6, help="failures shown per policy (default 6)"
+    )
+    h.set_defaults(func=_report)
     return parser
 
 

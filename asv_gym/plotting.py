@@ -8,14 +8,17 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from asv_gym.style import PALETTE, policy_colour
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
     from asv_gym.paper import Report, Run
 
-ASV_COLOUR = "tab:blue"
-TARGET_COLOUR = "tab:red"
-BANK_COLOUR = "saddlebrown"
+ASV_COLOUR = PALETTE["asv"]
+TARGET_COLOUR = PALETTE["stand_on"]
+BANK_COLOUR = PALETTE["bank"]
+OBSTACLE_COLOUR = PALETTE["obstacle"]
 
 
 def draw_run(ax: Axes, run: Run, *, annotate: bool = True) -> None:
@@ -27,9 +30,9 @@ def draw_run(ax: Axes, run: Run, *, annotate: bool = True) -> None:
     for bank in (river.left_bank, river.right_bank):
         ax.plot(bank[:, 0], bank[:, 1], color=BANK_COLOUR, lw=1.5)
     c = river.centreline
-    ax.plot(c[:, 0], c[:, 1], color="grey", lw=0.6, ls="--", label="centreline")
+    ax.plot(c[:, 0], c[:, 1], color=PALETTE["centreline"], lw=0.6, ls="--", label="centreline")
     for x, y, r in world.obstacles:
-        ax.add_patch(Circle((x, y), r, color="black", zorder=3))
+        ax.add_patch(Circle((x, y), r, color=OBSTACLE_COLOUR, zorder=3))
     traj: dict[str, Any] | None = world.trajectory()
     assert traj is not None, "runs are recorded"
     asv = traj["asv"]
@@ -95,7 +98,8 @@ def paper_figures(report: Report, out_dir: str) -> list[str]:
 
 
 def benchmark_figures(results: Any, out_dir: str) -> list[str]:
-    """A bar chart of the safety and COLREGs rates and one sample-trajectory figure per policy."""
+    """A bar chart of the safety rates and rule scores (:data:`asv_gym.bench.html.CHARTS`) per
+    family, and one sample-trajectory figure per policy."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -105,14 +109,16 @@ def benchmark_figures(results: Any, out_dir: str) -> list[str]:
     os.makedirs(out_dir, exist_ok=True)
     policies = list(dict.fromkeys(r.policy for r in results))
     families = list(dict.fromkeys(r.family for r in results))
-    metrics = (
-        ("collision_rate", "collision rate"),
-        ("grounding_rate", "grounding rate"),
-        ("starboard_share", "share evaded to starboard"),
-    )
-    fig, axes = plt.subplots(1, len(metrics), figsize=(5 * len(metrics), 4 + 0.15 * len(families)))
+    from asv_gym.bench.html import CHARTS
+
+    metrics = CHARTS
+    cols = 5
+    rows = (len(metrics) + cols - 1) // cols
+    height = 1.0 + 0.16 * len(families) * max(len(policies), 1) ** 0.5
+    fig, grid = plt.subplots(rows, cols, figsize=(3.6 * cols, height * rows), squeeze=False)
+    panels = list(grid.flat)
     width = 0.8 / max(len(policies), 1)
-    for ax, (key, title) in zip(axes, metrics, strict=True):
+    for ax, (key, title) in zip(panels, metrics, strict=False):
         for k, policy in enumerate(policies):
             vals: list[float] = []
             errs: list[list[float]] = [[], []]
@@ -124,11 +130,15 @@ def benchmark_figures(results: Any, out_dir: str) -> list[str]:
                 errs[0].append(max(0.0, value - (v.lo if v is not None and v.lo is not None else value)))
                 errs[1].append(max(0.0, (v.hi if v is not None and v.hi is not None else value) - value))
             ys = np.arange(len(families)) + k * width
-            ax.barh(ys, vals, width, xerr=errs, label=policy, capsize=2)
-        ax.set_yticks(np.arange(len(families)) + width * (len(policies) - 1) / 2, families, fontsize=8)
+            ax.barh(ys, vals, width, xerr=errs, label=policy, capsize=2, color=policy_colour(k))
+        ax.set_yticks(np.arange(len(families)) + width * (len(policies) - 1) / 2, families, fontsize=7)
+        if panels.index(ax) % cols:
+            ax.set_yticklabels([])
         ax.set_xlim(0, 1)
         ax.set_title(title, fontsize=10)
-    axes[0].legend(fontsize=8, loc="lower right")
+    for ax in panels[len(metrics) :]:
+        ax.set_axis_off()
+    panels[0].legend(fontsize=7, loc="lower right")
     fig.tight_layout()
     paths = [os.path.join(out_dir, "rates.png")]
     fig.savefig(paths[0], dpi=110)
@@ -146,7 +156,7 @@ def benchmark_figures(results: Any, out_dir: str) -> list[str]:
             ax.plot(s.left[:, 0], s.left[:, 1], color=BANK_COLOUR, lw=1)
             ax.plot(s.right[:, 0], s.right[:, 1], color=BANK_COLOUR, lw=1)
             for x, y, rad in s.obstacles:
-                ax.add_patch(Circle((x, y), rad, color="black"))
+                ax.add_patch(Circle((x, y), rad, color=OBSTACLE_COLOUR))
             ax.plot(s.trail[:, 0], s.trail[:, 1], color=ASV_COLOUR, lw=1.2)
             pad = 60.0
             ax.set_xlim(s.trail[:, 0].min() - pad, s.trail[:, 0].max() + pad)
