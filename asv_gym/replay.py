@@ -71,7 +71,8 @@ def watch(
     """Reruns ``family`` of ``suite`` under ``policy`` as the benchmark ran it (``episodes`` and
     ``max_steps`` as there) and watches the episodes seeded ``seeds``: the frames of each step
     inside its window (``windows[seed]``: from, to in s; ``None`` or absent: no frames) and its
-    still, the frame of the step nearest ``stills[seed]`` s (absent: none). Raises
+    still, the frame of the first step at or after ``stills[seed]`` s, or of its last (absent:
+    none). Raises
     ``ValueError`` for a seed that is not one of the family's episodes."""
     all_seeds = suite.seeds(family, episodes)
     index = {s: i for i, s in enumerate(all_seeds)}
@@ -92,11 +93,13 @@ def watch(
     def look(i: int, w: Watched, step: int, last: bool) -> None:
         t = step * dt
         window = windows.get(w.seed)
-        if window is not None and window[0] - dt / 2 <= t <= window[1] + dt / 2:
+        # A step is shown when its control period, up to its time t, reaches into the window.
+        if window is not None and window[0] - 1e-6 <= t and t - dt < window[1] - 1e-6:
             w.steps.append(step)
             w.frames.append(venv.frame(i))
         at = stills.get(w.seed)
-        if at is not None and w.still is None and (abs(t - at) <= dt / 2 or last):
+        # The still: the first step at or after the moment (a collision ends its step's period).
+        if at is not None and w.still is None and (t >= at - 1e-6 or last):
             w.still = venv.frame(i)
 
     for i, w in live.items():

@@ -5,6 +5,7 @@ moment's frame, and bad requests get one clear error."""
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -63,12 +64,14 @@ def test_the_video_holds_the_window_and_the_still_the_moment(results: Path, tmp_
         [seed],
         episodes=EPISODES,
         stills={seed: moment},
-        windows={seed: (moment, moment)},
+        windows={seed: (moment - 3, moment + 3)},
     )[seed]
-    assert watched.still is not None and len(watched.frames) == 1
+    assert watched.still is not None
     with Image.open(still) as png:
         np.testing.assert_array_equal(np.asarray(png.convert("RGB")), watched.still)
-    np.testing.assert_array_equal(watched.frames[0], watched.still)
+    # The still is the frame of the step that holds the moment: the episode's last.
+    assert watched.steps[-1] == failure["steps"] == math.ceil(moment - 1e-6)
+    np.testing.assert_array_equal(watched.frames[-1], watched.still)
     assert watched.metrics["end_reason"] == failure["end_reason"]
     assert watched.metrics["steps"] == failure["steps"]
 

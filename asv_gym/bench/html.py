@@ -215,6 +215,7 @@ svg .title{font-weight:600} svg .grid{stroke:#ddd} svg .tick{text-anchor:middle;
 svg .name{text-anchor:end} svg .none{fill:#999;font-style:italic}
 .gallery{display:flex;flex-wrap:wrap;gap:14px} figure.failure{margin:0;width:480px;font-size:.8em}
 figure.failure img{width:480px;border:1px solid #ccc} pre{white-space:pre-wrap;background:#f3f3f3;padding:3px}
+summary{cursor:pointer;margin-bottom:.5em}
 .legend span{display:inline-block;width:.9em;height:.9em;margin:0 .3em 0 1em;vertical-align:middle}
 """
 
@@ -243,10 +244,12 @@ def page(doc: dict[str, Any], failures: Sequence[Failure], results_path: str = "
 <div class="charts">{charts}</div>
 <h2 id="pooled">Pooled</h2>
 {_table(pooled, COLUMNS, family=False)}
-<h2 id="families">Per family</h2>
-{_table(doc["results"], family_columns, family=True)}
 <h2 id="gallery">Failures</h2>
 <p class="legend">In each still:{legend}</p>
 {_gallery(failures, results_path)}
+<h2 id="families">Per family</h2>
+<details><summary>{len(doc["results"])} rows: every policy on every family</summary>
+{_table(doc["results"], family_columns, family=True)}
+</details>
 </body></html>
 """
