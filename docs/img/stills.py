@@ -23,7 +23,12 @@ def main() -> None:
         first = replay.watch(policies.make_policy("colreg-apf"), suite, family, [seed])[seed]
         at = replay.moment(first.metrics)
         seen = replay.watch(
-            policies.make_policy("colreg-apf"), suite, family, [seed], stills={seed: at}, render_size=(640, 480)
+            policies.make_policy("colreg-apf"),
+            suite,
+            family,
+            [seed],
+            stills={seed: at},
+            render_size=(640, 480),
         )[seed]
         assert seen.still is not None
         replay.write_still(seen.still, str(here / f"still-{name}.png"))
