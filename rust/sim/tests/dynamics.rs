@@ -46,7 +46,11 @@ fn nomoto_yaw_rate_step_response() {
 
 #[test]
 fn straight_line_at_constant_speed_in_still_water() {
-    for model in [Model::Nomoto(Nomoto::default()), Model::Otter(Otter::default())] {
+    // The Otter's shafts turning as 2.5 m/s needs (held: `rk4` integrates the hull alone).
+    for model in [
+        Model::Nomoto(Nomoto::default()),
+        Model::Otter(Otter::default().cruising(2.5)),
+    ] {
         let psi = 0.7f64;
         let s0 = VesselState {
             x: 3.0,
@@ -89,27 +93,55 @@ fn drift_equals_current_with_zero_surge() {
 }
 
 #[test]
-fn otter_steady_turn_matches_analytic_steady_state() {
-    let m = Otter::default();
-    let (speed, delta) = (2.0, 0.12);
-    let s0 = VesselState {
-        u: speed,
+fn the_otter_saturates_its_propellers_and_loses_speed_in_a_hard_turn() {
+    // Near its top speed (3.09 m/s flat out), a turn at the 10°/s limit asks for more thrust
+    // than the outer propeller has: the yaw rate is held and the surge gives.
+    let mut otter = Otter::default().cruising(3.0);
+    let mut s = VesselState {
+        u: 3.0,
         ..Default::default()
     };
-    let states = integrate(&m, s0, ControlInput { delta, surge: speed }, Vec2::ZERO, 0.05, 1200);
-    let last = states.last().unwrap();
-    let (u, v, r) = m.steady_turn(speed, delta);
-    assert!((last.r - r).abs() < 1e-9, "r {} vs {r}", last.r);
-    assert!((last.v - v).abs() < 1e-6, "v {} vs {v}", last.v);
-    assert!((last.u - u).abs() < 1e-6, "u {} vs {u}", last.u);
-    // The turn makes the hull slip outwards: sway opposes the turn direction.
-    assert!(v < 0.0 && r > 0.0);
+    let input = ControlInput {
+        delta: 10f64.to_radians(),
+        surge: 3.0,
+    };
+    for _ in 0..600 {
+        s = otter.advance(&s, &input, Vec2::ZERO, 0.1);
+    }
+    let full = otter.propellers.n_max;
+    // The port shaft: the Munk moment of the slipping hull helps the turn, so the thrust
+    // difference needed is small, and the surge asks for all of it.
+    assert!(
+        otter.revs.iter().any(|n| (n - full).abs() < 1e-6 * full),
+        "a shaft at its limit: {:?}",
+        otter.revs
+    );
+    assert!(s.u < 2.9, "speed lost in the turn: {}", s.u);
+    assert!(
+        (s.r - input.delta).abs() < 0.01 * input.delta,
+        "the yaw rate held: {}",
+        s.r.to_degrees()
+    );
+    // Turning to port, the hull slips to starboard.
+    assert!(s.v < 0.0);
+    // Straight on again, it recovers its speed.
+    let straight = ControlInput { delta: 0.0, surge: 3.0 };
+    for _ in 0..600 {
+        s = otter.advance(&s, &straight, Vec2::ZERO, 0.1);
+    }
+    assert!((s.u - 3.0).abs() < 1e-3, "{}", s.u);
 }
 
 #[test]
 fn yaw_rate_stays_within_the_limit_under_the_autopilot() {
     use asv_sim::vessel::Vessel;
-    for model in [Model::Nomoto(Nomoto::default()), Model::Otter(Otter::default())] {
+    // The autopilot's demand is held to 10°/s; the Nomoto model follows it without overshoot,
+    // the Otter, whose shafts lag and whose sway pulls at its yaw, by up to 10 % more (7 %
+    // measured).
+    for (model, over) in [
+        (Model::Nomoto(Nomoto::default()), 1e-12),
+        (Model::Otter(Otter::default()), 0.1),
+    ] {
         let mut v = Vessel::new(model, Vec2::ZERO, 0.0, 2.5, 2.0).unwrap();
         v.heading_command = 3.0;
         let mut peak = 0.0f64;
@@ -117,7 +149,11 @@ fn yaw_rate_stays_within_the_limit_under_the_autopilot() {
             v.step(0.1, Vec2::ZERO);
             peak = peak.max(v.state.r.abs());
         }
-        assert!(peak <= 10f64.to_radians() + 1e-12, "{model:?}: {}", peak.to_degrees());
+        assert!(
+            peak <= 10f64.to_radians() * (1.0 + over),
+            "{model:?}: {}",
+            peak.to_degrees()
+        );
         assert!(
             (v.state.psi - 3.0).abs() < 1e-3,
             "{model:?} settles on the command: {}",

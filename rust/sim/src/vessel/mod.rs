@@ -15,7 +15,7 @@ mod nomoto;
 mod otter;
 
 pub use nomoto::Nomoto;
-pub use otter::Otter;
+pub use otter::{Otter, OtterParams};
 
 use crate::error::{Error, Result};
 use crate::geom::{Vec2, deg, wrap_angle};
@@ -322,6 +322,11 @@ impl Vessel {
                 "must be finite",
             ));
         }
+        let model = match model {
+            // Already moving: its shafts turn as that speed needs.
+            Model::Otter(o) => Model::Otter(o.cruising(speed)),
+            other => other,
+        };
         Ok(Vessel {
             model,
             state: VesselState {
@@ -352,13 +357,14 @@ impl Vessel {
     }
 
     /// Advances one physics step of `dt` seconds in water moving at `current`, the autopilot's
-    /// demand held over it: the Nomoto model in closed form ([`Nomoto::advance`]), the Otter by RK4.
+    /// demand held over it: the Nomoto model in closed form ([`Nomoto::advance`]), the Otter by RK4
+    /// with its shaft speeds ([`Otter::advance`]).
     pub fn step(&mut self, dt: f64, current: Vec2) {
         let delta = self
             .autopilot
             .demand(&self.state, self.heading_command, self.model.max_yaw_rate());
         let bearing = self.bearing();
-        (self.state, self.bearing) = match &self.model {
+        (self.state, self.bearing) = match &mut self.model {
             Model::Nomoto(m) => {
                 let (step, t, _) = self.decay;
                 if step.to_bits() != dt.to_bits() || t.to_bits() != m.time_constant.to_bits() {
@@ -371,8 +377,7 @@ impl Vessel {
                     delta,
                     surge: self.speed,
                 };
-                let velocity = self.state.ground_velocity_on(bearing, current);
-                let next = rk4_from(m, &self.state, &input, current, dt, velocity);
+                let next = m.advance(&self.state, &input, current, dt);
                 (next, Bearing::of(next.psi))
             }
         };
