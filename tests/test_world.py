@@ -123,9 +123,10 @@ def test_names_are_listed() -> None:
     }
 
 
-def test_otter_model_runs_the_paper_scenario() -> None:
+@pytest.mark.parametrize("model", ["nomoto2", "otter"])
+def test_every_vessel_model_runs_the_paper_scenario(model: str) -> None:
     spec = load_scenario("paper-overtaking")
-    spec["asv"]["model"] = "otter"
+    spec["asv"]["model"] = model
     world = World(spec)
     assert world.run("colreg-apf") == "target-collision"
     assert all(e["evaded_to"] == "starboard" for e in world.encounters())

@@ -18,7 +18,11 @@ fn main() {
     let slice = args.get(1).copied().unwrap_or(0.5);
     let repeats = args.get(2).copied().unwrap_or(7.0) as usize;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
-    let kinds = [("nomoto", ModelKind::Nomoto), ("otter", ModelKind::Otter)];
+    let kinds = [
+        ("nomoto", ModelKind::Nomoto),
+        ("nomoto2", ModelKind::Nomoto2),
+        ("otter", ModelKind::Otter),
+    ];
     let mut runs: Vec<_> = kinds
         .iter()
         .map(|(_, kind)| {

@@ -1,7 +1,7 @@
 //! Vessel dynamics against closed forms.
 
 use asv_sim::geom::Vec2;
-use asv_sim::vessel::{Bearing, ControlInput, Model, Nomoto, Otter, VesselModel, VesselState, rk4};
+use asv_sim::vessel::{Bearing, ControlInput, Model, Nomoto, Nomoto2, Otter, VesselModel, VesselState, rk4};
 
 fn integrate<M: VesselModel>(
     m: &M,
@@ -78,7 +78,11 @@ fn straight_line_at_constant_speed_in_still_water() {
 #[test]
 fn drift_equals_current_with_zero_surge() {
     let current = Vec2::new(0.4, -0.3);
-    for model in [Model::Nomoto(Nomoto::default()), Model::Otter(Otter::default())] {
+    for model in [
+        Model::Nomoto(Nomoto::default()),
+        Model::Nomoto2(Nomoto2::default()),
+        Model::Otter(Otter::default()),
+    ] {
         let s0 = VesselState {
             x: 10.0,
             y: 20.0,
@@ -135,11 +139,12 @@ fn the_otter_saturates_its_propellers_and_loses_speed_in_a_hard_turn() {
 #[test]
 fn yaw_rate_stays_within_the_limit_under_the_autopilot() {
     use asv_sim::vessel::Vessel;
-    // The autopilot's demand is held to 10°/s; the Nomoto model follows it without overshoot,
-    // the Otter, whose shafts lag and whose sway pulls at its yaw, by up to 10 % more (7 %
-    // measured).
+    // The autopilot's demand is held to 10°/s; the first-order Nomoto model follows it without
+    // overshoot, the second-order one (the Otter's underdamped yaw) and the Otter, whose shafts
+    // lag and whose sway pulls at its yaw, by up to 10 % more.
     for (model, over) in [
         (Model::Nomoto(Nomoto::default()), 1e-12),
+        (Model::Nomoto2(Nomoto2::default()), 0.1),
         (Model::Otter(Otter::default()), 0.1),
     ] {
         let mut v = Vessel::new(model, Vec2::ZERO, 0.0, 2.5, 2.0).unwrap();

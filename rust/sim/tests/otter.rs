@@ -266,3 +266,55 @@ fn the_first_order_nomoto_model_is_the_otter_s_yaw_response_identified_by_a_step
         );
     }
 }
+
+/// The Otter's yaw-rate response to a demand step at `speed`, every `dt` for `seconds`.
+fn otter_step(speed: f64, delta: f64, dt: f64, seconds: f64) -> Vec<f64> {
+    use asv_sim::vessel::ControlInput;
+    let mut otter = Otter::default().cruising(speed);
+    let mut s = VesselState {
+        u: speed,
+        ..VesselState::default()
+    };
+    let input = ControlInput { delta, surge: speed };
+    let mut out = vec![0.0];
+    for _ in 0..(seconds / dt).round() as usize {
+        s = otter.advance(&s, &input, Vec2::ZERO, dt);
+        out.push(s.r);
+    }
+    out
+}
+
+#[test]
+fn the_second_order_nomoto_model_follows_the_otter_s_yaw_closer_than_the_first() {
+    use asv_sim::vessel::{Bearing, Nomoto, Nomoto2};
+    let n2 = Nomoto2::default();
+    let (w, zeta) = n2.frequency_and_damping();
+    println!(
+        "identified at 2.5 m/s: K = {:.4}, T1 T2 = {:.3} s², T1 + T2 = {:.3} s, T3 = {:.3} s \
+         (natural frequency {w:.3} rad/s, damping ratio {zeta:.3})",
+        n2.gain, n2.t1_t2, n2.t1_plus_t2, n2.t3
+    );
+    // The yaw-rate loop holds the gain at 1; the sway leaves a well-damped complex pair.
+    assert!((n2.gain - 1.0).abs() < 1e-6 && (0.5..1.0).contains(&zeta), "{n2:?}");
+    let (dt, delta) = (0.1, 5f64.to_radians());
+    let otter = otter_step(2.5, delta, dt, 10.0);
+    // Each Nomoto model under the same held demand, stepped as the environment steps it.
+    let n1 = Nomoto::default();
+    let (mut s1, mut s2, mut m2) = (VesselState::default(), VesselState::default(), n2);
+    let (mut b1, mut b2) = (Bearing::of(0.0), Bearing::of(0.0));
+    let (mut e1, mut e2) = (0.0, 0.0);
+    for r in &otter[1..] {
+        (s1, b1) = n1.advance(&s1, b1, delta, Vec2::ZERO, dt, n1.half_decay(dt));
+        (s2, b2) = m2.advance(&s2, b2, delta, Vec2::ZERO, dt);
+        e1 += (s1.r - r).powi(2);
+        e2 += (s2.r - r).powi(2);
+    }
+    let n = (otter.len() - 1) as f64;
+    let (e1, e2) = ((e1 / n).sqrt() / delta, (e2 / n).sqrt() / delta);
+    println!("RMS yaw-rate error over 10 s, in units of the step: first order {e1:.4}, second order {e2:.4}");
+    // Measured: 0.121 and 0.069 (the shafts' 0.1 s lag, left out of the identification, is most
+    // of what remains).
+    assert!(e2 < 0.7 * e1 && e2 < 0.1, "{e2} vs {e1}");
+    // Both settle at the demand, as the Otter does.
+    assert!((s2.r - delta).abs() < 1e-3 * delta && (s1.r - delta).abs() < 1e-3 * delta);
+}

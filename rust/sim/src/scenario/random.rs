@@ -93,7 +93,7 @@ pub struct RandomParams {
     pub starboard_gap: Option<[f64; 2]>,
     /// ASV speed, m/s.
     pub asv_speed: f64,
-    /// ASV dynamics model.
+    /// ASV dynamics model: `nomoto`, `nomoto2` or `otter` (docs/vessels.md).
     pub asv_model: ModelKind,
     /// Station where the ASV starts, m.
     pub asv_station: f64,

@@ -73,7 +73,7 @@ pub struct AsvSpec {
     pub speed: f64,
     /// Hull radius for collisions, m.
     pub radius: f64,
-    /// Dynamics model.
+    /// Dynamics model: `nomoto`, `nomoto2` or `otter` (docs/vessels.md).
     pub model: ModelKind,
     /// Lane the expert planners keep, m from the centreline, positive to port.
     pub lane_offset: f64,

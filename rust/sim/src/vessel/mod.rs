@@ -12,9 +12,11 @@
 //! time constant of about 1 s, so one autopilot tuning serves both.
 
 mod nomoto;
+mod nomoto2;
 mod otter;
 
 pub use nomoto::Nomoto;
+pub use nomoto2::Nomoto2;
 pub use otter::{Otter, OtterParams};
 
 use crate::error::{Error, Result};
@@ -181,7 +183,9 @@ pub trait VesselModel {
 pub enum ModelKind {
     /// First-order Nomoto yaw with constant surge speed.
     Nomoto,
-    /// 3-DOF surge–sway–yaw model of an Otter-class ASV.
+    /// Second-order Nomoto yaw with constant surge speed, identified from the Otter.
+    Nomoto2,
+    /// Fossen's Otter in the horizontal plane, with its propellers.
     Otter,
 }
 
@@ -189,6 +193,7 @@ pub enum ModelKind {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Model {
     Nomoto(Nomoto),
+    Nomoto2(Nomoto2),
     Otter(Otter),
 }
 
@@ -197,6 +202,7 @@ impl Model {
     pub fn of_kind(kind: ModelKind) -> Model {
         match kind {
             ModelKind::Nomoto => Model::Nomoto(Nomoto::default()),
+            ModelKind::Nomoto2 => Model::Nomoto2(Nomoto2::default()),
             ModelKind::Otter => Model::Otter(Otter::default()),
         }
     }
@@ -206,12 +212,14 @@ impl VesselModel for Model {
     fn accelerations(&self, state: &VesselState, input: &ControlInput) -> [f64; 3] {
         match self {
             Model::Nomoto(m) => m.accelerations(state, input),
+            Model::Nomoto2(m) => m.accelerations(state, input),
             Model::Otter(m) => m.accelerations(state, input),
         }
     }
     fn max_yaw_rate(&self) -> f64 {
         match self {
             Model::Nomoto(m) => m.max_yaw_rate(),
+            Model::Nomoto2(m) => m.max_yaw_rate(),
             Model::Otter(m) => m.max_yaw_rate(),
         }
     }
@@ -372,6 +380,7 @@ impl Vessel {
                 }
                 m.advance(&self.state, bearing, delta, current, dt, self.decay.2)
             }
+            Model::Nomoto2(m) => m.advance(&self.state, bearing, delta, current, dt),
             Model::Otter(m) => {
                 let input = ControlInput {
                     delta,

@@ -10,6 +10,26 @@
 use super::{Bearing, ControlInput, VesselModel, VesselState, default_max_yaw_rate};
 use crate::geom::Vec2;
 
+/// The state after a physics step of `dt` s at constant surge and sway, in water moving at
+/// `current`, whose headings at the start, the middle and the end are `bearings`: the position
+/// by Simpson's rule on them, the heading the end's, the yaw rate `r`.
+#[inline]
+pub(super) fn simpson(state: &VesselState, bearings: [Bearing; 3], current: Vec2, dt: f64, r: f64) -> VesselState {
+    let [start, half, end] = bearings;
+    let (u, v) = (state.u, state.v);
+    let cos = start.cos() + 4.0 * half.cos() + end.cos();
+    let sin = start.sin() + 4.0 * half.sin() + end.sin();
+    let w = dt * (1.0 / 6.0);
+    VesselState {
+        x: state.x + (dt * current.x + w * (u * cos - v * sin)),
+        y: state.y + (dt * current.y + w * (u * sin + v * cos)),
+        psi: end.psi(),
+        u,
+        v,
+        r,
+    }
+}
+
 /// Nomoto parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Nomoto {
@@ -70,18 +90,13 @@ impl Nomoto {
         // With m = E(dt/2) − 1, 1 − E(dt/2) = −m and 1 − E(dt) = −m (2 + m) keep their digits.
         let half = bearing.turned(0.5 * a * dt - d * t * m);
         let end = bearing.turned(a * dt - d * t * m * (2.0 + m));
-        let (u, v) = (state.u, state.v);
-        let cos = bearing.cos() + 4.0 * half.cos() + end.cos();
-        let sin = bearing.sin() + 4.0 * half.sin() + end.sin();
-        let w = dt * (1.0 / 6.0);
-        let next = VesselState {
-            x: state.x + (dt * current.x + w * (u * cos - v * sin)),
-            y: state.y + (dt * current.y + w * (u * sin + v * cos)),
-            psi: end.psi(),
-            u,
-            v,
-            r: a + d * ((1.0 + m) * (1.0 + m)),
-        };
+        let next = simpson(
+            state,
+            [bearing, half, end],
+            current,
+            dt,
+            a + d * ((1.0 + m) * (1.0 + m)),
+        );
         (next, end)
     }
 }
