@@ -252,8 +252,53 @@ def _report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _is_int(v: Any, lo: int) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool) and v >= lo
+
+
+def _check_rerunnable(doc: dict[str, Any], suite: Any, flag: str) -> None:
+    """Raises a usage error naming the field unless ``doc``'s run settings and failure lists
+    have the shapes ``asv-gym benchmark --out`` writes and its families are ``suite``'s."""
+
+    def bad(field: str, value: Any, want: str) -> UsageError:
+        return UsageError(f"argument {flag}: invalid `{field}` = {value!r}: {want}")
+
+    run = doc.get("run", {})
+    if not isinstance(run, dict):
+        raise bad("run", run, "expected an object of the run's settings")
+    if run.get("episodes") is not None and not _is_int(run["episodes"], 1):
+        raise bad("run.episodes", run["episodes"], "expected a positive integer or null")
+    for key, lo in (("max_steps", 1), ("seed", 0)):
+        if key in run and not _is_int(run[key], lo):
+            raise bad(f"run.{key}", run[key], f"expected an integer of at least {lo}")
+    names = {f.name for f in suite.families}
+    for k, row in enumerate(doc["results"]):
+        if row["family"] not in names:
+            raise bad(f"results[{k}].family", row["family"], f"not a family of {suite.id}")
+        failures = row.get("failures", [])
+        if not isinstance(failures, list):
+            raise bad(f"results[{k}].failures", failures, "expected a list")
+        for j, f in enumerate(failures):
+            where = f"results[{k}].failures[{j}]"
+            if not isinstance(f, dict):
+                raise bad(where, f, "expected an object")
+            checks = (
+                ("seed", _is_int(f.get("seed"), 0), "an integer of at least 0"),
+                ("steps", _is_int(f.get("steps"), 0), "an integer of at least 0"),
+                ("moment_s", isinstance(f.get("moment_s"), int | float) and math.isfinite(f["moment_s"]),
+                 "a finite number of seconds"),
+                ("end_reason", isinstance(f.get("end_reason"), str), "a string"),
+                ("what", isinstance(f.get("what"), list) and all(isinstance(w, str) for w in f["what"]),
+                 "a list of strings"),
+            )  # fmt: skip
+            for key, ok, want in checks:
+                if not ok:
+                    raise bad(f"{where}.{key}", f.get(key), f"expected {want}")
+
+
 def _suite_of(doc: dict[str, Any], flag: str) -> Any:
-    """The suite a results document ran, checked to be the version this asv-gym has."""
+    """The suite a results document ran, checked to be the version this asv-gym has, and the
+    document checked to rerun there."""
     from asv_gym import suites
 
     try:
@@ -272,6 +317,7 @@ def _suite_of(doc: dict[str, Any], flag: str) -> Any:
             "episodes rerun the same, but may be judged otherwise",
             file=sys.stderr,
         )
+    _check_rerunnable(doc, suite, flag)
     return suite
 
 

@@ -75,6 +75,8 @@ def watch(
     none). Raises
     ``ValueError`` for a seed that is not one of the family's episodes."""
     all_seeds = suite.seeds(family, episodes)
+    if not all_seeds:
+        raise ValueError(f"invalid `episodes` = {episodes!r}: {suite.id}/{family.name} would run none")
     index = {s: i for i, s in enumerate(all_seeds)}
     for s in seeds:
         if s not in index:
@@ -102,9 +104,8 @@ def watch(
         if at is not None and w.still is None and (t >= at - 1e-6 or last):
             w.still = venv.frame(i)
 
-    for i, w in live.items():
-        look(i, w, 0, False)
-    for step, ended in enumerate(family_steps(policy, venv, all_seeds, family), start=1):
+    # Step 0 is the family just reset; each later one, the state after that control step.
+    for step, ended in enumerate(family_steps(policy, venv, all_seeds, family)):
         finished = set(int(i) for i in ended)
         for i, w in list(live.items()):
             look(i, w, step, i in finished)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import base64
 import html
 import io
+import shlex
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -79,14 +80,18 @@ def choose_failures(doc: dict[str, Any], per_policy: int) -> list[Failure]:
             return next((k for k, w in enumerate(SEVERITY) if w in f.what), len(SEVERITY))
 
         mine.sort(key=rank)
+        # Round by round, the worst failure left of each family; the rank within a family is
+        # its order in `mine`.
+        by_family: dict[str, list[Failure]] = {}
+        for f in mine:
+            by_family.setdefault(f.family, []).append(f)
         picked: list[Failure] = []
-        seen: dict[str, int] = {}
         for round_ in range(per_policy):
-            for f in mine:
-                if len(picked) < per_policy and f not in picked and seen.get(f.family, 0) == round_:
-                    picked.append(f)
-                    seen[f.family] = round_ + 1
-        chosen.extend(sorted(picked, key=rank))
+            taken = [fs[round_] for fs in by_family.values() if round_ < len(fs)]
+            if not taken:
+                break
+            picked += sorted(taken, key=rank)
+        chosen.extend(sorted(picked[:per_policy], key=rank))
     return chosen
 
 
@@ -150,11 +155,11 @@ def _chart(key: str, title: str, rows: Sequence[dict[str, Any]], colours: dict[s
         y = 24 + line * k + line / 2
         name = row["policy"]
         parts.append(f'<text x="{left - 6}" y="{y + 4:.1f}" class="name">{html.escape(_short(name))}</text>')
-        v = row.get(key) or {}
-        if v.get("value") is None:
+        v = row.get(key)
+        if not isinstance(v, dict) or v.get("value") is None:
             parts.append(f'<text x="{left + 4}" y="{y + 4:.1f}" class="none">no encounter judged</text>')
             continue
-        colour = colours[name]
+        colour = colours.get(name, "#777777")
         if v.get("lo") is not None and v.get("hi") is not None:
             parts.append(f'<line x1="{x(v["lo"]):.1f}" y1="{y:.1f}" x2="{x(v["hi"]):.1f}" y2="{y:.1f}" '
                          f'stroke="{colour}" stroke-width="3"/>')  # fmt: skip
@@ -178,7 +183,7 @@ def _table(rows: Sequence[dict[str, Any]], columns: Sequence[tuple[str, str, str
     for r in rows:
         cells = f"<td>{html.escape(r['policy'])}</td>"
         cells += f"<td>{html.escape(r['family'])}</td>" if family else ""
-        cells += f"<td>{r.get('episodes', '')}</td>"
+        cells += f"<td>{html.escape(str(r.get('episodes', '')))}</td>"
         cells += "".join(f"<td>{_cell(r.get(key), spec)}</td>" for key, _, spec in columns)
         body.append(f"<tr>{cells}</tr>")
     return f"<table>{head}{''.join(body)}</table>"
@@ -195,7 +200,8 @@ def _gallery(failures: Sequence[Failure], results_path: str) -> str:
             if f.still is not None
             else "<p>(no still)</p>"
         )
-        command = f"asv-gym replay {results_path} --policy {f.policy} --family {f.family} --seed {f.seed}"
+        args = [results_path, "--policy", f.policy, "--family", f.family, "--seed", str(f.seed)]
+        command = "asv-gym replay " + " ".join(shlex.quote(a) for a in args)
         cards.append(
             f'<figure class="failure">{img}<figcaption><b>{html.escape(", ".join(f.what))}</b><br>'
             f"{html.escape(f.policy)} · {html.escape(f.family)} · seed {f.seed} · "
@@ -237,9 +243,9 @@ def page(doc: dict[str, Any], failures: Sequence[Failure], results_path: str = "
 <html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
 <style>{STYLE}</style></head><body>
 <h1>{html.escape(title)}</h1>
-<p>Rule verdicts version {doc.get("verdicts_version", 1)}; {len(policies)} policies; step limit
-{run.get("max_steps", "–")}; 95 % intervals clustered by river. Families pooled apart from
-<code>tight</code>.</p>
+<p>Rule verdicts version {html.escape(str(doc.get("verdicts_version", 1)))}; {len(policies)} policies;
+step limit {html.escape(str(run.get("max_steps", "–")))}; 95 % intervals clustered by river.
+Families pooled apart from <code>tight</code>.</p>
 <h2 id="rules">Scores, pooled over the families</h2>
 <div class="charts">{charts}</div>
 <h2 id="pooled">Pooled</h2>

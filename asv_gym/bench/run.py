@@ -28,12 +28,14 @@ def family_steps(
     policy: Policy, venv: RiverVectorEnv, seeds: Sequence[int], family: Family
 ) -> Iterator[np.ndarray]:
     """Steps ``venv`` under ``policy`` from the episodes seeded ``seeds`` until each environment's
-    first episode has ended; after each step, yields the environments whose first episode ended
-    on it. The benchmark and its replays (:mod:`asv_gym.replay`) both step a family this way, so
-    a replay sees the policy act on the same batches, bit for bit."""
+    first episode has ended. Yields once after the reset (nothing has ended: an empty array),
+    then after each step the environments whose first episode ended on it. The benchmark and its
+    replays (:mod:`asv_gym.replay`) both step a family this way, so a replay sees the policy act
+    on the same batches, bit for bit."""
     policy.start(family.name)
     obs, _ = venv.reset(seed=list(seeds))
     done = np.zeros(len(seeds), dtype=np.bool_)
+    yield np.flatnonzero(done)
     while not done.all():
         obs, _, terminated, truncated, _ = venv.step(policy.act(obs, venv))
         ended = np.flatnonzero((terminated | truncated) & ~done)

@@ -231,3 +231,67 @@ fn a_bearing_turned_in_small_steps_keeps_to_its_heading() {
     assert_eq!(b.at(0.3), b);
     assert_eq!(b.at(0.7), Bearing::of(0.7), "a stale bearing is computed afresh");
 }
+
+#[test]
+fn the_otter_allocation_gives_what_is_asked_within_the_limits_and_the_moment_first() {
+    let p = Otter::default().propellers;
+    let (most, least) = (p.thrust(p.n_max), p.thrust(p.n_min));
+    for i in -40..=40 {
+        for j in -40..=40 {
+            let (x, n) = (i as f64 * 8.0, j as f64 * 3.0);
+            let revs = p.allocate(x, n);
+            assert!(
+                revs.iter().all(|r| (p.n_min..=p.n_max).contains(r)),
+                "({x}, {n}): {revs:?}"
+            );
+            let (gx, gn) = p.force(revs);
+            // What both shafts can give, ahead and astern: exactly that.
+            let (tp, ts) = (0.5 * (x - n / p.arm), 0.5 * (x + n / p.arm));
+            if (least..=most).contains(&tp) && (least..=most).contains(&ts) {
+                assert!(
+                    (gx - x).abs() < 1e-9 && (gn - n).abs() < 1e-9,
+                    "({x}, {n}) gave ({gx}, {gn})"
+                );
+            } else if n.abs() / p.arm <= most - least {
+                assert!((gn - n).abs() < 1e-9, "the moment kept: ({x}, {n}) gave ({gx}, {gn})");
+            } else {
+                assert!(
+                    (gn.abs() - p.arm * (most - least)).abs() < 1e-9 && gn * n > 0.0,
+                    "({x}, {n}): {gn}"
+                );
+            }
+        }
+    }
+    // Past any limit, and not a number: still within the limits, no panic.
+    for (x, n) in [(1e9, 1e9), (-1e9, 93.0), (0.0, 100.0), (f64::NAN, 1.0), (1.0, f64::NAN)] {
+        let revs = p.allocate(x, n);
+        assert!(
+            revs.iter().all(|r| (p.n_min..=p.n_max).contains(r)),
+            "({x}, {n}): {revs:?}"
+        );
+    }
+}
+
+#[test]
+fn the_otter_holds_its_yaw_rate_at_low_speed_with_a_shaft_astern() {
+    // At rest a turn needs one shaft astern: the allocation inverts its astern curve.
+    for speed in [0.0, 0.3, 0.5] {
+        let mut otter = Otter::default().cruising(speed);
+        let mut s = VesselState {
+            u: speed,
+            ..Default::default()
+        };
+        let input = ControlInput {
+            delta: 10f64.to_radians(),
+            surge: speed,
+        };
+        for _ in 0..600 {
+            s = otter.advance(&s, &input, Vec2::ZERO, 0.1);
+        }
+        assert!(
+            (s.r - input.delta).abs() < 0.02 * input.delta,
+            "{speed} m/s: {}°/s",
+            s.r.to_degrees()
+        );
+    }
+}

@@ -141,9 +141,11 @@ impl Otter {
         ]
     }
 
-    /// One RK4 step of `dt` seconds with the shaft-speed `commands` held, in water moving at
-    /// `current`; the shaft speeds are part of the state integrated.
+    /// One RK4 step of `dt` seconds with the shaft-speed `commands` (held to the limits) held,
+    /// in water moving at `current`; the shaft speeds are part of the state integrated.
     pub fn advance_revs(&mut self, state: &VesselState, commands: [f64; 2], current: Vec2, dt: f64) -> VesselState {
+        let p = &self.propellers;
+        let commands = commands.map(|n| n.max(p.n_min).min(p.n_max));
         let x0: Full = [
             state.x,
             state.y,

@@ -55,20 +55,28 @@ impl Propellers {
     }
 
     /// The shaft speeds `[port, starboard]` that give surge force `x` and yaw moment `n`:
-    /// `otter.py`'s allocation (each thrust `k n|n|` solved with the ahead coefficient) with the
-    /// yaw moment first where a shaft would pass its limit: the thrust they share is moved until
-    /// both fit, keeping their difference (so a hard turn costs speed, not the turn), and only a
-    /// difference larger than the two can give at all is cut.
+    /// `otter.py`'s allocation (the two thrusts from the force and moment, each shaft speed from
+    /// its thrust curve — here ahead or astern, where `otter.py` inverts both with the ahead one),
+    /// with the yaw moment first where a shaft would pass its limit: the thrust they share is
+    /// moved until both fit, keeping their difference (so a hard turn costs speed, not the turn),
+    /// and only a difference larger than the two can give at all is cut. Never past the limits,
+    /// whatever `x` and `n`.
     pub fn allocate(&self, x: f64, n: f64) -> [f64; 2] {
-        let (most, least) = (
-            self.k_ahead * self.n_max * self.n_max,
-            -self.k_ahead * self.n_min * self.n_min,
-        );
-        let half = (0.5 * n / self.arm).clamp(-0.5 * (most - least), 0.5 * (most - least));
-        let mean = (0.5 * x).clamp(least + half.abs(), most - half.abs());
+        let most = self.k_ahead * self.n_max * self.n_max;
+        let least = -self.k_astern * self.n_min * self.n_min;
+        let span = 0.5 * (most - least);
+        // `max` and `min`, not `clamp`: the bounds meet at the largest moment, and rounding
+        // must not leave them crossed (nor a NaN panic).
+        let half = (0.5 * n / self.arm).max(-span).min(span);
+        let (lo, hi) = (least + half.abs(), most - half.abs());
+        let mean = (0.5 * x).max(lo).min(hi.max(lo));
         let each = |t: f64| {
-            let a = t / self.k_ahead;
-            (a.signum() * a.abs().sqrt()).clamp(self.n_min, self.n_max)
+            let n = if t >= 0.0 {
+                (t / self.k_ahead).sqrt()
+            } else {
+                -(-t / self.k_astern).sqrt()
+            };
+            n.max(self.n_min).min(self.n_max)
         };
         [each(mean - half), each(mean + half)]
     }
