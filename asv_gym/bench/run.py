@@ -18,10 +18,11 @@ from asv_gym.vector import RiverVectorEnv
 def family_env(
     suite: Suite, family: Family, seeds: Sequence[int], max_steps: int, **settings: Any
 ) -> RiverVectorEnv:
-    """The vector env a family's episodes run in: one environment per seed (``settings``, e.g. a
-    render mode, change nothing of what happens in it)."""
-    params = family.env_params(suite.split)
-    return RiverVectorEnv(len(seeds), family.scenario, max_steps=max_steps, **params, **settings)
+    """The vector env a family's episodes run in: one environment per seed, with the family's
+    settings and ``settings`` on top (a render mode, which changes nothing of what happens, or a
+    physics step, which does)."""
+    params = {**family.env_params(suite.split), **settings}
+    return RiverVectorEnv(len(seeds), family.scenario, max_steps=max_steps, **params)
 
 
 def family_steps(
@@ -51,10 +52,12 @@ def run_family(
     episodes: int | None = None,
     max_steps: int = TASK_DEFAULTS["max_steps"],
     samples: int = 2,
+    **settings: Any,
 ) -> FamilyResult:
-    """Runs ``policy`` on every episode of ``family`` (the first episode of each environment)."""
+    """Runs ``policy`` on every episode of ``family`` (the first episode of each environment),
+    with the family's settings and ``settings`` (e.g. ``physics_dt``) on top."""
     seeds = suite.seeds(family, episodes)
-    venv = family_env(suite, family, seeds, max_steps)
+    venv = family_env(suite, family, seeds, max_steps, **settings)
     metrics: list[dict[str, Any] | None] = [None] * len(seeds)
     kept: list[Sample] = []
     for ended in family_steps(policy, venv, seeds, family):

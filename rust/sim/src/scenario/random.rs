@@ -97,6 +97,10 @@ pub struct RandomParams {
     pub asv_model: ModelKind,
     /// Station where the ASV starts, m.
     pub asv_station: f64,
+    /// Physics step, s: the dynamics, the contact checks and the encounter records advance by
+    /// it, ten times per 1 s control period by default (docs/design.md §8, the fidelity contract,
+    /// measures what a finer one changes).
+    pub physics_dt: f64,
 }
 
 impl Default for RandomParams {
@@ -122,6 +126,7 @@ impl Default for RandomParams {
             asv_speed: 2.5,
             asv_model: ModelKind::Nomoto,
             asv_station: 100.0,
+            physics_dt: SimParams::default().dt,
         }
     }
 }
@@ -212,6 +217,15 @@ impl RandomParams {
         }
         within(f("asv_speed"), self.asv_speed, 1e-3, MAX_SPEED)?;
         within(f("asv_station"), self.asv_station, 0.0, crate::river::MAX_LENGTH)?;
+        within(f("physics_dt"), self.physics_dt, 1e-3, 1.0)?;
+        let per_period = SimParams::default().control_dt / self.physics_dt;
+        if (per_period - per_period.round()).abs() > 1e-6 {
+            return Err(Error::invalid(
+                f("physics_dt"),
+                self.physics_dt,
+                "must divide the 1 s control period into whole steps",
+            ));
+        }
         if self.fixed_river.is_none() && self.river.length < self.asv_station + 400.0 {
             return Err(Error::invalid(
                 f("river.length"),
@@ -448,6 +462,7 @@ impl RandomParams {
             sim: SimParams {
                 // The environment's step limit truncates episodes.
                 max_time: MAX_TIME,
+                dt: self.physics_dt,
                 ..SimParams::default()
             },
             ..Scenario::default()

@@ -258,7 +258,8 @@ pub fn rk4_from<M: VesselModel + ?Sized>(
     }))
 }
 
-/// PD heading autopilot: `δ = sat(kp · wrap(ψ_d − ψ) − kd · r, r_max)`.
+/// PD heading autopilot: `δ = sat(kp · wrap(ψ_d − ψ) − kd · r, r_max)`, a digital controller
+/// sampled every `period` seconds and its demand held in between (whatever the physics step).
 ///
 /// With a unit-gain, 1 s yaw response, `kp = 3 s⁻¹` and `kd = 1.5` give a well-damped heading
 /// loop that follows a 10° step in about 2 s (the tuning that reproduced the paper, docs/design.md §2).
@@ -269,11 +270,18 @@ pub struct Autopilot {
     pub kp: f64,
     /// Derivative gain on the yaw rate (dimensionless).
     pub kd: f64,
+    /// Sample period, s (10 Hz): part of the vessel, not of the simulation's discretisation, so
+    /// that a finer physics step integrates the same closed loop (docs/design.md §8).
+    pub period: f64,
 }
 
 impl Default for Autopilot {
     fn default() -> Self {
-        Autopilot { kp: 3.0, kd: 1.5 }
+        Autopilot {
+            kp: 3.0,
+            kd: 1.5,
+            period: 0.1,
+        }
     }
 }
 
@@ -288,6 +296,7 @@ impl Autopilot {
     pub fn validate(&self, prefix: &str) -> Result<()> {
         crate::error::within(format_args!("{prefix}kp"), self.kp, 0.0, 1e3)?;
         crate::error::within(format_args!("{prefix}kd"), self.kd, 0.0, 1e3)?;
+        crate::error::within(format_args!("{prefix}period"), self.period, 1e-3, 10.0)?;
         Ok(())
     }
 }
@@ -310,6 +319,9 @@ pub struct Vessel {
     pub radius: f64,
     /// Heading the autopilot steers for, rad.
     pub heading_command: f64,
+    /// The autopilot's demand, rad/s, and the time since it was sampled, s (`None` before the
+    /// first sample).
+    demand: Option<(f64, f64)>,
 }
 
 /// Default yaw-rate limit of both models: 10°/s (Fossen's Otter reference model, `r_max`).
@@ -351,6 +363,7 @@ impl Vessel {
             speed,
             radius,
             heading_command: psi,
+            demand: None,
         })
     }
 
@@ -368,9 +381,20 @@ impl Vessel {
     /// demand held over it: the Nomoto model in closed form ([`Nomoto::advance`]), the Otter by RK4
     /// with its shaft speeds ([`Otter::advance`]).
     pub fn step(&mut self, dt: f64, current: Vec2) {
-        let delta = self
-            .autopilot
-            .demand(&self.state, self.heading_command, self.model.max_yaw_rate());
+        // A new sample when a period has passed (to within rounding of the steps' sum).
+        let delta = match self.demand {
+            Some((delta, since)) if since + 1e-9 < self.autopilot.period => {
+                self.demand = Some((delta, since + dt));
+                delta
+            }
+            _ => {
+                let delta = self
+                    .autopilot
+                    .demand(&self.state, self.heading_command, self.model.max_yaw_rate());
+                self.demand = Some((delta, dt));
+                delta
+            }
+        };
         let bearing = self.bearing();
         (self.state, self.bearing) = match &mut self.model {
             Model::Nomoto(m) => {
