@@ -1,5 +1,6 @@
 //! Vessel dynamics behind one trait, the heading autopilot, and their integration: the Nomoto
-//! model in closed form ([`Nomoto::advance`]), any other model by classical RK4.
+//! models in closed form ([`Nomoto::advance`], [`Nomoto2::advance`]), the Otter by classical RK4
+//! with its shaft speeds ([`Otter::advance`]); docs/vessels.md compares them.
 //!
 //! Every model shares the state `[x, y, ψ, u, v, r]`: position (m), heading (rad), surge and sway
 //! speed through the water (m/s) and yaw rate (rad/s). The water itself moves with the river
@@ -7,9 +8,9 @@
 //! (the relative-velocity formulation for an irrotational current, Fossen 2021 §10.3). The
 //! current is sampled once per physics step at the vessel's position and held over that step.
 //!
-//! Both models take the same input: a yaw-rate demand `δ` (rad/s) from the autopilot and a
-//! surge-speed setpoint (m/s). Each model's yaw responds to `δ` with unit steady-state gain and a
-//! time constant of about 1 s, so one autopilot tuning serves both.
+//! Every model takes the same input: a yaw-rate demand `δ` (rad/s) from the autopilot, sampled
+//! at 10 Hz, and a surge-speed setpoint (m/s). Each model's yaw responds to `δ` with unit
+//! steady-state gain and a time constant of about 1 s, so one autopilot tuning serves all.
 
 mod nomoto;
 mod nomoto2;
