@@ -225,13 +225,13 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
 
     def river_of(self, i: int) -> _core.River:
         """The river of environment ``i``'s current episode."""
-        river: _core.River = self._batch.river(i)
+        river: _core.River = self._batch.river(self._index(i))
         return river
 
     def scene(self, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Environment ``i``'s river and static obstacles now: the left and right banks, each
         ``(n, 2)`` in metres upstream to downstream, and the obstacles ``(k, 3)`` as x, y, radius."""
-        left, right, obstacles = self._batch.scene(i)
+        left, right, obstacles = self._batch.scene(self._index(i))
         return left, right, obstacles
 
     def frame(self, i: int) -> np.ndarray:
@@ -239,17 +239,25 @@ class RiverVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         each (``render_size``, ``render_view_m``), whatever the render mode: one environment's
         frame without drawing the others'."""
         width, height = self.render_size
-        frame: np.ndarray = self._batch.render(i, width, height, self.render_view_m)
+        frame: np.ndarray = self._batch.render(self._index(i), width, height, self.render_view_m)
         return frame
 
     def trail(self, i: int) -> np.ndarray:
         """Environment ``i``'s recent ASV track, one point per control step (up to the schema's
         ``trail_length``), ``(n, 2)``; right after an episode ends under next-step autoreset, that
         episode's track."""
-        trail: np.ndarray = self._batch.trail(i)
+        trail: np.ndarray = self._batch.trail(self._index(i))
         return trail
 
     # -- helpers -----------------------------------------------------------------------------------
+
+    def _index(self, i: Any) -> int:
+        """``i`` checked to be an environment's index: an integer from 0 to ``num_envs − 1``."""
+        if isinstance(i, bool) or not isinstance(i, int | np.integer):
+            raise TypeError(f"invalid environment index {i!r}: expected an integer")
+        if not 0 <= i < self.num_envs:
+            raise ValueError(f"invalid environment index {i}: expected 0 to {self.num_envs - 1}")
+        return int(i)
 
     def _final_metrics(self, i: int) -> dict[str, Any] | None:
         """Metrics of the episode environment ``i`` finished on the last step, or ``None``: what

@@ -292,3 +292,15 @@ def test_autoreset_mode_is_taken_by_name_or_value(name: str) -> None:
 def test_bad_autoreset_modes_raise_naming_the_field(mode: Any) -> None:
     with pytest.raises(ValueError, match="autoreset_mode"):
         RiverVectorEnv(1, autoreset_mode=mode)
+
+
+@pytest.mark.parametrize(
+    ("index", "error"), [(-1, ValueError), (2, ValueError), (1.5, TypeError), (True, TypeError)]
+)
+def test_per_environment_accessors_refuse_a_bad_index(index: Any, error: type[Exception]) -> None:
+    venv = RiverVectorEnv(2)
+    venv.reset(seed=0)
+    for accessor in (venv.frame, venv.trail, venv.scene, venv.river_of):
+        with pytest.raises(error, match="environment index"):
+            accessor(index)
+    assert venv.frame(np.int64(1)).shape == (480, 640, 3)
