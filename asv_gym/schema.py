@@ -1,7 +1,8 @@
 """The environment's contract, as the core declares it (``_core.schema()``), written out as the
-README's observation and reward tables: ``python -m asv_gym.schema`` prints them, and a test
-checks that the README holds exactly what it prints, so a slot or a term added to the core alone
-fails the test until the README is regenerated."""
+README's observation and reward tables and docs/vessels.md's table of the vessel models'
+parameters: ``python -m asv_gym.schema`` prints them, and a test checks that each document holds
+exactly what it prints, so a slot, a term or a parameter added to the core alone fails the test
+until the document is regenerated."""
 
 from __future__ import annotations
 
@@ -10,8 +11,10 @@ from typing import Any
 
 from asv_gym import _core
 
-#: The markers around each generated table in the README.
-MARKERS = {"observation": "observation slots", "reward": "reward terms"}
+#: The markers around each generated table.
+MARKERS = {"observation": "observation slots", "reward": "reward terms", "vessel": "vessel parameters"}
+#: The document that holds each table, from the repository's root.
+DOCUMENTS = {"observation": "README.md", "reward": "README.md", "vessel": "docs/vessels.md"}
 
 
 def _row(*cells: str) -> str:
@@ -53,10 +56,33 @@ def reward_table(schema: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def vessel_table(schema: dict[str, Any]) -> str:
+    """The vessel models' parameters as a Markdown table: name, models, unit, bounds, meaning."""
+    lines = [
+        _row("parameter", "models", "unit", "bounds", "what it is"),
+        _row("---", "---", "---", "---", "---"),
+    ]
+    lines += [
+        _row(
+            f"`{p['name']}`",
+            ", ".join(p["models"]),
+            p["unit"],
+            f"{p['bounds'][0]:g} to {p['bounds'][1]:g}",
+            p["doc"].strip(),
+        )
+        for p in schema["vessel_parameters"]
+    ]
+    return "\n".join(lines)
+
+
 def tables() -> dict[str, str]:
     """Each generated table by its marker name."""
     schema = _core.schema()
-    return {"observation": observation_table(schema), "reward": reward_table(schema)}
+    return {
+        "observation": observation_table(schema),
+        "reward": reward_table(schema),
+        "vessel": vessel_table(schema),
+    }
 
 
 def marked(name: str, table: str) -> str:

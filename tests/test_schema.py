@@ -17,11 +17,11 @@ from asv_gym.env import EXPERTS, REWARD_DEFAULTS, REWARD_TERMS
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
-def test_the_readme_tables_are_generated_from_the_schema() -> None:
-    text = README.read_text(encoding="utf-8")
+def test_the_documents_tables_are_generated_from_the_schema() -> None:
     for name, table in schema.tables().items():
-        assert schema.marked(name, table) in text, (
-            f"the README's {schema.MARKERS[name]} table differs from the core's schema: "
+        document = README.parent / schema.DOCUMENTS[name]
+        assert schema.marked(name, table) in document.read_text(encoding="utf-8"), (
+            f"{schema.DOCUMENTS[name]}'s {schema.MARKERS[name]} table differs from the core's schema: "
             "paste the output of `python -m asv_gym.schema`"
         )
 

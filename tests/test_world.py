@@ -130,3 +130,34 @@ def test_every_vessel_model_runs_the_paper_scenario(model: str) -> None:
     world = World(spec)
     assert world.run("colreg-apf") == "target-collision"
     assert all(e["evaded_to"] == "starboard" for e in world.encounters())
+
+
+def test_a_scenario_sets_the_vessel_model_s_parameters_by_name() -> None:
+    # An Otter whose full thrust makes 1.5 m/s cannot keep the 2.5 m/s setpoint.
+    spec = load_scenario("paper-overtaking")
+    spec["asv"]["model"] = "otter"
+    spec["asv"]["dynamics"] = {"top_speed": 1.5}
+    world = World(spec)
+    for _ in range(60):
+        world.step(world.expert("colreg-apf")["heading_command"])
+    assert world.asv_state[3] == pytest.approx(1.5, abs=0.05)
+    spec["asv"]["dynamics"] = {"time_constant": 2.0}
+    with pytest.raises(ValueError, match=r"asv\.dynamics\.time_constant.*nomoto"):
+        World(spec)
+
+
+def test_the_random_family_draws_the_vessel_model_s_parameters_from_named_ranges() -> None:
+    from asv_gym import RiverEnv
+
+    env = RiverEnv(
+        asv_model="otter", asv_dynamics={"top_speed": [1.2, 1.6]}, static_obstacles=[0, 0], targets=[0, 0]
+    )
+    speeds = set()
+    for seed in range(4):
+        env.reset(seed=seed)
+        for _ in range(40):
+            env.step(np.zeros(1, dtype=np.float32))
+        speeds.add(round(float(env.asv_state[3]), 3))
+    assert all(1.15 < u < 1.65 for u in speeds) and len(speeds) == 4, speeds
+    with pytest.raises(ValueError, match=r"asv_dynamics\.mass.*otter"):
+        RiverEnv(asv_dynamics={"mass": [40.0, 70.0]})

@@ -86,7 +86,7 @@ pub struct Engagement {
 }
 
 /// A target ship.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct TargetShip {
     pub vessel: Vessel,
     /// Lane offset from the centreline, m, positive to the ship's own port side.

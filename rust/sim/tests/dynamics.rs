@@ -147,7 +147,7 @@ fn yaw_rate_stays_within_the_limit_under_the_autopilot() {
         (Model::Nomoto2(Nomoto2::default()), 0.1),
         (Model::Otter(Otter::default()), 0.1),
     ] {
-        let mut v = Vessel::new(model, Vec2::ZERO, 0.0, 2.5, 2.0).unwrap();
+        let mut v = Vessel::new(model.clone(), Vec2::ZERO, 0.0, 2.5, 2.0).unwrap();
         v.heading_command = 3.0;
         let mut peak = 0.0f64;
         for _ in 0..300 {

@@ -75,6 +75,7 @@ impl Scenario {
         self.sim.validate("sim.")?;
         self.planner.validate("planner.")?;
         self.asv.autopilot.validate("asv.autopilot.")?;
+        self.asv.dynamics.validate(self.asv.model, "asv.dynamics.")?;
         within("asv.speed", self.asv.speed, 0.0, MAX_SPEED)?;
         within("asv.radius", self.asv.radius, 1e-3, 1e3)?;
         within("asv.lane_offset", self.asv.lane_offset, -1e4, 1e4)?;
@@ -133,7 +134,7 @@ impl Scenario {
     /// Builds the world on an already built river (which must be the one `river` describes).
     pub fn build_on(&self, river: Arc<River>) -> Result<World> {
         let asv = self.place_asv(&river)?;
-        let mut world = World::empty(river.clone(), asv);
+        let mut world = World::empty(river.clone(), asv.clone());
         world.reserve(self.obstacles.len(), self.targets.len());
         let mut contacts = Contacts::default();
         contacts.reserve(self.obstacles.len(), self.targets.len());

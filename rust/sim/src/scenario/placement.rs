@@ -162,7 +162,13 @@ impl AsvSpec {
             .heading_deg
             .map(deg)
             .unwrap_or_else(|| heading_along(river, p, Direction::Downstream));
-        let mut asv = Vessel::new(Model::of_kind(self.model), p, psi, self.speed, self.radius)?;
+        let mut asv = Vessel::new(
+            Model::build(self.model, &self.dynamics),
+            p,
+            psi,
+            self.speed,
+            self.radius,
+        )?;
         asv.autopilot = self.autopilot;
         Ok(asv)
     }

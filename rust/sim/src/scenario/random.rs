@@ -13,6 +13,7 @@ use crate::error::{Error, MAX_SPEED, Result, within};
 use crate::river::{Current, GeneratorParams, River};
 use crate::traffic::Conduct;
 use crate::vessel::ModelKind;
+use crate::vessel::dynamics::DynamicsRanges;
 use crate::world::{MAX_TIME, SimParams};
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
@@ -101,6 +102,10 @@ pub struct RandomParams {
     /// it, ten times per 1 s control period by default (docs/design.md §8, the fidelity contract,
     /// measures what a finer one changes).
     pub physics_dt: f64,
+    /// Ranges to draw the ASV model's parameters from each episode, uniformly (domain
+    /// randomisation; docs/vessels.md); those left out keep the model's defaults. Drawn after
+    /// everything else, so the same seed places the same river, obstacles and ships.
+    pub asv_dynamics: DynamicsRanges,
 }
 
 impl Default for RandomParams {
@@ -127,6 +132,7 @@ impl Default for RandomParams {
             asv_model: ModelKind::Nomoto,
             asv_station: 100.0,
             physics_dt: SimParams::default().dt,
+            asv_dynamics: DynamicsRanges::default(),
         }
     }
 }
@@ -218,6 +224,7 @@ impl RandomParams {
         within(f("asv_speed"), self.asv_speed, 1e-3, MAX_SPEED)?;
         within(f("asv_station"), self.asv_station, 0.0, crate::river::MAX_LENGTH)?;
         within(f("physics_dt"), self.physics_dt, 1e-3, 1.0)?;
+        self.asv_dynamics.validate(self.asv_model, &f("asv_dynamics."))?;
         let per_period = SimParams::default().control_dt / self.physics_dt;
         if (per_period - per_period.round()).abs() > 1e-6 {
             return Err(Error::invalid(
@@ -456,7 +463,10 @@ impl RandomParams {
         *scenario = Scenario {
             name,
             current,
-            asv: self.asv(),
+            asv: AsvSpec {
+                dynamics: self.asv_dynamics.draw(rng),
+                ..self.asv()
+            },
             obstacles,
             targets,
             sim: SimParams {

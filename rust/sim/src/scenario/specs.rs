@@ -6,6 +6,7 @@ use crate::geom::Vec2;
 use crate::planners::Method;
 use crate::river::{Crs, GeneratorParams, River, kerian_reach};
 use crate::traffic::Conduct;
+use crate::vessel::dynamics::Dynamics;
 use crate::vessel::{Autopilot, ModelKind};
 use serde::{Deserialize, Serialize};
 
@@ -79,6 +80,8 @@ pub struct AsvSpec {
     pub lane_offset: f64,
     /// Heading autopilot gains.
     pub autopilot: Autopilot,
+    /// Values of the model's parameters (docs/vessels.md); those left out keep its defaults.
+    pub dynamics: Dynamics,
 }
 
 impl Default for AsvSpec {
@@ -93,6 +96,7 @@ impl Default for AsvSpec {
             model: ModelKind::Nomoto,
             lane_offset: 0.0,
             autopilot: Autopilot::default(),
+            dynamics: Dynamics::default(),
         }
     }
 }

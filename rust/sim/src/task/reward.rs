@@ -112,7 +112,7 @@ impl Task {
     /// misses. Adds the step to the tally's sums.
     pub(super) fn conduct_terms(&mut self, a: f64) -> RewardTerms {
         let w = self.config.reward;
-        let asv = *self.world.asv();
+        let asv = self.world.asv();
         let f = self.world.asv_probe().frame;
         let tally = &mut self.tally;
         let lane_offset = f.offset - self.world.asv_lane();

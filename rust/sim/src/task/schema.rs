@@ -1,7 +1,8 @@
 //! The environment's contract as data, the one place each of its facts is written: the action,
 //! every observation slot (name, meaning, scale), every reward term (name, default weight, what it
 //! charges), the episode metrics' and encounter records' keys, the end reasons, the planners, the
-//! random family's target kinds, the autoreset modes and the trail's length. Exported to Python as
+//! random family's target kinds, the autoreset modes, the trail's length and the vessel models'
+//! parameters. Exported to Python as
 //! `_core.schema()`; the README's tables are generated from it (`python -m asv_gym.schema`) and a
 //! test fails when they drift.
 
@@ -11,6 +12,7 @@ use super::{Autoreset, EncounterOutcome, EpisodeMetrics, OBS_BOUND, RewardWeight
 use crate::colreg::EncounterRecord;
 use crate::planners::{ApfParams, Method};
 use crate::scenario::TargetKind;
+use crate::vessel::dynamics::{PARAMETERS, Parameter};
 use crate::world::{EndReason, Thing};
 use serde::Serialize;
 
@@ -56,6 +58,9 @@ pub struct Schema {
     pub autoreset_modes: Vec<&'static str>,
     /// The most control steps of the ASV's recent track a render or a trail holds.
     pub trail_length: usize,
+    /// The vessel models' parameters a scenario may set (`asv.dynamics`) and the random family
+    /// draw (`asv_dynamics`).
+    pub vessel_parameters: Vec<Parameter>,
 }
 
 /// The contract under `config`.
@@ -92,6 +97,7 @@ pub fn schema(config: &TaskConfig) -> Schema {
         target_kinds: TargetKind::ALL.iter().map(|k| k.name()).collect(),
         autoreset_modes: Autoreset::ALL.iter().map(|m| m.name()).collect(),
         trail_length: TRAIL,
+        vessel_parameters: PARAMETERS.to_vec(),
     }
 }
 

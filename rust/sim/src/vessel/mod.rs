@@ -12,6 +12,7 @@
 //! at 10 Hz, and a surge-speed setpoint (m/s). Each model's yaw responds to `δ` with unit
 //! steady-state gain and a time constant of about 1 s, so one autopilot tuning serves all.
 
+pub mod dynamics;
 mod nomoto;
 mod nomoto2;
 mod otter;
@@ -191,7 +192,7 @@ pub enum ModelKind {
 }
 
 /// A concrete model.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Model {
     Nomoto(Nomoto),
     Nomoto2(Nomoto2),
@@ -201,10 +202,32 @@ pub enum Model {
 impl Model {
     /// The default-parameter model of `kind`.
     pub fn of_kind(kind: ModelKind) -> Model {
+        Model::build(kind, &dynamics::Dynamics::default())
+    }
+
+    /// The model of `kind` with the parameters `d` sets (checked by
+    /// [`dynamics::Dynamics::validate`]), the others its defaults.
+    pub fn build(kind: ModelKind, d: &dynamics::Dynamics) -> Model {
         match kind {
-            ModelKind::Nomoto => Model::Nomoto(Nomoto::default()),
-            ModelKind::Nomoto2 => Model::Nomoto2(Nomoto2::default()),
-            ModelKind::Otter => Model::Otter(Otter::default()),
+            ModelKind::Nomoto => {
+                let m = Nomoto::default();
+                Model::Nomoto(Nomoto {
+                    gain: d.gain.unwrap_or(m.gain),
+                    time_constant: d.time_constant.unwrap_or(m.time_constant),
+                    ..m
+                })
+            }
+            ModelKind::Nomoto2 => {
+                let m = Nomoto2::default();
+                Model::Nomoto2(Nomoto2 {
+                    gain: d.gain.unwrap_or(m.gain),
+                    t1_t2: d.t1_t2.unwrap_or(m.t1_t2),
+                    t1_plus_t2: d.t1_plus_t2.unwrap_or(m.t1_plus_t2),
+                    t3: d.t3.unwrap_or(m.t3),
+                    ..m
+                })
+            }
+            ModelKind::Otter => Model::Otter(Otter::with(d)),
         }
     }
 }
@@ -303,7 +326,7 @@ impl Autopilot {
 }
 
 /// A vessel: model, state, autopilot, speed setpoint and hull radius.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Vessel {
     pub model: Model,
     pub state: VesselState,

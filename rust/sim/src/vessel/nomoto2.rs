@@ -40,9 +40,13 @@ pub struct Nomoto2 {
 /// The ASV's speed the default model is identified at, m/s.
 pub const IDENTIFIED_AT: f64 = 2.5;
 
+/// The default model, identified once.
+static IDENTIFIED: std::sync::LazyLock<Nomoto2> =
+    std::sync::LazyLock::new(|| Nomoto2::identified(&Otter::default(), IDENTIFIED_AT));
+
 impl Default for Nomoto2 {
     fn default() -> Self {
-        Nomoto2::identified(&Otter::default(), IDENTIFIED_AT)
+        *IDENTIFIED
     }
 }
 

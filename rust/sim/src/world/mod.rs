@@ -94,7 +94,7 @@ impl World {
         obstacles: Vec<Obstacle>,
         targets: Vec<TargetShip>,
     ) -> Result<World> {
-        let mut w = World::empty(river.clone(), asv);
+        let mut w = World::empty(river.clone(), asv.clone());
         w.reserve(obstacles.len(), targets.len());
         let mut contacts = Contacts { obstacles, targets };
         w.start(river, current, sim, planner, asv, asv_lane, &mut contacts)?;

@@ -24,7 +24,7 @@ impl World {
                 let me = self.target_seen(i, true);
                 self.targets[i].update_engagement(&me, &asv);
             }
-            let t = self.targets[i];
+            let t = &self.targets[i];
             if t.avoidance == Method::Balance
                 && let Some(heading) = t.steering(&asv)
             {
@@ -47,7 +47,7 @@ impl World {
             } else {
                 views.clear();
             }
-            let d = plan(&self.planner, t.avoidance, &own, &views);
+            let d = plan(&self.planner, self.targets[i].avoidance, &own, &views);
             self.targets[i].vessel.heading_command = d.heading_command;
         }
         self.target_views = views;
@@ -171,7 +171,7 @@ impl World {
             }
         }
         for i in 0..self.targets.len() {
-            let t = self.targets[i].vessel;
+            let t = &self.targets[i].vessel;
             if !self.targets[i].gone && (t.state.position() - p).length() <= t.radius + self.asv.radius {
                 self.log(EventKind::AsvCollision(Thing::Target(i)));
                 self.finish(EndReason::Collision(Thing::Target(i)));
@@ -181,12 +181,11 @@ impl World {
             if !self.targets[i].active {
                 continue;
             }
-            let t = self.targets[i].vessel;
-            let q = t.state.position();
+            let (q, radius) = (self.targets[i].vessel.state.position(), self.targets[i].vessel.radius);
             if let Some(j) = self
                 .obstacles
                 .iter()
-                .position(|o| (o.position - q).length() <= o.radius + t.radius)
+                .position(|o| (o.position - q).length() <= o.radius + radius)
             {
                 self.targets[i].active = false;
                 self.log(EventKind::TargetCollision { target: i, obstacle: j });
@@ -207,7 +206,7 @@ impl World {
                 self.targets[i].gone = true;
                 self.records[self.obstacles.len() + i].left_reach();
                 self.log(EventKind::TargetLeftReach(i));
-            } else if Self::grounded(&t, &probe) {
+            } else if Self::grounded(&self.targets[i].vessel, &probe) {
                 self.targets[i].active = false;
                 self.log(EventKind::TargetGrounding(i));
             }

@@ -83,12 +83,43 @@ pub struct Hull {
 /// Number of strips of the cross-flow integral (`otter.py`: 20 intervals, 21 points).
 const STRIPS: usize = 20;
 
+/// What sets the hull's matrices (the parameters [`super::super::dynamics`] names).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HullSpec {
+    /// Hull and payload mass, kg.
+    pub mass: f64,
+    pub payload: f64,
+    /// Top speed at the full bollard thrust of 24.4 kg·g, m/s (sets the surge damping).
+    pub top_speed: f64,
+    /// Sway and yaw time constants, s (set the sway and yaw damping).
+    pub sway_time_constant: f64,
+    pub yaw_time_constant: f64,
+}
+
+impl Default for HullSpec {
+    /// `otter.py`'s: a 55 kg hull with a 25 kg payload, 6 knots flat out, 1 s in sway and yaw.
+    fn default() -> Self {
+        HullSpec {
+            mass: 55.0,
+            payload: 25.0,
+            top_speed: 6.0 * 0.5144,
+            sway_time_constant: 1.0,
+            yaw_time_constant: 1.0,
+        }
+    }
+}
+
 impl Hull {
-    /// The Otter of `otter.py`: a 55 kg hull of 2.0 m × 1.08 m on two pontoons with a 25 kg
-    /// payload, its added masses by "best practice" ratios, linear damping from a top speed of
-    /// 6 knots at 24.4 kg·g of thrust and 1 s time constants in sway and yaw.
+    /// The Otter of `otter.py`: its hull of 2.0 m × 1.08 m on two pontoons with its payload,
+    /// its added masses by "best practice" ratios, linear damping from its top speed at 24.4
+    /// kg·g of thrust and its time constants in sway and yaw.
     pub fn fossen() -> Hull {
-        let (m, payload) = (55.0, 25.0);
+        Hull::new(&HullSpec::default())
+    }
+
+    /// The hull of `spec` with `otter.py`'s geometry and ratios.
+    pub fn new(spec: &HullSpec) -> Hull {
+        let (m, payload) = (spec.mass, spec.payload);
         let (length, beam) = (2.0, 1.08);
         let r_payload = Vector3::new(0.05, 0.0, -0.35);
         let r_hull = Vector3::new(0.2, 0.0, -0.2);
@@ -114,8 +145,11 @@ impl Hull {
             .copy_from(&(skew(unit_r) * (m + payload)));
         crb_cg.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-skew(ig * unit_r)));
         let c_rb_per_r = planar(&(h.transpose() * crb_cg * h));
-        let u_max = 6.0 * 0.5144;
-        let damping = Vector3::new(24.4 * G / u_max, mass[(1, 1)] / 1.0, mass[(2, 2)] / 1.0);
+        let damping = Vector3::new(
+            24.4 * G / spec.top_speed,
+            mass[(1, 1)] / spec.sway_time_constant,
+            mass[(2, 2)] / spec.yaw_time_constant,
+        );
         // Draft of the two pontoons (beam 0.25 m, block coefficient 0.4) displacing the mass.
         let (b_pontoon, cb) = (0.25, 0.4);
         let draft = (m + payload) / RHO / (2.0 * cb * b_pontoon * length);

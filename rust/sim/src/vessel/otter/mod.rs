@@ -24,12 +24,14 @@
 pub mod hull;
 pub mod propellers;
 
+use super::dynamics::Dynamics;
 use super::{ControlInput, VesselModel, VesselState, default_max_yaw_rate};
 use crate::geom::Vec2;
 use hull::Hull;
+use hull::HullSpec;
 use nalgebra::Vector3;
 use propellers::Propellers;
-use std::sync::LazyLock;
+use std::sync::{Arc, LazyLock};
 
 /// The Otter's parameters: its hull, propellers and controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,24 +49,44 @@ pub struct OtterParams {
 impl OtterParams {
     /// `otter.py`'s Otter with this project's controller.
     pub fn fossen() -> OtterParams {
+        OtterParams::with(&Dynamics::default())
+    }
+
+    /// The Otter with the parameters `d` sets (see [`crate::vessel::dynamics`]), the others
+    /// `otter.py`'s and the controller's defaults.
+    pub fn with(d: &Dynamics) -> OtterParams {
+        let base = HullSpec::default();
+        let hull = Hull::new(&HullSpec {
+            mass: d.mass.unwrap_or(base.mass),
+            payload: d.payload.unwrap_or(base.payload),
+            top_speed: d.top_speed.unwrap_or(base.top_speed),
+            sway_time_constant: d.sway_time_constant.unwrap_or(base.sway_time_constant),
+            yaw_time_constant: d.yaw_time_constant.unwrap_or(base.yaw_time_constant),
+        });
+        let mut propellers = Propellers::default();
+        propellers.time_constant = d.shaft_time_constant.unwrap_or(propellers.time_constant);
+        // The shaft-speed limits stay; the thrust at each speed scales.
+        let scale = d.thrust_scale.unwrap_or(1.0);
+        propellers.k_ahead *= scale;
+        propellers.k_astern *= scale;
         OtterParams {
-            hull: Hull::fossen(),
-            propellers: Propellers::default(),
-            surge_time_constant: 2.0,
-            yaw_time_constant: 1.0,
+            hull,
+            propellers,
+            surge_time_constant: d.surge_loop_time_constant.unwrap_or(2.0),
+            yaw_time_constant: d.yaw_loop_time_constant.unwrap_or(1.0),
             max_yaw_rate: default_max_yaw_rate(),
         }
     }
 }
 
-/// The parameters every Otter shares, built once.
-static FOSSEN: LazyLock<OtterParams> = LazyLock::new(OtterParams::fossen);
+/// The parameters every default Otter shares, built once.
+static FOSSEN: LazyLock<Arc<OtterParams>> = LazyLock::new(|| Arc::new(OtterParams::fossen()));
 
 /// An Otter: its parameters (shared, so that a vessel stays small) and its shaft speeds, its
 /// own state.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Otter {
-    pub params: &'static OtterParams,
+    pub params: Arc<OtterParams>,
     /// Shaft speeds now, port and starboard, rad/s.
     pub revs: [f64; 2],
 }
@@ -72,7 +94,23 @@ pub struct Otter {
 impl Default for Otter {
     fn default() -> Self {
         Otter {
-            params: &FOSSEN,
+            params: FOSSEN.clone(),
+            revs: [0.0; 2],
+        }
+    }
+}
+
+impl Otter {
+    /// An Otter with the parameters `d` sets (the default's shared ones when it sets none).
+    pub fn with(d: &Dynamics) -> Otter {
+        let touched = crate::vessel::dynamics::PARAMETERS
+            .iter()
+            .any(|p| p.models.contains(&crate::vessel::ModelKind::Otter) && d.get(p.name).is_some());
+        if !touched {
+            return Otter::default();
+        }
+        Otter {
+            params: Arc::new(OtterParams::with(d)),
             revs: [0.0; 2],
         }
     }
@@ -81,7 +119,7 @@ impl Default for Otter {
 impl std::ops::Deref for Otter {
     type Target = OtterParams;
     fn deref(&self) -> &OtterParams {
-        self.params
+        &self.params
     }
 }
 
