@@ -58,6 +58,11 @@ def compare_tracks(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.sum((a[:n] - b[:n]) ** 2, axis=1))))
 
 
+def decided(m: dict[str, Any]) -> set[str]:
+    """The obstacles and ships whose encounter an episode decided."""
+    return {e["obstacle"] for e in m["encounters"] if e["decided"]}
+
+
 def cpa_differences(ma: dict[str, Any], mb: dict[str, Any]) -> list[float]:
     """The CPA gap differences of the encounters both episodes decided, m."""
     gaps = {e["obstacle"]: e["min_distance_m"] for e in mb["encounters"] if e["decided"]}
@@ -97,8 +102,9 @@ def trajectories(suite: suites.Suite, episodes: int) -> dict[str, Any]:
             gaps = cpa_differences(ma, mb)
             cpa += gaps
             ends += ma["end_reason"] == mb["end_reason"]
-            if rms[-1] > RMS_M or any(g > CPA_M for g in gaps):
-                over.append((family.name, seed, rms[-1], max(gaps, default=0.0)))
+            same = ma["end_reason"] == mb["end_reason"] and len(ta) == len(tb) and decided(ma) == decided(mb)
+            if not same or rms[-1] > RMS_M or any(g > CPA_M for g in gaps):
+                over.append((family.name, seed, rms[-1], max(gaps, default=0.0), same))
     return {"episodes": len(rms), "rms": np.array(rms), "cpa": np.array(cpa), "same_end": ends, "over": over}
 
 
@@ -146,8 +152,9 @@ def main() -> None:
     print(
         f"\nSame end reason: {t['same_end']} of {t['episodes']}; outside the bounds ({RMS_M} m, {CPA_M} m):"
     )
-    for family, seed, rms, gap in t["over"]:
-        print(f"- {family} seed {seed}: RMS {rms:.3f} m, largest CPA difference {gap:.3f} m")
+    for family, seed, rms, gap, same in t["over"]:
+        ending = "" if same else "; the endings, lengths or decided encounters differ"
+        print(f"- {family} seed {seed}: RMS {rms:.3f} m, largest CPA difference {gap:.3f} m{ending}")
     print()
     print(f"Outcomes, every episode of {suite.id}:\n")
     print(

@@ -28,7 +28,7 @@ def test_the_paper_runs_hold_the_contract(scenario: str) -> None:
         at = [int(np.argmin(np.abs(trajectory["time"] - t))) for t in range(fidelity.HORIZON)]
         runs.append((trajectory["asv"][at, :2], world.encounters(), world.end_reason))
     (a, ea, end_a), (b, eb, end_b) = runs
-    assert end_a == end_b
+    assert end_a == end_b and [e["obstacle"] for e in ea] == [e["obstacle"] for e in eb] and ea
     assert fidelity.compare_tracks(a, b) < RMS_M
     gaps = [abs(x["min_distance_m"] - y["min_distance_m"]) for x, y in zip(ea, eb, strict=True)]
     assert max(gaps) < CPA_M, gaps
@@ -41,7 +41,8 @@ def test_episodes_of_every_quick_family_hold_the_contract() -> None:
             (ta, ma), (tb, mb) = (
                 fidelity.track(family, suite, seed, dt) for dt in (fidelity.DEFAULT, fidelity.REFERENCE)
             )
-            assert ma["end_reason"] == mb["end_reason"], (family.name, seed)
+            assert ma["end_reason"] == mb["end_reason"] and len(ta) == len(tb), (family.name, seed)
+            assert fidelity.decided(ma) == fidelity.decided(mb), (family.name, seed)
             assert fidelity.compare_tracks(ta, tb) < RMS_M, (family.name, seed)
             assert all(d < CPA_M for d in fidelity.cpa_differences(ma, mb)), (family.name, seed)
 

@@ -173,3 +173,61 @@ fn a_parameter_of_another_model_or_out_of_its_bounds_is_refused_by_name() {
             .all(|p| !p.models.is_empty() && p.bounds[0] < p.bounds[1])
     );
 }
+
+#[test]
+fn every_model_stays_finite_at_the_ends_of_its_parameters_ranges() {
+    use asv_sim::vessel::Vessel;
+    // Each parameter at either end of its bounds, one at a time and all at once, under a
+    // weaving autopilot, at the steps each model takes (the Otter's at most OTTER_MAX_DT).
+    for kind in [ModelKind::Nomoto, ModelKind::Nomoto2, ModelKind::Otter] {
+        let mine: Vec<_> = PARAMETERS.iter().filter(|p| p.models.contains(&kind)).collect();
+        let steps: &[f64] = if kind == ModelKind::Otter {
+            &[0.01, 0.1]
+        } else {
+            &[0.01, 0.1, 0.5, 1.0]
+        };
+        let mut settings: Vec<Vec<(&str, f64)>> = Vec::new();
+        for end in 0..2 {
+            for p in &mine {
+                settings.push(vec![(p.name, p.bounds[end])]);
+            }
+            settings.push(mine.iter().map(|p| (p.name, p.bounds[end])).collect());
+        }
+        for set in &settings {
+            let mut d = Dynamics::default();
+            for (name, value) in set {
+                let mut json = serde_json::to_value(d).unwrap();
+                json[*name] = serde_json::json!(value);
+                d = serde_json::from_value(json).unwrap();
+            }
+            d.validate(kind, "asv.dynamics.").unwrap();
+            for &dt in steps {
+                let mut v = Vessel::new(Model::build(kind, &d), Vec2::ZERO, 0.0, 2.5, 2.0).unwrap();
+                for k in 0..(300.0 / dt) as usize {
+                    if k % (1.0 / dt).round().max(1.0) as usize == 0 {
+                        v.heading_command = (k as f64 * dt / 10.0).sin();
+                    }
+                    v.step(dt, Vec2::new(0.3, 0.1));
+                }
+                let s = v.state;
+                assert!(
+                    [s.x, s.y, s.psi, s.u, s.v, s.r]
+                        .iter()
+                        .all(|x| x.is_finite() && x.abs() < 1e4),
+                    "{kind:?} {set:?} at dt = {dt}: {s:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_otter_refuses_a_physics_step_it_cannot_take() {
+    let params = RandomParams {
+        asv_model: ModelKind::Otter,
+        physics_dt: 0.5,
+        ..RandomParams::default()
+    };
+    let e = params.validate("").unwrap_err().to_string();
+    assert!(e.contains("physics_dt") && e.contains("Otter"), "{e}");
+}

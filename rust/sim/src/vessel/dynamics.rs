@@ -114,7 +114,7 @@ fn model_name(kind: ModelKind) -> &'static str {
 }
 
 /// Checks that `name` belongs to `kind`.
-fn belongs(p: &Parameter, kind: ModelKind, field: &str) -> Result<()> {
+fn belongs(p: &Parameter, kind: ModelKind, field: impl std::fmt::Display) -> Result<()> {
     if p.models.contains(&kind) {
         return Ok(());
     }
@@ -136,9 +136,9 @@ impl Dynamics {
     pub fn validate(&self, kind: ModelKind, prefix: &str) -> Result<()> {
         for (p, v) in PARAMETERS.iter().zip(self.values()) {
             if let Some(v) = v {
-                let field = format!("{prefix}{}", p.name);
-                belongs(p, kind, &field)?;
-                within(&field, v, p.bounds[0], p.bounds[1])?;
+                // Written out only for an error: a check that passes allocates nothing.
+                belongs(p, kind, format_args!("{prefix}{}", p.name))?;
+                within(format_args!("{prefix}{}", p.name), v, p.bounds[0], p.bounds[1])?;
             }
         }
         Ok(())

@@ -19,7 +19,7 @@ mod otter;
 
 pub use nomoto::Nomoto;
 pub use nomoto2::Nomoto2;
-pub use otter::{Otter, OtterParams};
+pub use otter::{OTTER_MAX_DT, Otter, OtterParams};
 
 use crate::error::{Error, Result};
 use crate::geom::{Vec2, deg, wrap_angle};
@@ -283,7 +283,8 @@ pub fn rk4_from<M: VesselModel + ?Sized>(
 }
 
 /// PD heading autopilot: `δ = sat(kp · wrap(ψ_d − ψ) − kd · r, r_max)`, a digital controller
-/// sampled every `period` seconds and its demand held in between (whatever the physics step).
+/// sampled every `period` seconds — at the first physics step at or after each multiple of it,
+/// so without drift whatever the physics step — and its demand held in between.
 ///
 /// With a unit-gain, 1 s yaw response, `kp = 3 s⁻¹` and `kd = 1.5` give a well-damped heading
 /// loop that follows a 10° step in about 2 s (the tuning that reproduced the paper, docs/design.md §2).
@@ -343,8 +344,8 @@ pub struct Vessel {
     pub radius: f64,
     /// Heading the autopilot steers for, rad.
     pub heading_command: f64,
-    /// The autopilot's demand, rad/s, and the time since it was sampled, s (`None` before the
-    /// first sample).
+    /// The autopilot's demand, rad/s, and the time left until its next sample, s (`None` before
+    /// the first sample).
     demand: Option<(f64, f64)>,
 }
 
@@ -405,17 +406,19 @@ impl Vessel {
     /// demand held over it: the Nomoto model in closed form ([`Nomoto::advance`]), the Otter by RK4
     /// with its shaft speeds ([`Otter::advance`]).
     pub fn step(&mut self, dt: f64, current: Vec2) {
-        // A new sample when a period has passed (to within rounding of the steps' sum).
+        // A new sample at the first physics step at or after each multiple of the period (to
+        // within rounding of the steps' sum; every step where the step exceeds the period).
         let delta = match self.demand {
-            Some((delta, since)) if since + 1e-9 < self.autopilot.period => {
-                self.demand = Some((delta, since + dt));
+            Some((delta, left)) if left > 1e-9 => {
+                self.demand = Some((delta, left - dt));
                 delta
             }
-            _ => {
+            held => {
                 let delta = self
                     .autopilot
                     .demand(&self.state, self.heading_command, self.model.max_yaw_rate());
-                self.demand = Some((delta, dt));
+                let left = held.map_or(0.0, |(_, left)| left).max(-dt) + self.autopilot.period - dt;
+                self.demand = Some((delta, left));
                 delta
             }
         };

@@ -50,22 +50,26 @@ impl Default for Nomoto2 {
     }
 }
 
-/// `e^(A t)` and `∫₀ᵗ e^(A s) ds` of a 2 × 2 matrix, from `(A − σ I)² = (σ² − det A) I`.
+/// `e^(A t)` and `∫₀ᵗ e^(A s) ds` of a 2 × 2 matrix, from `(A − σ I)² = (σ² − det A) I`:
+/// `e^(At) = c I + s (A − σ I)` with, for real eigenvalues `σ ± w`, `c` and `s` formed from
+/// `e^((σ ± w) t)` directly (so that no `cosh` overflows where the product does not), and
+/// `e^(σt) (cos, sin(w t)/w)` for a complex pair.
 fn exponential(a: &Matrix2<f64>, t: f64) -> (Matrix2<f64>, Matrix2<f64>) {
     let sigma = 0.5 * a.trace();
     let d = sigma * sigma - a.determinant();
     let n = a - Matrix2::identity() * sigma;
-    // e^(At) = e^(σt) (c(t) I + s(t) N), with c, s the cosh/sinh (or cos/sin) of ω t.
     let (c, s) = if d > 1e-12 {
         let w = d.sqrt();
-        ((w * t).cosh(), (w * t).sinh() / w)
+        let (fast, slow) = (((sigma - w) * t).exp(), ((sigma + w) * t).exp());
+        (0.5 * (slow + fast), 0.5 * (slow - fast) / w)
     } else if d < -1e-12 {
-        let w = (-d).sqrt();
-        ((w * t).cos(), (w * t).sin() / w)
+        let (w, e) = ((-d).sqrt(), (sigma * t).exp());
+        (e * (w * t).cos(), e * (w * t).sin() / w)
     } else {
-        (1.0, t)
+        let e = (sigma * t).exp();
+        (e, e * t)
     };
-    let exp = (Matrix2::identity() * c + n * s) * (sigma * t).exp();
+    let exp = Matrix2::identity() * c + n * s;
     // A is invertible for a stable model (det A = 1 / (T₁ T₂) > 0).
     let integral = a.try_inverse().unwrap_or_else(Matrix2::zeros) * (exp - Matrix2::identity());
     (exp, integral)

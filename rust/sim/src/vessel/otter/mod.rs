@@ -33,6 +33,11 @@ use nalgebra::Vector3;
 use propellers::Propellers;
 use std::sync::{Arc, LazyLock};
 
+/// The longest physics step the Otter takes, s: its controller acts once a step, and with its
+/// fastest loop and damping time constants (0.2 s, the parameters' bounds) a longer step would
+/// make the loop or RK4 unstable.
+pub const OTTER_MAX_DT: f64 = 0.1;
+
 /// The Otter's parameters: its hull, propellers and controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OtterParams {
@@ -123,8 +128,8 @@ impl std::ops::Deref for Otter {
     }
 }
 
-/// The Otter's state with its shaft speeds, as RK4 integrates it.
-type Full = [f64; 8];
+/// The hull's state, as RK4 integrates it.
+type Hull6 = [f64; 6];
 
 impl Otter {
     /// An Otter moving straight ahead at `speed` with the shafts turning as that needs.
@@ -155,7 +160,7 @@ impl Otter {
         [a.x, a.y, a.z]
     }
 
-    fn derivative(&self, s: &Full, commands: [f64; 2], current: Vec2) -> Full {
+    fn derivative(&self, s: &Hull6, revs: [f64; 2], current: Vec2) -> Hull6 {
         let state = VesselState {
             x: s[0],
             y: s[1],
@@ -165,42 +170,34 @@ impl Otter {
             r: s[5],
         };
         let vel = state.ground_velocity(current);
-        let [du, dv, dr] = self.accelerations_at(&state, [s[6], s[7]]);
-        let t = self.propellers.time_constant;
-        [
-            vel.x,
-            vel.y,
-            s[5],
-            du,
-            dv,
-            dr,
-            (commands[0] - s[6]) / t,
-            (commands[1] - s[7]) / t,
-        ]
+        let [du, dv, dr] = self.accelerations_at(&state, revs);
+        [vel.x, vel.y, s[5], du, dv, dr]
     }
 
-    /// One RK4 step of `dt` seconds with the shaft-speed `commands` (held to the limits) held,
-    /// in water moving at `current`; the shaft speeds are part of the state integrated.
+    /// One step of `dt` seconds with the shaft-speed `commands` (held to the limits) held, in
+    /// water moving at `current`. The shafts follow their first-order lag exactly,
+    /// `n(t) = c + (n₀ − c) e^(−t/τ)` (stable for any time constant and step), and the hull is
+    /// integrated by RK4 under the thrust of the shaft speeds at each stage's instant.
     pub fn advance_revs(&mut self, state: &VesselState, commands: [f64; 2], current: Vec2, dt: f64) -> VesselState {
         let p = &self.propellers;
         let commands = commands.map(|n| n.max(p.n_min).min(p.n_max));
-        let x0: Full = [
-            state.x,
-            state.y,
-            state.psi,
-            state.u,
-            state.v,
-            state.r,
-            self.revs[0],
-            self.revs[1],
-        ];
-        let add = |a: &Full, k: &Full, h: f64| -> Full { std::array::from_fn(|i| a[i] + h * k[i]) };
-        let k1 = self.derivative(&x0, commands, current);
-        let k2 = self.derivative(&add(&x0, &k1, dt / 2.0), commands, current);
-        let k3 = self.derivative(&add(&x0, &k2, dt / 2.0), commands, current);
-        let k4 = self.derivative(&add(&x0, &k3, dt), commands, current);
-        let x: Full = std::array::from_fn(|i| x0[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
-        self.revs = [x[6], x[7]];
+        let (n0, tau) = (self.revs, p.time_constant);
+        let at = |t: f64| -> [f64; 2] {
+            let e = (-t / tau).exp();
+            [
+                commands[0] + (n0[0] - commands[0]) * e,
+                commands[1] + (n0[1] - commands[1]) * e,
+            ]
+        };
+        let (half, end) = (at(0.5 * dt), at(dt));
+        let x0: Hull6 = [state.x, state.y, state.psi, state.u, state.v, state.r];
+        let add = |a: &Hull6, k: &Hull6, h: f64| -> Hull6 { std::array::from_fn(|i| a[i] + h * k[i]) };
+        let k1 = self.derivative(&x0, n0, current);
+        let k2 = self.derivative(&add(&x0, &k1, dt / 2.0), half, current);
+        let k3 = self.derivative(&add(&x0, &k2, dt / 2.0), half, current);
+        let k4 = self.derivative(&add(&x0, &k3, dt), end, current);
+        let x: Hull6 = std::array::from_fn(|i| x0[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        self.revs = end;
         VesselState {
             x: x[0],
             y: x[1],
