@@ -17,10 +17,13 @@ from typing import Any
 
 import numpy as np
 
+from asv_gym.bench.metrics import moment
 from asv_gym.bench.run import family_env, family_steps
 from asv_gym.env import TASK_DEFAULTS
 from asv_gym.policies import Policy
 from asv_gym.suites import Family, Suite
+
+__all__ = ["AFTER_S", "BEFORE_S", "Watched", "moment", "watch", "write_still", "write_video"]
 
 #: Seconds of an episode a replay shows before its moment and after it, by default.
 BEFORE_S = 90.0
@@ -35,24 +38,8 @@ class Watched:
     metrics: dict[str, Any] = field(default_factory=dict)
     steps: list[int] = field(default_factory=list)
     frames: list[np.ndarray] = field(default_factory=list)
-    #: The frame of the episode's moment (see :func:`moment`).
+    #: The frame of the episode's moment (see :func:`asv_gym.bench.metrics.moment`).
     still: np.ndarray | None = None
-
-
-def moment(metrics: dict[str, Any]) -> float:
-    """The moment of an episode worth a still, s: its collision or grounding; else the CPA of
-    its first broken encounter, else of its closest decided encounter; else its end."""
-    if metrics["collision"] or metrics["grounding"]:
-        return float(metrics["time_s"])
-    decided = [e for e in metrics["encounters"] if e["decided"]]
-    broken = [e for e in decided if any(e.get(r) is False for r in _RULES)]
-    for chosen in (broken, sorted(decided, key=lambda e: e["min_distance_m"])):
-        if chosen:
-            return float(min(chosen[0]["cpa_time_s"], metrics["time_s"]))
-    return float(metrics["time_s"])
-
-
-_RULES = ("rule_14", "rule_13", "rule_17", "rule_15", "rule_2b")
 
 
 def watch(

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from asv_gym.bench.report import COLUMNS
+from asv_gym.env import TASK_DEFAULTS
 from asv_gym.style import MARKS, PALETTE, policy_colour
 
 #: The charted metrics (all of them in [0, 1]): key, title.
@@ -115,7 +116,7 @@ def draw_stills(doc: dict[str, Any], failures: Sequence[Failure], size: tuple[in
             families[family],
             [f.seed for f in group],
             episodes=run.get("episodes"),
-            max_steps=run.get("max_steps", 1000),
+            max_steps=run.get("max_steps", TASK_DEFAULTS["max_steps"]),
             stills={f.seed: f.moment_s for f in group},
             render_size=size,
         )

@@ -59,6 +59,19 @@ METRIC = {m.name: m for m in METRICS}
 RULES = ("rule_14", "rule_13", "rule_17", "rule_15", "rule_2b")
 
 
+def moment(metrics: dict[str, Any]) -> float:
+    """The moment of an episode worth a still, s: its collision or grounding; else the CPA of
+    its first broken encounter, else of its closest decided encounter; else its end."""
+    if metrics["collision"] or metrics["grounding"]:
+        return float(metrics["time_s"])
+    decided = [e for e in metrics["encounters"] if e["decided"]]
+    broken = [e for e in decided if any(e.get(r) is False for r in RULES)]
+    for chosen in (broken, sorted(decided, key=lambda e: e["min_distance_m"])):
+        if chosen:
+            return float(min(chosen[0]["cpa_time_s"], metrics["time_s"]))
+    return float(metrics["time_s"])
+
+
 @dataclass
 class Sample:
     """One episode kept for plotting: its track, banks and obstacles."""
@@ -102,19 +115,15 @@ class FamilyResult:
         out = []
         for ep in self.episodes:
             what: list[str] = [k for k in ("collision", "grounding") if ep[k]]
-            moment = float(ep["time_s"]) if what else None
-            for e in ep["encounters"]:
-                for rule in RULES:
-                    if e.get(rule) is False:
-                        what.append(f"{rule} broken ({e['obstacle']})")
-                        if moment is None:
-                            moment = float(e["cpa_time_s"])
+            what += [
+                f"{r} broken ({e['obstacle']})" for e in ep["encounters"] for r in RULES if e.get(r) is False
+            ]
             if what:
                 out.append(
                     {
                         "seed": ep.get("seed"),
                         "what": what,
-                        "moment_s": moment,
+                        "moment_s": moment(ep),
                         "end_reason": ep["end_reason"],
                         "steps": ep["steps"],
                     }

@@ -63,6 +63,14 @@ pub struct Verdicts {
     pub action_lead: Option<f64>,
 }
 
+impl Verdicts {
+    /// The verdicts of the rules that judge a passage — Rules 14, 13, 17, 15 and 2(b) — in
+    /// that order (at most one applies to an encounter).
+    pub fn rules(&self) -> [Option<bool>; 5] {
+        [self.rule_14, self.rule_13, self.rule_17, self.rule_15, self.rule_2b]
+    }
+}
+
 impl EncounterRecord {
     /// The verdict of each rule that applies to this encounter (`None` where none does, and for
     /// all rules while the encounter is not [`EncounterRecord::complete`]).

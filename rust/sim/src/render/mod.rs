@@ -260,10 +260,7 @@ pub fn encounter_label(record: &EncounterRecord, d_0: f64) -> Option<(String, Sw
     let rule = rule_of(kind, record)?;
     if record.complete() {
         let v = record.verdicts(d_0);
-        let verdict = [v.rule_14, v.rule_13, v.rule_17, v.rule_15, v.rule_2b]
-            .into_iter()
-            .flatten()
-            .next();
+        let verdict = v.rules().into_iter().flatten().next();
         return Some(match verdict {
             Some(true) => (format!("{} {rule} kept", kind.name()), palette::KEPT),
             Some(false) => (format!("{} {rule} broken", kind.name()), palette::BROKEN),

@@ -191,10 +191,7 @@ impl Task {
                 continue;
             }
             let v = rec.verdicts(d_0);
-            let broken = [v.rule_14, v.rule_13, v.rule_17, v.rule_15, v.rule_2b]
-                .iter()
-                .filter(|x| **x == Some(false))
-                .count();
+            let broken = v.rules().iter().filter(|x| **x == Some(false)).count();
             let colreg = -w.colreg * broken as f64;
             let rule_8 = v.rule_8.map_or(0.0, |score| -w.rule_8 * (1.0 - score));
             let (colreg_before, rule_8_before) = charged.unwrap_or((0.0, 0.0));

@@ -105,27 +105,19 @@ parameters! {
     yaw_loop_time_constant: [Otter], "s", [0.2, 5.0];
 }
 
-fn model_name(kind: ModelKind) -> &'static str {
-    match kind {
-        ModelKind::Nomoto => "nomoto",
-        ModelKind::Nomoto2 => "nomoto2",
-        ModelKind::Otter => "otter",
-    }
-}
-
 /// Checks that `name` belongs to `kind`.
 fn belongs(p: &Parameter, kind: ModelKind, field: impl std::fmt::Display) -> Result<()> {
     if p.models.contains(&kind) {
         return Ok(());
     }
-    let models: Vec<&str> = p.models.iter().map(|m| model_name(*m)).collect();
+    let models: Vec<&str> = p.models.iter().map(|m| m.name()).collect();
     Err(Error::invalid(
         field,
         p.name,
         format!(
             "is a parameter of {}, not of the `{}` model",
             models.join(" and "),
-            model_name(kind)
+            kind.name()
         ),
     ))
 }
@@ -144,18 +136,12 @@ impl Dynamics {
         Ok(())
     }
 
-    /// The value of the parameter named `name`, if set.
-    pub fn get(&self, name: &str) -> Option<f64> {
+    /// Whether any parameter of `kind` is set.
+    pub fn sets_any(&self, kind: ModelKind) -> bool {
         PARAMETERS
             .iter()
             .zip(self.values())
-            .find(|(p, _)| p.name == name)
-            .and_then(|(_, v)| v)
-    }
-
-    /// Whether any value is set.
-    pub fn any(&self) -> bool {
-        self.values().iter().any(Option::is_some)
+            .any(|(p, v)| v.is_some() && p.models.contains(&kind))
     }
 }
 

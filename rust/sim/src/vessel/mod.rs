@@ -199,6 +199,17 @@ pub enum Model {
     Otter(Otter),
 }
 
+impl ModelKind {
+    /// The model's name in scenarios and settings.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelKind::Nomoto => "nomoto",
+            ModelKind::Nomoto2 => "nomoto2",
+            ModelKind::Otter => "otter",
+        }
+    }
+}
+
 impl Model {
     /// The default-parameter model of `kind`.
     pub fn of_kind(kind: ModelKind) -> Model {
@@ -257,23 +268,9 @@ pub fn rk4<M: VesselModel + ?Sized>(
     current: Vec2,
     dt: f64,
 ) -> VesselState {
-    rk4_from(model, state, input, current, dt, state.ground_velocity(current))
-}
-
-/// [`rk4`] given the ground velocity of `state` in `current` (the first stage's kinematics),
-/// which a caller that keeps it saves computing again.
-pub fn rk4_from<M: VesselModel + ?Sized>(
-    model: &M,
-    state: &VesselState,
-    input: &ControlInput,
-    current: Vec2,
-    dt: f64,
-    velocity: Vec2,
-) -> VesselState {
     let x0 = state.to_array();
     let add = |a: [f64; 6], k: [f64; 6], h: f64| std::array::from_fn(|i| a[i] + h * k[i]);
-    let [du, dv, dr] = model.accelerations(state, input);
-    let k1 = [velocity.x, velocity.y, state.r, du, dv, dr];
+    let k1 = model.derivative(state, input, current);
     let k2 = model.derivative(&VesselState::from_array(add(x0, k1, dt / 2.0)), input, current);
     let k3 = model.derivative(&VesselState::from_array(add(x0, k2, dt / 2.0)), input, current);
     let k4 = model.derivative(&VesselState::from_array(add(x0, k3, dt)), input, current);

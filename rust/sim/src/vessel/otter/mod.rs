@@ -108,10 +108,7 @@ impl Default for Otter {
 impl Otter {
     /// An Otter with the parameters `d` sets (the default's shared ones when it sets none).
     pub fn with(d: &Dynamics) -> Otter {
-        let touched = crate::vessel::dynamics::PARAMETERS
-            .iter()
-            .any(|p| p.models.contains(&crate::vessel::ModelKind::Otter) && d.get(p.name).is_some());
-        if !touched {
+        if !d.sets_any(crate::vessel::ModelKind::Otter) {
             return Otter::default();
         }
         Otter {
