@@ -12,6 +12,7 @@
 
 mod batch;
 mod convert;
+mod multi;
 mod river;
 mod task;
 mod world;
@@ -108,6 +109,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyWorld>()?;
     m.add_class::<PyTask>()?;
     m.add_class::<PyBatch>()?;
+    m.add_class::<multi::PyMultiTask>()?;
     m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(parse_scenario_toml, m)?)?;

@@ -28,7 +28,9 @@
 //!   cross the ASV's track keeps the offset it chose (it never chases the ASV across the
 //!   channel) and stays on its own side if the ASV moves away far enough to clear it. The
 //!   manoeuvres are planned early and made substantially, as Rules 8 and 16 ask of a give-way
-//!   vessel; lane shifts stop [`BANK_MARGIN`] short of the banks.
+//!   vessel; lane shifts stop [`BANK_MARGIN`] short of the banks;
+//! - it is an **agent** ([`Conduct::Agent`]): steered from outside, as the ASV is, and judged
+//!   from its own side towards every vessel (see [`crate::multi`]).
 
 use crate::colreg::{self, Encounter, PASSED_MARGIN, Seen};
 use crate::geom::{Vec2, heading_of};
@@ -62,6 +64,11 @@ pub enum Conduct {
     IgnoresRules,
     /// It gives way where the rules make it the give-way vessel, and stands on otherwise.
     KeepsRules,
+    /// It is an agent, as the ASV is: steered from outside each control period (a policy, or a
+    /// planner on its own side, see [`crate::multi`]), its encounters judged from its own side,
+    /// its own ending (grounding, collision, either end of the reach) stopping it without ending
+    /// the episode.
+    Agent,
 }
 
 /// A target ship's part in the encounter with the ASV it is in now.

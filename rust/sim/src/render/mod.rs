@@ -13,9 +13,10 @@ mod text;
 use crate::colreg::{Duty, Encounter, EncounterRecord};
 use crate::error::{Error, Result};
 use crate::geom::{Vec2, unit};
-use crate::task::Task;
-use crate::world::{Thing, World};
+use crate::task::{MultiTask, Task, TaskConfig};
+use crate::world::{EndReason, World};
 use palette::Swatch;
+use std::collections::VecDeque;
 use text::Font;
 use tiny_skia::{FillRule, LineCap, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform};
 
@@ -99,12 +100,63 @@ pub fn check(width: i64, height: i64, view_m: f64) -> Result<(u32, u32)> {
     Ok((width as u32, height as u32))
 }
 
+/// What a frame is drawn from: a world seen from one agent's side (the ASV's in a single-agent
+/// task), with that agent's recent track, the step count and how its part ended.
+#[derive(Debug, Clone, Copy)]
+pub struct Scene<'a> {
+    pub world: &'a World,
+    pub config: &'a TaskConfig,
+    /// The agent the frame is centred on and whose encounters it labels (0 the ASV, `i + 1`
+    /// target ship `i`).
+    pub own: usize,
+    pub trail: &'a VecDeque<Vec2>,
+    pub steps: u32,
+    pub end: Option<EndReason>,
+}
+
 /// Renders the task's current state as `height × width` RGB bytes, `view_m` metres across.
 pub fn render(task: &Task, width: u32, height: u32, view_m: f64) -> Result<Vec<u8>> {
+    render_scene(
+        &Scene {
+            world: task.world(),
+            config: task.config(),
+            own: 0,
+            trail: task.trail(),
+            steps: task.steps(),
+            end: task.end_reason(),
+        },
+        width,
+        height,
+        view_m,
+    )
+}
+
+/// Renders agent `a` of a multi-agent task (by the index of [`MultiTask::agents`]) as
+/// [`render`] renders the ASV.
+pub fn render_agent(task: &MultiTask, a: usize, width: u32, height: u32, view_m: f64) -> Result<Vec<u8>> {
+    let (own, trail) = task.trail(a)?;
+    render_scene(
+        &Scene {
+            world: task.world(),
+            config: task.config(),
+            own,
+            trail,
+            steps: task.steps(),
+            end: task.end_reason(a),
+        },
+        width,
+        height,
+        view_m,
+    )
+}
+
+/// Renders `scene` as `height × width` RGB bytes, `view_m` metres across: centred on its agent,
+/// every other vessel drawn as a ship coloured by its duty towards that agent.
+pub fn render_scene(scene: &Scene<'_>, width: u32, height: u32, view_m: f64) -> Result<Vec<u8>> {
     check(width.into(), height.into(), view_m)?;
-    let world = task.world();
+    let world = scene.world;
     let view = View {
-        centre: world.asv().state.position(),
+        centre: world.vessel(scene.own).state.position(),
         scale: width as f64 / view_m,
         width: width as f64,
         height: height as f64,
@@ -112,14 +164,14 @@ pub fn render(task: &Task, width: u32, height: u32, view_m: f64) -> Result<Vec<u
     let mut pix = Pixmap::new(width, height).ok_or_else(|| Error::invalid("render size", width, "cannot allocate"))?;
     let font = Font::for_frame(width, height);
     river(&mut pix, &view, world, view_m);
-    things(&mut pix, &view, world);
-    rays(&mut pix, &view, task);
-    asv(&mut pix, &view, task);
-    labels(&mut pix, &view, world, font);
-    clock(&mut pix, task, font);
+    things(&mut pix, &view, scene);
+    rays(&mut pix, &view, scene);
+    asv(&mut pix, &view, scene);
+    labels(&mut pix, &view, scene, font);
+    clock(&mut pix, scene, font);
     scale_bar(&mut pix, &view, font);
     if width >= 320 && height >= 240 {
-        legend(&mut pix, task.config().rays > 0, font);
+        legend(&mut pix, scene.config.rays > 0, font);
     }
     let mut rgb = Vec::with_capacity((width * height * 3) as usize);
     for px in pix.data().chunks_exact(4) {
@@ -164,11 +216,12 @@ fn duty_colour(duty: Duty) -> Swatch {
     }
 }
 
-/// The static obstacles with their near-miss rings, and the target ships on the reach.
-fn things(pix: &mut Pixmap, view: &View, world: &World) {
+/// The static obstacles with their near-miss rings, and the other ships on the reach.
+fn things(pix: &mut Pixmap, view: &View, scene: &Scene<'_>) {
+    let (world, own) = (scene.world, scene.own);
     let ident = Transform::identity();
     let d_0 = world.planner_params().d_0;
-    let asv_radius = world.asv().radius;
+    let asv_radius = world.vessel(own).radius;
     let mut ring = stroke(1.0);
     ring.dash = StrokeDash::new(vec![4.0, 3.0], 0.0);
     let n = world.obstacles().len();
@@ -182,34 +235,47 @@ fn things(pix: &mut Pixmap, view: &View, world: &World) {
             pix.fill_path(&c, &paint(palette::OBSTACLE), FillRule::Winding, ident, None);
         }
     }
-    let records = world.records();
-    for (i, t) in world.present_targets() {
-        let duty = records.get(n + i).map_or(Duty::None, EncounterRecord::other_duty);
-        let state = t.vessel.state;
-        if let Some(h) = hull(view, state.position(), state.psi, t.vessel.radius, 5.0) {
-            pix.fill_path(&h, &paint(duty_colour(duty)), FillRule::Winding, ident, None);
+    let records = world.records_of(own);
+    for (k, record) in records.iter().enumerate().skip(n) {
+        let Some(v) = world.thing_of(own, k).vessel().filter(|&v| !world.gone(v)) else {
+            continue;
+        };
+        let vessel = world.vessel(v);
+        let state = vessel.state;
+        if let Some(h) = hull(view, state.position(), state.psi, vessel.radius, 5.0) {
+            pix.fill_path(
+                &h,
+                &paint(duty_colour(record.other_duty())),
+                FillRule::Winding,
+                ident,
+                None,
+            );
+        }
+    }
+    if records.len() == n {
+        // A scripted ship keeps no records: every other ship is drawn with no duty.
+        for v in world.others_present(own) {
+            if let Some(h) = hull(view, v.state.position(), v.state.psi, v.radius, 5.0) {
+                pix.fill_path(&h, &paint(duty_colour(Duty::None)), FillRule::Winding, ident, None);
+            }
         }
     }
 }
 
 /// The rangefinder's rays from the ASV to what each hits, as the next observation reads them.
-fn rays(pix: &mut Pixmap, view: &View, task: &Task) {
-    let finder = task.config().rangefinder();
+fn rays(pix: &mut Pixmap, view: &View, scene: &Scene<'_>) {
+    let finder = scene.config.rangefinder();
     if finder.count == 0 {
         return;
     }
-    let world = task.world();
-    let st = world.asv().state;
+    let world = scene.world;
+    let st = world.vessel(scene.own).state;
     let p = st.position();
     let circles: Vec<(Vec2, f64)> = world
         .obstacles()
         .iter()
         .map(|o| (o.position, o.radius))
-        .chain(
-            world
-                .present_targets()
-                .map(|(_, t)| (t.vessel.state.position(), t.vessel.radius)),
-        )
+        .chain(world.others_present(scene.own).map(|v| (v.state.position(), v.radius)))
         .collect();
     let mut distances = vec![0.0; finder.count];
     finder.scan(world.river(), p, st.psi, &circles, &mut distances);
@@ -228,13 +294,13 @@ fn rays(pix: &mut Pixmap, view: &View, task: &Task) {
     }
 }
 
-/// The ASV's recent track and its hull.
-fn asv(pix: &mut Pixmap, view: &View, task: &Task) {
+/// The agent's recent track and its hull.
+fn asv(pix: &mut Pixmap, view: &View, scene: &Scene<'_>) {
     let ident = Transform::identity();
-    if let Some(trail) = polyline(view, task.trail()) {
+    if let Some(trail) = polyline(view, scene.trail) {
         pix.stroke_path(&trail, &paint(palette::TRACK), &stroke(1.5), ident, None);
     }
-    let asv = task.world().asv();
+    let asv = scene.world.vessel(scene.own);
     if let Some(h) = hull(view, asv.state.position(), asv.state.psi, asv.radius, 7.0) {
         pix.fill_path(&h, &paint(palette::ASV), FillRule::Winding, ident, None);
         pix.stroke_path(&h, &paint(palette::PAPER), &stroke(1.0), ident, None);
@@ -282,13 +348,14 @@ pub fn encounter_label(record: &EncounterRecord, d_0: f64) -> Option<(String, Sw
 }
 
 /// A label beside each obstacle or ship whose encounter is decided.
-fn labels(pix: &mut Pixmap, view: &View, world: &World, font: Font) {
+fn labels(pix: &mut Pixmap, view: &View, scene: &Scene<'_>, font: Font) {
+    let world = scene.world;
     let d_0 = world.planner_params().d_0;
-    for (thing, record) in world.things().zip(world.records()) {
-        let position = match thing {
-            Thing::Obstacle(i) => world.obstacles()[i].position,
-            Thing::Target(i) if !world.targets()[i].gone => world.targets()[i].vessel.state.position(),
-            Thing::Target(_) => continue,
+    for (thing, record) in world.things_of(scene.own).zip(world.records_of(scene.own)) {
+        let position = match thing.vessel() {
+            None => world.obstacles()[thing.index()].position,
+            Some(k) if !world.gone(k) => world.vessel(k).state.position(),
+            Some(_) => continue,
         };
         let (x, y) = view.px(position);
         if !(0.0..view.width as f32).contains(&x) || !(0.0..view.height as f32).contains(&y) {
@@ -302,13 +369,13 @@ fn labels(pix: &mut Pixmap, view: &View, world: &World, font: Font) {
 
 /// The clock, the step, the ASV's speed over ground and compass heading, and how the episode
 /// ended once it has.
-fn clock(pix: &mut Pixmap, task: &Task, font: Font) {
-    let world = task.world();
-    let heading = (90.0 - world.asv().state.psi.to_degrees()).rem_euclid(360.0);
-    let first = format!("t {:.0} s  step {}", world.time(), task.steps());
-    let second = format!("{:.1} m/s  heading {heading:03.0}°", world.asv_velocity().length());
+fn clock(pix: &mut Pixmap, scene: &Scene<'_>, font: Font) {
+    let world = scene.world;
+    let heading = (90.0 - world.vessel(scene.own).state.psi.to_degrees()).rem_euclid(360.0);
+    let first = format!("t {:.0} s  step {}", world.time(), scene.steps);
+    let second = format!("{:.1} m/s  heading {heading:03.0}°", world.velocity(scene.own).length());
     let mut lines = vec![(first.as_str(), palette::INK), (second.as_str(), palette::INK)];
-    let ended = task.end_reason().map(|end| format!("ended: {}", end.name()));
+    let ended = scene.end.map(|end| format!("ended: {}", end.name()));
     if let Some(text) = &ended {
         let colour = if text.ends_with("end-of-reach") {
             palette::KEPT

@@ -106,6 +106,13 @@ impl Scenario {
                     "must be \"balance\" for a ferry (it steers for its landing)",
                 ));
             }
+            if t.conduct == Conduct::Agent && (t.avoidance != Method::Balance || t.landing_offset.is_some()) {
+                return Err(Error::invalid(
+                    format!("targets[{i}].conduct"),
+                    "agent",
+                    "an agent is steered from outside: it needs avoidance \"balance\" and no landing_offset",
+                ));
+            }
             if t.conduct == Conduct::KeepsRules && t.avoidance != Method::Balance {
                 return Err(Error::invalid(
                     format!("targets[{i}].avoidance"),

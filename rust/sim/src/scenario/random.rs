@@ -82,6 +82,9 @@ pub struct RandomParams {
     /// Chance that each target ship keeps the rules (gives way where the COLREGs say so and
     /// stands on otherwise) rather than ignoring them.
     pub rule_keeping: f64,
+    /// Chance that each target ship on a lane is instead an agent ([`Conduct::Agent`]; a
+    /// multi-agent task's only, `asv_gym.multi`). Drawn only when positive.
+    pub agents: f64,
     /// Largest mid-channel current, m/s; each episode draws uniformly in [0, this].
     pub max_current: f64,
     /// Smallest and largest static obstacle radius, m.
@@ -126,6 +129,7 @@ impl Default for RandomParams {
             targets: [0, 2],
             encounter_weights: [1.0, 1.0, 1.0, 1.0],
             rule_keeping: 0.5,
+            agents: 0.0,
             max_current: 0.5,
             obstacle_radius: [2.0, 6.0],
             starboard_clearance: 25.0,
@@ -202,6 +206,7 @@ impl RandomParams {
             ));
         }
         within(f("rule_keeping"), self.rule_keeping, 0.0, 1.0)?;
+        within(f("agents"), self.agents, 0.0, 1.0)?;
         within(f("max_current"), self.max_current, 0.0, MAX_SPEED)?;
         within(f("obstacle_radius[0]"), self.obstacle_radius[0], 1e-3, 1e3)?;
         if !(self.obstacle_radius[1].is_finite()
@@ -459,7 +464,11 @@ impl RandomParams {
                     direction,
                     speed,
                     lane_offset: lane,
-                    conduct,
+                    conduct: if self.agents > 0.0 && rng.random::<f64>() < self.agents {
+                        Conduct::Agent
+                    } else {
+                        conduct
+                    },
                     ..TargetSpec::default()
                 };
                 if !fits(&targets, &ship) {

@@ -151,8 +151,9 @@ pub struct TargetSpec {
     pub avoidance: Method,
     /// Its conduct towards the ASV: "ignores-rules" (default: it holds its lane or crossing) or
     /// "keeps-rules" (it gives way where the COLREGs make it the give-way vessel and stands on
-    /// otherwise; see `traffic`). A ship that keeps the rules steers itself: `avoidance` must be
-    /// "balance".
+    /// otherwise; see `traffic`) or "agent" (steered from outside as the ASV is, in a
+    /// multi-agent task, `asv_gym.multi`). A ship that keeps the rules steers itself and an
+    /// agent is steered: `avoidance` must be "balance".
     #[serde(default)]
     pub conduct: Conduct,
     /// Makes it a ferry: instead of a lane, it steers straight for a landing at its starting

@@ -3,6 +3,7 @@
 use crate::error::Result;
 use crate::river::River;
 use crate::scenario::{RandomParams, Scenario};
+use crate::traffic::Conduct;
 use crate::world::{Contacts, World};
 use rand_pcg::Pcg64Mcg;
 use std::sync::Arc;
@@ -77,6 +78,15 @@ impl Episodes {
                 drawn.build_into(river.clone(), world, contacts)?;
                 Ok(*seed)
             }
+        }
+    }
+
+    /// Whether its episodes can hold agents other than the ASV (target ships whose conduct is
+    /// [`crate::traffic::Conduct::Agent`]).
+    pub fn has_agents(&self) -> bool {
+        match self {
+            Episodes::Fixed { scenario, .. } => scenario.targets.iter().any(|t| t.conduct == Conduct::Agent),
+            Episodes::Random { params, .. } => params.agents > 0.0 && params.targets[1] > 0,
         }
     }
 

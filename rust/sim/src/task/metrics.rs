@@ -6,9 +6,11 @@ use crate::world::{EndReason, Thing};
 use serde::Serialize;
 
 use super::Task;
+use super::tally::Tally;
+use crate::world::World;
 
 /// Per-obstacle outcome of an episode. Serialised (and so seen from Python) as a record with
-/// keys `kind` (`static` or `target`), `index`, `obstacle` (a label), `encounter`, `decided`,
+/// keys `kind` (`static`, `target`, or `asv` seen from another agent), `index`, `obstacle` (a label), `encounter`, `decided`,
 /// `decided_at_s`, `complete`, `cut_off`, `risk`, `made_risk`, `entered_influence`, `entered_at_s`,
 /// `evaded_to`, `min_distance_m`, `cpa_time_s`, `starboard_blocked`, the rule verdicts of
 /// [`Verdicts`] (`rule_14`, `rule_13`, `rule_17`, `rule_15`, `rule_2b`, `rule_8`, `fault`,
@@ -158,44 +160,62 @@ impl Task {
 
     /// [`Task::metrics`] into `out`, reusing its list of encounters.
     pub(crate) fn metrics_into(&self, out: &mut EpisodeMetrics) {
-        let end = self.end_reason();
-        let len = self.world.river().length();
-        let s = self.tally.last_station;
-        let d_0 = self.world.planner_params().d_0;
-        let mut encounters = std::mem::take(&mut out.encounters);
-        encounters.clear();
-        encounters.extend(
-            self.world
-                .things()
-                .zip(self.world.records())
-                .map(|(thing, r)| EncounterOutcome::new(thing, r, d_0)),
-        );
-        *out = EpisodeMetrics {
-            end_reason: end,
-            is_success: end == Some(EndReason::EndOfReach),
-            river_seed: self.river_seed,
-            collision: matches!(end, Some(EndReason::Collision(_))),
-            grounding: matches!(end, Some(EndReason::Grounding)),
-            steps: self.tally.steps,
-            time: self.world.time(),
-            episode_return: self.tally.episode_return,
-            progress: ((s - self.tally.start_station) / (len - self.tally.start_station).max(1e-9)).clamp(0.0, 1.0),
-            rms_offset: if self.tally.steps > 0 {
-                (self.tally.sum_sq_offset / self.tally.steps as f64).sqrt()
-            } else {
-                0.0
-            },
-            near_miss_steps: self.tally.near_miss_steps,
-            // Rule 9 asks for the starboard limit "as is safe": an episode that ends aground
-            // kept no part of it.
-            rule_9: (self.tally.free_steps > 0).then(|| {
-                if end == Some(EndReason::Grounding) {
-                    0.0
-                } else {
-                    self.tally.rule_9_sum / self.tally.free_steps as f64
-                }
-            }),
-            encounters,
-        };
+        metrics_into(&self.world, 0, &self.tally, self.end_reason(), self.river_seed, out);
     }
+}
+
+/// Agent `own`'s metrics so far (0 the ASV; see [`World::agents`]) into `out`, reusing its list
+/// of encounters: `tally` its counts, `end` how its part ended, `river_seed` the episode's
+/// river's. Its progress is along its own direction of travel.
+pub(super) fn metrics_into(
+    world: &World,
+    own: usize,
+    tally: &Tally,
+    end: Option<EndReason>,
+    river_seed: Option<u64>,
+    out: &mut EpisodeMetrics,
+) {
+    let len = world.river().length();
+    let s = tally.last_station;
+    let d_0 = world.planner_params().d_0;
+    let mut encounters = std::mem::take(&mut out.encounters);
+    encounters.clear();
+    encounters.extend(
+        world
+            .things_of(own)
+            .zip(world.records_of(own))
+            .map(|(thing, r)| EncounterOutcome::new(thing, r, d_0)),
+    );
+    let progress = if world.downstream(own) {
+        (s - tally.start_station) / (len - tally.start_station).max(1e-9)
+    } else {
+        (tally.start_station - s) / tally.start_station.max(1e-9)
+    };
+    *out = EpisodeMetrics {
+        end_reason: end,
+        is_success: end == Some(EndReason::EndOfReach),
+        river_seed,
+        collision: matches!(end, Some(EndReason::Collision(_))),
+        grounding: matches!(end, Some(EndReason::Grounding)),
+        steps: tally.steps,
+        time: tally.end_time.unwrap_or_else(|| world.time()),
+        episode_return: tally.episode_return,
+        progress: progress.clamp(0.0, 1.0),
+        rms_offset: if tally.steps > 0 {
+            (tally.sum_sq_offset / tally.steps as f64).sqrt()
+        } else {
+            0.0
+        },
+        near_miss_steps: tally.near_miss_steps,
+        // Rule 9 asks for the starboard limit "as is safe": an episode that ends aground
+        // kept no part of it.
+        rule_9: (tally.free_steps > 0).then(|| {
+            if end == Some(EndReason::Grounding) {
+                0.0
+            } else {
+                tally.rule_9_sum / tally.free_steps as f64
+            }
+        }),
+        encounters,
+    };
 }

@@ -19,6 +19,7 @@
 mod config;
 mod episodes;
 mod metrics;
+mod multi;
 pub mod observation;
 mod reward;
 pub mod schema;
@@ -29,6 +30,7 @@ mod tests;
 pub use config::TaskConfig;
 pub use episodes::Episodes;
 pub use metrics::{EncounterOutcome, EpisodeMetrics};
+pub use multi::{AgentStep, MultiTask};
 pub use observation::{OBS_BOUND, OBSTACLE_SLOTS, OWN_SLOTS};
 pub use reward::{MAX_REWARD_WEIGHT, REWARD_DOCS, REWARD_TERMS, RewardTerms, RewardWeights};
 
@@ -124,6 +126,13 @@ impl Task {
     /// A task over `episodes`, seeded with `seed` (further resets continue its stream).
     pub fn new(config: TaskConfig, episodes: Episodes, seed: u64) -> Result<Task> {
         config.validate()?;
+        if episodes.has_agents() {
+            return Err(Error::invalid(
+                "scenario",
+                "target ships whose conduct is \"agent\"",
+                "a task with agents besides the ASV is a MultiTask (asv_gym.multi)",
+            ));
+        }
         let mut rng = Pcg64Mcg::seed_from_u64(seed);
         let (world, river_seed) = episodes.draw(&mut rng)?;
         let mut t = Task {
@@ -244,17 +253,8 @@ impl Task {
 
     /// Whether the world's `end` (or the step limit) terminates or truncates the episode.
     fn ending(&mut self, end: Option<EndReason>) -> (bool, bool) {
-        let (terminated, truncated) = match end {
-            Some(EndReason::Grounding | EndReason::Collision(_) | EndReason::LeftUpstream | EndReason::EndOfReach) => {
-                (true, false)
-            }
-            Some(EndReason::TimeLimit | EndReason::StepLimit | EndReason::TargetCollision { .. }) => (false, true),
-            None => (false, false),
-        };
-        if !terminated && !truncated && self.tally.steps >= self.config.max_steps {
-            self.tally.step_limit = true;
-            return (false, true);
-        }
+        let (terminated, truncated, step_limit) = ending(end, self.tally.steps, self.config.max_steps);
+        self.tally.step_limit |= step_limit;
         (terminated, truncated)
     }
 
@@ -263,4 +263,26 @@ impl Task {
         let (obstacles, targets) = self.episodes.capacity();
         obstacles + targets
     }
+}
+
+/// Whether an agent's part, ended for `end` (`None`: still running) after `steps` control
+/// steps, terminates or truncates, and whether the step limit `max_steps` ended it: collision,
+/// grounding and either end of the reach terminate; the time and step limits and a target ship
+/// hitting an obstacle (when the scenario ends on it) truncate.
+fn ending(end: Option<EndReason>, steps: u32, max_steps: u32) -> (bool, bool, bool) {
+    let (terminated, truncated) = match end {
+        Some(
+            EndReason::Grounding
+            | EndReason::Collision(_)
+            | EndReason::LeftUpstream
+            | EndReason::LeftDownstream
+            | EndReason::EndOfReach,
+        ) => (true, false),
+        Some(EndReason::TimeLimit | EndReason::StepLimit | EndReason::TargetCollision { .. }) => (false, true),
+        None => (false, false),
+    };
+    if !terminated && !truncated && steps >= max_steps {
+        return (false, true, true);
+    }
+    (terminated, truncated, false)
 }

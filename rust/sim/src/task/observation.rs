@@ -3,9 +3,12 @@
 use crate::colreg::STAND_ON_TOLERANCE;
 use crate::geom::{Vec2, wrap_angle};
 use crate::planners::ObstacleView;
+use crate::river::Frame;
 use crate::sensors::measure_banks;
-use crate::world::reserve_total;
+use crate::world::{World, reserve_total};
+use std::f64::consts::PI;
 
+use super::tally::Tally;
 use super::{Task, TaskConfig};
 use serde::Serialize;
 
@@ -209,96 +212,129 @@ impl Task {
 
     /// Writes the observation into `out` (length [`Task::observation_size`]).
     pub fn observe(&mut self, out: &mut [f32]) {
-        debug_assert_eq!(out.len(), self.observation_size());
-        let world = &self.world;
-        let river = world.river();
-        let asv = world.asv();
-        let st = asv.state;
-        let p = st.position();
-        let probe = world.asv_probe();
-        let f = probe.frame;
-        let vel = world.asv_velocity();
-        let banks = measure_banks(river, probe, st.psi, vel, true, world.sim().bank_sensor);
-        let lane_offset = f.offset - world.asv_lane();
-        let half = if lane_offset >= 0.0 { f.half_left } else { f.half_right };
-        let err = wrap_angle(st.psi - f.tangent_heading);
-        // The same cosine and sine as the velocity's, so that still water reads exactly zero.
-        let current = world.asv_velocity() - asv.ground_velocity(Vec2::ZERO);
-        let bearing = asv.bearing();
-        let (sn, cs) = (bearing.sin(), bearing.cos());
-        let to_body = |v: Vec2| Vec2::new(v.x * cs + v.y * sn, -v.x * sn + v.y * cs);
-        let c_body = to_body(current);
-        let stand_on = world.stand_on_track();
-        // In OWN's order; each divided by its slot's constant divisor (1 where it has none).
-        let own = [
-            st.u,
-            st.v,
-            st.r,
-            err.sin(),
-            err.cos(),
-            (lane_offset / half).clamp(-2.0, 2.0),
-            banks.left,
-            banks.right,
-            banks.rate,
-            c_body.x,
-            c_body.y,
-            f.s / river.length(),
-            self.tally.last_action,
-            // Rules 15 and 17: whether the ASV must stand on now, and how far it has drifted
-            // from the track it must hold, in stand-on tolerances.
-            if stand_on.is_some() { 1.0 } else { 0.0 },
-            stand_on.map_or(0.0, |track| ((f.offset - track) / STAND_ON_TOLERANCE).clamp(-2.0, 2.0)),
-        ];
-        for ((o, v), slot) in out.iter_mut().zip(own).zip(&OWN) {
+        observe(&self.config, &self.world, 0, &self.tally, &mut self.scratch, out);
+    }
+}
+
+/// Writes agent `own`'s observation (0 the ASV, `i + 1` target ship `i`; see
+/// [`World::agents`]) into `out`, its own tally `tally` and `scratch` the reused buffers. For a
+/// vessel bound upstream, the channel's direction, its offset's sign, its port and starboard
+/// and the station are its own: the slots mean for it what they mean for the ASV.
+pub(super) fn observe(
+    config: &TaskConfig,
+    world: &World,
+    own: usize,
+    tally: &Tally,
+    scratch: &mut Scratch,
+    out: &mut [f32],
+) {
+    debug_assert_eq!(out.len(), config.observation_size());
+    let river = world.river();
+    let asv = world.vessel(own);
+    let st = asv.state;
+    let p = st.position();
+    let probe = world.probe_of(own);
+    let f = probe.frame;
+    let down = world.downstream(own);
+    let vel = world.velocity(own);
+    let banks = measure_banks(river, probe, st.psi, vel, down, world.sim().bank_sensor);
+    let (sense, lane_offset, half) = lane_offset(world, own, &f);
+    let channel = if down {
+        f.tangent_heading
+    } else {
+        f.tangent_heading + PI
+    };
+    let err = wrap_angle(st.psi - channel);
+    // The same cosine and sine as the velocity's, so that still water reads exactly zero.
+    let current = vel - asv.ground_velocity(Vec2::ZERO);
+    let bearing = asv.bearing();
+    let (sn, cs) = (bearing.sin(), bearing.cos());
+    let to_body = |v: Vec2| Vec2::new(v.x * cs + v.y * sn, -v.x * sn + v.y * cs);
+    let c_body = to_body(current);
+    let stand_on = world.stand_on_track_of(own);
+    let station = f.s / river.length();
+    // In OWN's order; each divided by its slot's constant divisor (1 where it has none).
+    let own_slots = [
+        st.u,
+        st.v,
+        st.r,
+        err.sin(),
+        err.cos(),
+        (lane_offset / half).clamp(-2.0, 2.0),
+        banks.left,
+        banks.right,
+        banks.rate,
+        c_body.x,
+        c_body.y,
+        if down { station } else { 1.0 - station },
+        tally.last_action,
+        // Rules 15 and 17: whether it must stand on now, and how far it has drifted from the
+        // track it must hold, in stand-on tolerances.
+        if stand_on.is_some() { 1.0 } else { 0.0 },
+        stand_on.map_or(0.0, |track| {
+            (sense * ((f.offset - track) / STAND_ON_TOLERANCE)).clamp(-2.0, 2.0)
+        }),
+    ];
+    for ((o, v), slot) in out.iter_mut().zip(own_slots).zip(&OWN) {
+        *o = (v / slot.scale.divisor()) as f32;
+    }
+
+    let Scratch {
+        circles,
+        rays,
+        views,
+        order,
+    } = scratch;
+    circles.clear();
+    circles.extend(world.obstacles().iter().map(|o| (o.position, o.radius)));
+    circles.extend(world.others_present(own).map(|v| (v.state.position(), v.radius)));
+    let finder = config.rangefinder();
+    finder.scan(river, p, st.psi, circles, rays);
+    for (o, d) in out[OWN_SLOTS..].iter_mut().zip(rays.iter()) {
+        *o = (d / finder.range) as f32;
+    }
+
+    let base = OWN_SLOTS + config.rays;
+    out[base..].fill(0.0);
+    world.obstacle_views_of_into(own, views);
+    order.clear();
+    order.extend(
+        views
+            .iter()
+            .enumerate()
+            .map(|(i, v)| ((v.position - p).length() - v.radius - asv.radius, i))
+            .filter(|(gap, _)| *gap <= config.sensor_range),
+    );
+    order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    for (slot, (_, i)) in order.iter().take(config.nearest).enumerate() {
+        let v = views[*i];
+        let rel = to_body(v.position - p);
+        let rel_v = to_body(v.velocity - vel);
+        let o = &mut out[base + slot * OBSTACLE_SLOTS..base + (slot + 1) * OBSTACLE_SLOTS];
+        let r = config.sensor_range;
+        let values = [rel.x / r, rel.y / r, rel_v.x, rel_v.y, v.radius, 1.0];
+        for ((o, v), slot) in o.iter_mut().zip(values).zip(&OBSTACLE) {
             *o = (v / slot.scale.divisor()) as f32;
         }
-
-        let Scratch {
-            circles,
-            rays,
-            views,
-            order,
-        } = &mut self.scratch;
-        circles.clear();
-        circles.extend(world.obstacles().iter().map(|o| (o.position, o.radius)));
-        circles.extend(
-            world
-                .present_targets()
-                .map(|(_, t)| (t.vessel.state.position(), t.vessel.radius)),
-        );
-        let finder = self.config.rangefinder();
-        finder.scan(river, p, st.psi, circles, rays);
-        for (o, d) in out[OWN_SLOTS..].iter_mut().zip(rays.iter()) {
-            *o = (d / finder.range) as f32;
-        }
-
-        let base = OWN_SLOTS + self.config.rays;
-        out[base..].fill(0.0);
-        world.obstacle_views_into(views);
-        order.clear();
-        order.extend(
-            views
-                .iter()
-                .enumerate()
-                .map(|(i, v)| ((v.position - p).length() - v.radius - asv.radius, i))
-                .filter(|(gap, _)| *gap <= self.config.sensor_range),
-        );
-        order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        for (slot, (_, i)) in order.iter().take(self.config.nearest).enumerate() {
-            let v = views[*i];
-            let rel = to_body(v.position - p);
-            let rel_v = to_body(v.velocity - vel);
-            let o = &mut out[base + slot * OBSTACLE_SLOTS..base + (slot + 1) * OBSTACLE_SLOTS];
-            let r = self.config.sensor_range;
-            let values = [rel.x / r, rel.y / r, rel_v.x, rel_v.y, v.radius, 1.0];
-            for ((o, v), slot) in o.iter_mut().zip(values).zip(&OBSTACLE) {
-                *o = (v / slot.scale.divisor()) as f32;
-            }
-        }
-        for o in out.iter_mut() {
-            *o = o.clamp(-OBS_BOUND, OBS_BOUND);
-        }
     }
+    for o in out.iter_mut() {
+        *o = o.clamp(-OBS_BOUND, OBS_BOUND);
+    }
+}
+
+/// Agent `own`'s sense of travel along the stations (1 downstream, −1 upstream), its lateral
+/// offset from its lane in frame `f` (m, positive to its own port) and the half-width on that
+/// side.
+pub(super) fn lane_offset(world: &World, own: usize, f: &Frame) -> (f64, f64, f64) {
+    let down = world.downstream(own);
+    let sense = if down { 1.0 } else { -1.0 };
+    let offset = sense * f.offset - world.lane(own);
+    let (port, starboard) = if down {
+        (f.half_left, f.half_right)
+    } else {
+        (f.half_right, f.half_left)
+    };
+    (sense, offset, if offset >= 0.0 { port } else { starboard })
 }
 
 #[cfg(test)]

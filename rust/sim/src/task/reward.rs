@@ -6,9 +6,12 @@
 //! charges. The struct, its default, [`REWARD_TERMS`], [`REWARD_DOCS`] and the per-term arrays
 //! are all made from that table.
 
-use super::Task;
+use super::observation::lane_offset;
+use super::tally::Tally;
+use super::{Task, TaskConfig};
 use crate::colreg::STAND_ON_TOLERANCE;
 use crate::colreg::verdicts::rule_9_score;
+use crate::world::World;
 use serde::{Deserialize, Serialize};
 
 /// Time after its CPA at which an encounter is over, when the obstacle is also out of range, s.
@@ -107,97 +110,111 @@ impl RewardTerms {
 }
 
 impl Task {
-    /// The terms a step's conduct earns (`a`: its clipped action), all but the collision and the
-    /// verdicts' terms: progress, smoothness, the lane (centre or Rule 9), standing on and near
-    /// misses. Adds the step to the tally's sums.
+    /// The ASV's [`conduct_terms`].
     pub(super) fn conduct_terms(&mut self, a: f64) -> RewardTerms {
-        let w = self.config.reward;
-        let asv = self.world.asv();
-        let f = self.world.asv_probe().frame;
-        let tally = &mut self.tally;
-        let lane_offset = f.offset - self.world.asv_lane();
-        let half = if lane_offset >= 0.0 { f.half_left } else { f.half_right };
-        tally.sum_sq_offset += lane_offset * lane_offset;
-        let sailed = asv.speed.max(0.1) * self.world.sim().control_dt;
-        let mut terms = RewardTerms {
-            progress: w.progress * (f.s - tally.last_station) / sailed,
-            smooth: -w.smooth * (a - tally.last_action).powi(2),
-            ..RewardTerms::zero()
-        };
-        let centre = -w.centre * (lane_offset / half).powi(2).min(1.0);
-        tally.last_station = f.s;
-        tally.last_action = a;
-        // Rules 15 and 17, step by step: while the ASV must stand on, each step it is more than
-        // the stand-on tolerance off the track it must hold is charged (the verdict, at the
-        // encounter's end, is the colreg term's).
-        let stand_on = self.world.stand_on_track();
-        if stand_on.is_some_and(|track| (f.offset - track).abs() > STAND_ON_TOLERANCE) {
-            terms.stand_on = -w.stand_on;
-        }
-        // Rule 9 asks for the starboard limit where the ASV is free to choose: not while evading
-        // (something within d_m), while an encounter requires it to act, nor while it must stand
-        // on for a ship. Its graded score is charged for what it falls short of 1; where it is
-        // weighted, the centre term, which pulls towards the lane, is not charged on those steps
-        // (the two would contradict).
-        if !self.world.evading() && !self.world.acting() && stand_on.is_none() {
-            let along = self.world.asv_velocity().dot(f.tangent);
-            let score = rule_9_score(&f, along, asv.radius);
-            tally.free_steps += 1;
-            tally.rule_9_sum += score;
-            terms.rule_9 = -w.rule_9 * (1.0 - score);
-            if w.rule_9 == 0.0 {
-                terms.centre = centre;
-            }
-        } else {
-            terms.centre = centre;
-        }
-
-        let d_0 = self.world.planner_params().d_0;
-        let p = asv.state.position();
-        let gaps = self
-            .world
-            .obstacles()
-            .iter()
-            .map(|o| (o.position - p).length() - o.radius)
-            .chain(
-                self.world
-                    .present_targets()
-                    .map(|(_, t)| (t.vessel.state.position() - p).length() - t.vessel.radius),
-            );
-        let near = gaps.filter(|g| g - asv.radius < d_0).count() as u32;
-        tally.near_miss_steps += near;
-        terms.near_miss = -w.near_miss * near as f64;
-        terms
+        conduct_terms(&self.config, &self.world, 0, &mut self.tally, a)
     }
 
-    /// Adds to `terms` the COLREGs term, which charges each rule verdict the benchmark scores as
-    /// broken, once, when the encounter is over (past its CPA and out of the planner's range) or
-    /// the episode ends. A passage that was the only safe one (Rule 2(b)) is kept, so never
-    /// charged. The Rule 8 term charges, at the same time, an encounter where the ASV had to
-    /// act, with a risk of collision, for what its Rule 8 score falls short of 1: in full where
-    /// it did not act, or not lawfully ([`crate::colreg::Verdicts::rule_8`]). A verdict revised
-    /// after it was charged (a gap that closes again after the CPA seemed passed) is charged
-    /// again at the episode's end for the difference, so that an episode's terms sum to what its
-    /// final verdicts say.
+    /// The ASV's [`charge_verdicts`].
     pub(super) fn charge_verdicts(&mut self, terms: &mut RewardTerms) {
-        let w = self.config.reward;
-        let d_0 = self.world.planner_params().d_0;
-        let now = self.world.time();
-        let done = self.tally.done;
-        for (k, rec) in self.world.records().iter().enumerate() {
-            let over = rec.complete() && now - rec.cpa_time >= ENCOUNTER_OVER && !rec.in_influence;
-            let charged = &mut self.tally.charged[k];
-            if rec.decided_at.is_none() || !(over || done) || charged.is_some() && !done {
-                continue;
-            }
-            let v = rec.verdicts(d_0);
-            let broken = v.rules().iter().filter(|x| **x == Some(false)).count();
-            let colreg = -w.colreg * broken as f64;
-            let rule_8 = v.rule_8.map_or(0.0, |score| -w.rule_8 * (1.0 - score));
-            let (colreg_before, rule_8_before) = charged.unwrap_or((0.0, 0.0));
-            terms.colreg += colreg - colreg_before;
-            terms.rule_8 += rule_8 - rule_8_before;
-            *charged = Some((colreg, rule_8));
+        charge_verdicts(&self.config, &self.world, 0, &mut self.tally, terms);
+    }
+}
+
+/// The terms a step's conduct earns agent `own` (0 the ASV; `a`: its clipped action), all but
+/// the collision and the verdicts' terms: progress, smoothness, the lane (centre or Rule 9),
+/// standing on and near misses. Adds the step to its tally's sums. Progress, the lane and its
+/// sides are its own, in its direction of travel.
+pub(super) fn conduct_terms(config: &TaskConfig, world: &World, own: usize, tally: &mut Tally, a: f64) -> RewardTerms {
+    let w = config.reward;
+    let asv = world.vessel(own);
+    let f = world.probe_of(own).frame;
+    let (sense, lane_offset, half) = lane_offset(world, own, &f);
+    tally.sum_sq_offset += lane_offset * lane_offset;
+    let sailed = asv.speed.max(0.1) * world.sim().control_dt;
+    let mut terms = RewardTerms {
+        progress: w.progress * (sense * (f.s - tally.last_station)) / sailed,
+        smooth: -w.smooth * (a - tally.last_action).powi(2),
+        ..RewardTerms::zero()
+    };
+    let centre = -w.centre * (lane_offset / half).powi(2).min(1.0);
+    tally.last_station = f.s;
+    tally.last_action = a;
+    // Rules 15 and 17, step by step: while the vessel must stand on, each step it is more than
+    // the stand-on tolerance off the track it must hold is charged (the verdict, at the
+    // encounter's end, is the colreg term's).
+    let stand_on = world.stand_on_track_of(own);
+    if stand_on.is_some_and(|track| (f.offset - track).abs() > STAND_ON_TOLERANCE) {
+        terms.stand_on = -w.stand_on;
+    }
+    // Rule 9 asks for the starboard limit where the vessel is free to choose: not while evading
+    // (something within d_m), while an encounter requires it to act, nor while it must stand
+    // on for a ship. Its graded score is charged for what it falls short of 1; where it is
+    // weighted, the centre term, which pulls towards the lane, is not charged on those steps
+    // (the two would contradict).
+    if !world.evading_of(own) && !world.acting_of(own) && stand_on.is_none() {
+        let along = world.velocity(own).dot(f.tangent);
+        let score = rule_9_score(&f, along, asv.radius);
+        tally.free_steps += 1;
+        tally.rule_9_sum += score;
+        terms.rule_9 = -w.rule_9 * (1.0 - score);
+        if w.rule_9 == 0.0 {
+            terms.centre = centre;
         }
+    } else {
+        terms.centre = centre;
+    }
+
+    let d_0 = world.planner_params().d_0;
+    let p = asv.state.position();
+    let gaps = world
+        .obstacles()
+        .iter()
+        .map(|o| (o.position - p).length() - o.radius)
+        .chain(
+            world
+                .others_present(own)
+                .map(|v| (v.state.position() - p).length() - v.radius),
+        );
+    let near = gaps.filter(|g| g - asv.radius < d_0).count() as u32;
+    tally.near_miss_steps += near;
+    terms.near_miss = -w.near_miss * near as f64;
+    terms
+}
+
+/// Adds to `terms` agent `own`'s COLREGs term, which charges each rule verdict the benchmark
+/// scores as broken, once, when the encounter is over (past its CPA and out of the planner's
+/// range) or the agent's part ends (`tally.done`). A passage that was the only safe one (Rule
+/// 2(b)) is kept, so never charged. The Rule 8 term charges, at the same time, an encounter
+/// where the vessel had to act, with a risk of collision, for what its Rule 8 score falls short
+/// of 1: in full where it did not act, or not lawfully ([`crate::colreg::Verdicts::rule_8`]). A
+/// verdict revised after it was charged (a gap that closes again after the CPA seemed passed)
+/// is charged again at the end for the difference, so that a part's terms sum to what its
+/// final verdicts say.
+pub(super) fn charge_verdicts(
+    config: &TaskConfig,
+    world: &World,
+    own: usize,
+    tally: &mut Tally,
+    terms: &mut RewardTerms,
+) {
+    let w = config.reward;
+    let d_0 = world.planner_params().d_0;
+    let now = world.time();
+    let done = tally.done;
+    for (k, rec) in world.records_of(own).iter().enumerate() {
+        let over = rec.complete() && now - rec.cpa_time >= ENCOUNTER_OVER && !rec.in_influence;
+        let charged = &mut tally.charged[k];
+        if rec.decided_at.is_none() || !(over || done) || charged.is_some() && !done {
+            continue;
+        }
+        let v = rec.verdicts(d_0);
+        let broken = v.rules().iter().filter(|x| **x == Some(false)).count();
+        let colreg = -w.colreg * broken as f64;
+        let rule_8 = v.rule_8.map_or(0.0, |score| -w.rule_8 * (1.0 - score));
+        let (colreg_before, rule_8_before) = charged.unwrap_or((0.0, 0.0));
+        terms.colreg += colreg - colreg_before;
+        terms.rule_8 += rule_8 - rule_8_before;
+        *charged = Some((colreg, rule_8));
     }
 }

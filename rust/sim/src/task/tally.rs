@@ -28,6 +28,8 @@ pub(super) struct Tally {
     pub rule_9_sum: f64,
     /// The ASV's positions, one per control step, the last [`TRAIL`] of them.
     pub trail: VecDeque<Vec2>,
+    /// When its part ended, among several agents (the episode's end otherwise), s.
+    pub end_time: Option<f64>,
 }
 
 impl Tally {

@@ -5,45 +5,61 @@ use crate::geom::Vec2;
 use crate::vessel::VesselState;
 use serde::{Deserialize, Serialize};
 
-/// One of the things the ASV can meet: static obstacle `i` or target ship `i`.
+/// One of the things a vessel can meet: static obstacle `i`, target ship `i`, or (met by a target
+/// ship that is an agent, [`crate::traffic::Conduct::Agent`]) the ASV.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Thing {
     Obstacle(usize),
     Target(usize),
+    Asv,
 }
 
 impl Thing {
-    /// `"static"` for a static obstacle, `"target"` for a target ship.
+    /// `"static"` for a static obstacle, `"target"` for a target ship, `"asv"` for the ASV.
     pub fn kind(self) -> &'static str {
         match self {
             Thing::Obstacle(_) => "static",
             Thing::Target(_) => "target",
+            Thing::Asv => "asv",
         }
     }
 
-    /// Index among the things of its kind.
+    /// Index among the things of its kind (0 for the ASV).
     pub fn index(self) -> usize {
         match self {
             Thing::Obstacle(i) | Thing::Target(i) => i,
+            Thing::Asv => 0,
         }
     }
 
-    /// A short label, `obstacle 0` or `target 1`.
+    /// A short label, `obstacle 0`, `target 1` or `asv`.
     pub fn label(self) -> String {
         match self {
             Thing::Obstacle(i) => format!("obstacle {i}"),
             Thing::Target(i) => format!("target {i}"),
+            Thing::Asv => "asv".to_string(),
+        }
+    }
+
+    /// The vessel it is, in the world's numbering (0 the ASV, `i + 1` target ship `i`); `None`
+    /// for a static obstacle.
+    pub fn vessel(self) -> Option<usize> {
+        match self {
+            Thing::Obstacle(_) => None,
+            Thing::Target(i) => Some(i + 1),
+            Thing::Asv => Some(0),
         }
     }
 }
 
-/// Why an episode ended.
+/// Why an episode ended; among several agents ([`crate::traffic::Conduct::Agent`]), also why one
+/// agent's part in it ended, the "ASV" of each variant then being that agent.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum EndReason {
     /// The ASV touched a bank.
     Grounding,
-    /// The ASV hit an obstacle or a target ship.
+    /// The ASV hit an obstacle or a ship.
     Collision(Thing),
     /// A target ship hit a static obstacle (with `end_on_target_collision`).
     TargetCollision { target: usize, obstacle: usize },
@@ -51,6 +67,8 @@ pub enum EndReason {
     EndOfReach,
     /// The ASV left the reach upstream (turned back): a failure.
     LeftUpstream,
+    /// An agent bound upstream left the reach downstream (turned back): a failure.
+    LeftDownstream,
     /// The time limit ran out.
     TimeLimit,
     /// The task's step limit (`max_steps`) ran out; set by [`crate::task::Task`], never by a world.
@@ -65,12 +83,13 @@ impl Serialize for EndReason {
 
 impl EndReason {
     /// Every name [`EndReason::name`] gives.
-    pub const NAMES: [&str; 7] = [
+    pub const NAMES: [&str; 8] = [
         "grounding",
         "collision",
         "target-collision",
         "end-of-reach",
         "left-upstream",
+        "left-downstream",
         "time-limit",
         "step-limit",
     ];
@@ -83,6 +102,7 @@ impl EndReason {
             EndReason::TargetCollision { .. } => "target-collision",
             EndReason::EndOfReach => "end-of-reach",
             EndReason::LeftUpstream => "left-upstream",
+            EndReason::LeftDownstream => "left-downstream",
             EndReason::TimeLimit => "time-limit",
             EndReason::StepLimit => "step-limit",
         }
@@ -110,10 +130,35 @@ pub enum EventKind {
     TargetLeftReach(usize),
     /// A ferry reached its landing.
     TargetMoored(usize),
+    /// Target ship `target`, an agent, hit an obstacle or a ship.
+    AgentCollision {
+        target: usize,
+        with: Thing,
+    },
+}
+
+impl EndReason {
+    /// Whether it ends the vessel's part by its own failure, cutting off the encounters whose
+    /// CPA it did not reach ([`crate::colreg::EncounterRecord::cut_off`]).
+    pub fn cuts_off(self) -> bool {
+        matches!(
+            self,
+            EndReason::Grounding | EndReason::Collision(_) | EndReason::LeftUpstream | EndReason::LeftDownstream
+        )
+    }
+
+    /// Whether the vessel has left the reach: no longer there to meet, see or hit.
+    pub fn leaves_reach(self) -> bool {
+        matches!(
+            self,
+            EndReason::EndOfReach | EndReason::LeftUpstream | EndReason::LeftDownstream
+        )
+    }
 }
 
 /// As a record: `time_s`, `kind` (`asv-grounding`, `asv-collision`, `target-collision`,
-/// `target-grounding`, `target-left-reach`, `target-moored`) and the things involved (`with`, `target`, `obstacle`).
+/// `target-grounding`, `target-left-reach`, `target-moored`, `agent-collision`) and the things
+/// involved (`with`, `target`, `obstacle`).
 impl Serialize for Event {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         use serde::ser::SerializeMap;
@@ -141,6 +186,11 @@ impl Serialize for Event {
             EventKind::TargetMoored(i) => {
                 m.serialize_entry("kind", "target-moored")?;
                 m.serialize_entry("target", &i)?;
+            }
+            EventKind::AgentCollision { target, with } => {
+                m.serialize_entry("kind", "agent-collision")?;
+                m.serialize_entry("target", &target)?;
+                m.serialize_entry("with", &with.label())?;
             }
         }
         m.end()

@@ -19,6 +19,7 @@
 //! collision is also logged as an [`Event`]. [`SimParams::check_every_physics_step`] settles
 //! after every physics step instead: the reference of the fidelity contract (docs/design.md §8).
 
+mod agents;
 mod events;
 mod motion;
 mod params;
@@ -92,6 +93,20 @@ pub struct World {
     trajectory: Option<Box<Trajectory>>,
     /// Where the recorded trajectory's frames are probed from.
     record_cursor: Cursor,
+    /// The agents' vessels (0 the ASV, `i + 1` target ship `i`): the ASV, then every target
+    /// ship that is an agent ([`crate::traffic::Conduct::Agent`]).
+    agents: Vec<usize>,
+    /// Each vessel's own ending (ASV first; only an agent has one), see [`World::agent_end`].
+    ends: Vec<Option<EndReason>>,
+    /// Each target ship's encounter records from its own side, for the agents among them (the
+    /// others' are empty): the static obstacles, then every other vessel, the ASV first.
+    side_records: Vec<Vec<EncounterRecord>>,
+    /// The ASV, one agent among others, has ended its part and stopped; `asv_gone`: it left the
+    /// reach.
+    asv_stopped: bool,
+    asv_gone: bool,
+    /// An agent's part ended at the physics step just taken: the world settles after it.
+    agent_ended: bool,
 }
 
 impl World {
@@ -139,6 +154,12 @@ impl World {
             target_views: Vec::new(),
             trajectory: None,
             record_cursor: Cursor::default(),
+            agents: Vec::new(),
+            ends: Vec::new(),
+            side_records: Vec::new(),
+            asv_stopped: false,
+            asv_gone: false,
+            agent_ended: false,
         }
     }
 
@@ -160,6 +181,9 @@ impl World {
         reserve_total(&mut self.obstacle_seen, obstacles);
         // A target sees the obstacles, the other targets and the ASV.
         reserve_total(&mut self.target_views, things);
+        reserve_total(&mut self.agents, vessels);
+        reserve_total(&mut self.ends, vessels);
+        reserve_total(&mut self.side_records, targets);
     }
 
     /// Room for every event an episode can log, so that stepping allocates nothing: each target
@@ -205,12 +229,23 @@ impl World {
         refill(&mut self.records, things, EncounterRecord::new(planner.d_0));
         self.target_views.clear();
         self.obstacle_seen.clear();
+        self.start_agents(things);
         // A static obstacle leaving too little water to starboard of the ASV's direction of travel
         // (downstream: the right bank) for its hull plus d_0 blocks the starboard passage.
         let need = 2.0 * self.asv.radius + self.planner.d_0;
         for (k, o) in self.obstacles.iter().enumerate() {
             let f = self.river.frame(o.position);
             self.records[k].starboard_blocked = f.offset - o.radius + f.half_right < need;
+            // An agent bound upstream has the left bank to starboard.
+            for a in 1..self.agents.len() {
+                let (i, radius) = (self.agents[a] - 1, self.targets[self.agents[a] - 1].vessel.radius);
+                let room = if self.targets[i].downstream {
+                    f.offset - o.radius + f.half_right
+                } else {
+                    f.half_left - f.offset - o.radius
+                };
+                self.side_records[i][k].starboard_blocked = room < 2.0 * radius + self.planner.d_0;
+            }
             self.obstacle_seen.push(Seen {
                 position: o.position,
                 velocity: Vec2::ZERO,
@@ -298,13 +333,19 @@ impl World {
 
     /// Ground velocity of the ASV, m/s.
     pub fn asv_velocity(&self) -> Vec2 {
-        self.velocities[0]
+        self.velocity(0)
     }
 
     /// Ground velocity of target ship `i`, m/s (zero once it has stopped).
     pub fn target_velocity(&self, i: usize) -> Vec2 {
-        if self.targets[i].active {
-            self.velocities[i + 1]
+        self.velocity(i + 1)
+    }
+
+    /// Ground velocity of vessel `k` (0 the ASV, `i + 1` target ship `i`) at the last settling,
+    /// m/s (zero once it has stopped).
+    pub fn velocity(&self, k: usize) -> Vec2 {
+        if self.under_way(k) {
+            self.velocities[k]
         } else {
             Vec2::ZERO
         }
@@ -316,7 +357,8 @@ impl World {
     }
 
     /// Advances one control period with the ASV steering for `heading_command` (rad).
-    /// Returns the ending, if the episode ended during this period.
+    /// Returns the ending, if the episode ended during this period. A world with several
+    /// agents is stepped by [`World::step_agents`].
     pub fn step(&mut self, heading_command: f64) -> Result<Option<EndReason>> {
         if !heading_command.is_finite() {
             return Err(Error::invalid(
@@ -325,19 +367,39 @@ impl World {
                 "must be a finite number of radians",
             ));
         }
-        if let Some(end) = self.end {
+        self.check_running()?;
+        if self.agents.len() > 1 {
             return Err(Error::invalid(
                 "step",
-                end.name(),
-                "the episode has already ended; build a new world",
+                format!("{} agents", self.agents.len()),
+                "a world with several agents is stepped by step_agents, one command each",
             ));
         }
         self.asv.heading_command = heading_command;
+        self.advance()
+    }
+
+    /// The error of stepping a world whose episode has ended.
+    fn check_running(&self) -> Result<()> {
+        match self.end {
+            Some(end) => Err(Error::invalid(
+                "step",
+                end.name(),
+                "the episode has already ended; build a new world",
+            )),
+            None => Ok(()),
+        }
+    }
+
+    /// One control period with the commands set: the target ships steer, then the physics
+    /// steps, settling at the period's end and after any step that ends an agent's part.
+    fn advance(&mut self) -> Result<Option<EndReason>> {
         self.steer_targets();
         let n = self.sim.substeps();
         for k in 0..n {
             self.physics_step();
-            if self.end.is_some() || k + 1 == n || self.sim.check_every_physics_step {
+            if self.end.is_some() || self.agent_ended || k + 1 == n || self.sim.check_every_physics_step {
+                self.agent_ended = false;
                 self.settle();
             } else {
                 self.judge_records();

@@ -17,13 +17,18 @@ impl World {
     pub(super) fn steer_targets(&mut self) {
         let mut views = std::mem::take(&mut self.target_views);
         let asv = self.asv_seen();
+        let asv_here = !self.asv_gone;
         for i in 0..self.targets.len() {
-            if !self.targets[i].active {
+            if !self.targets[i].active || self.targets[i].conduct == Conduct::Agent {
                 continue;
             }
             if self.targets[i].conduct == Conduct::KeepsRules {
-                let me = self.target_seen(i, true);
-                self.targets[i].update_engagement(&me, &asv);
+                if asv_here {
+                    let me = self.target_seen(i, true);
+                    self.targets[i].update_engagement(&me, &asv);
+                } else {
+                    self.targets[i].engagement = None;
+                }
             }
             let t = &self.targets[i];
             if t.avoidance == Method::Balance
@@ -38,13 +43,15 @@ impl World {
                 // Others as seen by this target: the obstacles, the other targets and the ASV.
                 views.clear();
                 // The starboard passages are the ASV's: a target keeps eq. 10's rule.
-                views.extend(self.static_views(false));
+                views.extend(self.static_views(0, false));
                 views.extend(
                     self.present_targets()
                         .filter(|(j, _)| *j != i)
                         .map(|(j, o)| self.target_view(j, o)),
                 );
-                views.push(asv.view());
+                if asv_here {
+                    views.push(asv.view());
+                }
             } else {
                 views.clear();
             }
@@ -57,10 +64,6 @@ impl World {
     /// Vessel `k`'s position (0 the ASV, `i + 1` target `i`).
     pub(super) fn position(&self, k: usize) -> Vec2 {
         self.vessel(k).state.position()
-    }
-
-    pub(super) fn vessel(&self, k: usize) -> &Vessel {
-        if k == 0 { &self.asv } else { &self.targets[k - 1].vessel }
     }
 
     /// Tracks vessel `k` (the ASV, then the target ships) where it is now: its place on the
@@ -90,15 +93,15 @@ impl World {
             .carried(&probe.frame, self.position(k) - probe.position, &self.cursors[k])
     }
 
-    /// Whether vessel `k` (the ASV, then the target ships) still moves: the ASV always, a
-    /// target ship until it stops.
-    pub(super) fn under_way(&self, k: usize) -> bool {
-        k == 0 || self.targets[k - 1].active
-    }
-
     /// Frame and nearest bank points of the ASV at the end of the last control period.
     pub fn asv_probe(&self) -> &Probe {
         &self.probes[0]
+    }
+
+    /// Frame and nearest bank points of vessel `k` (0 the ASV, `i + 1` target ship `i`) where
+    /// it was last tracked: at the end of the last control period, or where it stopped.
+    pub fn probe_of(&self, k: usize) -> &Probe {
+        &self.probes[k]
     }
 
     /// One physics step: every vessel under way moves, then the contacts are checked (see the
@@ -114,17 +117,13 @@ impl World {
                 // The current where it is now, on its frame carried from the last probe.
                 self.currents[k] = self.river.current_in_frame(&self.current, &self.frame_now(k));
             }
-            let vessel = if k == 0 {
-                &mut self.asv
-            } else {
-                &mut self.targets[k - 1].vessel
-            };
-            vessel.step(dt, self.currents[k]);
+            let current = self.currents[k];
+            self.vessel_mut(k).step(dt, current);
         }
         self.time += dt;
-        if self.touches_bank(0) {
+        if self.under_way(0) && self.touches_bank(0) {
             self.log(EventKind::AsvGrounding);
-            self.finish(EndReason::Grounding);
+            self.finish_agent(0, EndReason::Grounding);
         }
         self.sweep_records(dt);
         self.check_targets();
@@ -162,28 +161,24 @@ impl World {
         }
         for i in 0..self.targets.len() {
             let s = self.probes[i + 1].frame.s;
-            if self.targets[i].active && (s <= 0.0 || s >= self.river.length()) {
+            let t = &self.targets[i];
+            if t.active && t.conduct != Conduct::Agent && (s <= 0.0 || s >= self.river.length()) {
                 self.targets[i].active = false;
                 self.targets[i].gone = true;
-                self.records[self.obstacles.len() + i].left_reach();
+                self.left_reach(i + 1);
                 self.log(EventKind::TargetLeftReach(i));
             }
         }
-        let s = self.probes[0].frame.s;
-        if s >= self.river.length() - self.sim.end_margin {
-            self.finish(EndReason::EndOfReach);
-        } else if s < 0.0 {
-            self.finish(EndReason::LeftUpstream);
-        }
-        self.update_records();
-        if matches!(
-            self.end,
-            Some(EndReason::Grounding | EndReason::Collision(_) | EndReason::LeftUpstream)
-        ) {
-            for r in &mut self.records {
-                r.cut_off();
+        for a in 0..self.agents.len() {
+            let k = self.agents[a];
+            if self.ends[k].is_none()
+                && let Some(end) = self.reach_end(k)
+            {
+                self.finish_agent(k, end);
             }
         }
+        self.update_records();
+        self.stop_ended();
     }
 
     pub(super) fn log(&mut self, kind: EventKind) {
@@ -210,6 +205,14 @@ impl World {
     fn check_targets(&mut self) {
         for i in 0..self.targets.len() {
             if !self.targets[i].active {
+                continue;
+            }
+            if self.targets[i].conduct == Conduct::Agent {
+                // An agent's contacts with obstacles and ships are swept in its records.
+                if self.ends[i + 1].is_none() && self.touches_bank(i + 1) {
+                    self.log(EventKind::TargetGrounding(i));
+                    self.finish_agent(i + 1, EndReason::Grounding);
+                }
                 continue;
             }
             let (q0, q1) = (self.before[i + 1], self.position(i + 1));

@@ -20,17 +20,31 @@ impl World {
 
     /// [`World::obstacle_views`] into a reused buffer.
     pub(crate) fn obstacle_views_into(&self, v: &mut Vec<ObstacleView>) {
-        v.clear();
-        v.extend(self.static_views(true));
-        v.extend(self.present_targets().map(|(i, t)| self.target_view(i, t)));
+        self.obstacle_views_of_into(0, v);
     }
 
-    /// The static obstacles as the planners see them, with the ASV's blocked starboard passages
-    /// when `passages` (the ASV plans) and without (a target ship plans).
-    pub(super) fn static_views(&self, passages: bool) -> impl Iterator<Item = ObstacleView> + '_ {
+    /// Everything agent `own` may collide with, as the planners see it, into a reused buffer:
+    /// obstacles (with its own blocked starboard passages), then the other vessels still on
+    /// the reach, the ASV first.
+    pub(crate) fn obstacle_views_of_into(&self, own: usize, v: &mut Vec<ObstacleView>) {
+        v.clear();
+        v.extend(self.static_views(own, true));
+        if own != 0 && !self.asv_gone {
+            v.push(self.asv_seen().view());
+        }
+        v.extend(
+            self.present_targets()
+                .filter(|(i, _)| i + 1 != own)
+                .map(|(i, t)| self.target_view(i, t)),
+        );
+    }
+
+    /// The static obstacles as the planners see them, with agent `own`'s blocked starboard
+    /// passages when `passages` (an agent plans) and without (a scripted target ship plans).
+    pub(super) fn static_views(&self, own: usize, passages: bool) -> impl Iterator<Item = ObstacleView> + '_ {
         self.obstacles
             .iter()
-            .zip(&self.records)
+            .zip(self.records_of(own))
             .map(move |(o, r)| ObstacleView {
                 position: o.position,
                 velocity: Vec2::ZERO,
@@ -73,7 +87,12 @@ impl World {
 
     /// The ASV as the planners see it.
     pub fn asv_own_ship(&self) -> OwnShip {
-        self.own_ship(0, &self.asv, self.asv_velocity(), true, self.asv_lane)
+        self.own_ship_of(0)
+    }
+
+    /// Agent `k` (0 the ASV, `i + 1` target ship `i`) as the planners see it, on its lane.
+    pub fn own_ship_of(&self, k: usize) -> OwnShip {
+        self.own_ship(k, self.vessel(k), self.velocity(k), self.downstream(k), self.lane(k))
     }
 
     /// What `method` would command for the ASV now.
@@ -84,34 +103,38 @@ impl World {
     /// [`World::expert`] with `views` as the buffer of obstacle views (cleared and filled), so
     /// that a caller deciding every step reuses one buffer.
     pub(crate) fn expert_with(&self, method: Method, views: &mut Vec<ObstacleView>) -> Decision {
-        self.obstacle_views_into(views);
-        plan(&self.planner, method, &self.asv_own_ship(), views)
+        self.expert_of(0, method, views)
+    }
+
+    /// What `method` would command for agent `k` now, `views` the reused buffer of what it sees.
+    pub(crate) fn expert_of(&self, k: usize, method: Method, views: &mut Vec<ObstacleView>) -> Decision {
+        self.obstacle_views_of_into(k, views);
+        plan(&self.planner, method, &self.own_ship_of(k), views)
     }
 
     /// The ASV as the COLREGs analysis sees it now.
     pub fn asv_seen(&self) -> Seen {
-        Seen {
-            position: self.asv.state.position(),
-            velocity: self.asv_velocity(),
-            heading: self.asv.state.psi,
-            radius: self.asv.radius,
-            under_way: true,
-            frame: self.on_reach(self.probes[0].frame),
-        }
+        self.vessel_seen(0, true)
     }
 
     /// Target ship `i` as the COLREGs analysis sees it now (without its river frame unless
     /// `framed`).
     pub fn target_seen(&self, i: usize, framed: bool) -> Seen {
-        let v = &self.targets[i].vessel;
+        self.vessel_seen(i + 1, framed)
+    }
+
+    /// Vessel `k` (0 the ASV, `i + 1` target ship `i`) as the COLREGs analysis sees it now
+    /// (without its river frame unless `framed`).
+    pub fn vessel_seen(&self, k: usize, framed: bool) -> Seen {
+        let v = self.vessel(k);
         Seen {
             position: v.state.position(),
-            velocity: self.target_velocity(i),
+            velocity: self.velocity(k),
             heading: v.state.psi,
             radius: v.radius,
-            under_way: self.under_way(i + 1),
+            under_way: self.under_way(k),
             frame: if framed {
-                self.on_reach(self.probes[i + 1].frame)
+                self.on_reach(self.probes[k].frame)
             } else {
                 None
             },

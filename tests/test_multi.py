@@ -1,0 +1,145 @@
+"""The multi-agent environment: PettingZoo's API and seed tests, one agent is River-v0, two-sided
+verdicts, planners as vessels, bad input."""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any
+
+import numpy as np
+import pytest
+from pettingzoo.test import parallel_api_test, parallel_seed_test
+
+from asv_gym import RiverEnv
+from asv_gym.multi import MultiRiverEnv
+
+STRAIGHT = {
+    "kind": "generated",
+    "seed": 4,
+    "length": 1500.0,
+    "width_min": 120.0,
+    "width_max": 150.0,
+    "max_curvature": 0.0002,
+}
+HEAD_ON: dict[str, Any] = {
+    "river": STRAIGHT,
+    "asv": {"station": 100.0},
+    "targets": [{"station": 700.0, "direction": "upstream", "speed": 2.0, "conduct": "agent"}],
+    "sim": {"max_time": 600.0},
+}
+
+
+def test_pettingzoo_api_test_passes() -> None:
+    with warnings.catch_warnings():
+        # Warned whenever an episode ends with agents that never were in it (possible_agents
+        # holds every ship the random family may draw).
+        warnings.filterwarnings("ignore", "No agents present")
+        parallel_api_test(MultiRiverEnv(targets=[1, 3]), num_cycles=400)
+
+
+def test_pettingzoo_seed_test_passes_and_a_seed_fixes_every_step() -> None:
+    parallel_seed_test(lambda: MultiRiverEnv(targets=[1, 3]), num_cycles=50)
+    # The seed test of PettingZoo 1.25-1.28 compares only the first step: compare whole episodes.
+    runs = []
+    for _ in range(2):
+        env = MultiRiverEnv(targets=[2, 3], rays=3)
+        obs, _ = env.reset(seed=12)
+        trace: list[Any] = [sorted((a, o.tobytes()) for a, o in obs.items())]
+        rng = np.random.default_rng(0)
+        while env.agents:
+            acts = {a: rng.uniform(-1, 1, 1).astype(np.float32) for a in env.agents}
+            obs, rew, te, tr, _ = env.step(acts)
+            trace.append(sorted((a, o.tobytes(), rew[a], te[a], tr[a]) for a, o in obs.items()))
+        runs.append(trace)
+    assert runs[0] == runs[1] and len(runs[0]) > 50
+
+
+def test_one_agent_is_river_v0() -> None:
+    single, multi = RiverEnv(rays=5), MultiRiverEnv(rays=5, agents=0.0)
+    for seed in (0, 1, 2):
+        o1, _ = single.reset(seed=seed)
+        o2, _ = multi.reset(seed=seed)
+        assert multi.agents == ["ship_0"]
+        np.testing.assert_array_equal(o1, o2["ship_0"])
+        done = False
+        while not done:
+            a = single.expert_action("vo")
+            np.testing.assert_array_equal(a, multi.expert_action("ship_0", "vo"))
+            o1, r1, te1, tr1, i1 = single.step(a)
+            o2, r2, te2, tr2, i2 = multi.step({"ship_0": a})
+            np.testing.assert_array_equal(o1, o2["ship_0"])
+            assert (r1, te1, tr1) == (r2["ship_0"], te2["ship_0"], tr2["ship_0"])
+            done = te1 or tr1
+        assert i1["episode_metrics"] == i2["ship_0"]["episode_metrics"]
+        assert multi.agents == []
+
+
+def test_a_head_on_pair_is_judged_from_both_sides() -> None:
+    env = MultiRiverEnv(HEAD_ON)
+    env.reset(seed=0)
+    assert env.agents == ["ship_0", "ship_1"]
+    ends: dict[str, dict[str, Any]] = {}
+    while env.agents:
+        _, _, te, tr, infos = env.step({a: env.expert_action(a, "colreg-apf") for a in env.agents})
+        ends.update({a: infos[a]["episode_metrics"] for a in infos if te[a] or tr[a]})
+    for agent, other in (("ship_0", "target 0"), ("ship_1", "asv")):
+        m = ends[agent]
+        assert m["end_reason"] == "end-of-reach" and m["is_success"]
+        (e,) = m["encounters"]
+        assert (e["obstacle"], e["encounter"], e["rule_14"], e["fault"]) == (other, "head-on", True, None)
+
+
+def test_a_collision_between_agents_ends_both_and_both_are_at_fault() -> None:
+    # Both hold their lanes: neither gives way as Rule 14 asks of each.
+    env = MultiRiverEnv(HEAD_ON)
+    env.reset(seed=0)
+    ends: dict[str, dict[str, Any]] = {}
+    while env.agents:
+        _, _, te, _, infos = env.step({a: env.expert_action(a, "balance") for a in env.agents})
+        for a in te:
+            if te[a]:
+                ends[a] = infos[a]["episode_metrics"]
+                assert infos[a]["reward_terms"]["collision"] < 0
+    assert set(ends) == {"ship_0", "ship_1"}
+    for m in ends.values():
+        assert m["end_reason"] == "collision" and m["collision"]
+        (e,) = m["encounters"]
+        assert (e["encounter"], e["rule_14"], e["fault"]) == ("head-on", False, "own")
+
+
+def test_a_planner_steers_a_vessel_that_is_judged_but_not_an_agent() -> None:
+    env = MultiRiverEnv(HEAD_ON, planners={"ship_1": "sbmpc"}, render_mode="rgb_array")
+    env.reset(seed=0)
+    assert env.agents == ["ship_0"]
+    while env.agents:
+        env.step({"ship_0": env.expert_action("ship_0", "colreg-apf")})
+    m = env.planner_metrics()["ship_1"]
+    assert m["encounters"][0]["obstacle"] == "asv" and m["encounters"][0]["encounter"] == "head-on"
+    frame = env.render()
+    assert frame is not None and frame.shape == (480, 640, 3)
+    assert env.render_agent("ship_1").shape == (480, 640, 3)
+
+
+def test_bad_input_is_named() -> None:
+    with pytest.raises(ValueError, match="planners"):
+        MultiRiverEnv(HEAD_ON, planners={"ship_9": "vo"})
+    with pytest.raises(ValueError, match="planners"):
+        MultiRiverEnv(HEAD_ON, planners={"ship_1": "autopilot"})
+    with pytest.raises(ValueError, match="agents"):
+        MultiRiverEnv(agents=1.5)
+    with pytest.raises(ValueError, match="conduct"):
+        MultiRiverEnv({**HEAD_ON, "targets": [{**HEAD_ON["targets"][0], "avoidance": "vo"}]})
+    with pytest.raises(ValueError, match="MultiTask"):
+        RiverEnv(HEAD_ON)
+    env = MultiRiverEnv(HEAD_ON)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="missing action for agent 'ship_1'"):
+        env.step({"ship_0": np.zeros(1, np.float32)})
+    with pytest.raises(ValueError, match="ship_7"):
+        env.step({"ship_0": np.zeros(1), "ship_1": np.zeros(1), "ship_7": np.zeros(1)})
+    with pytest.raises(ValueError, match=r"agent 'ship_1'.*finite"):
+        env.step({"ship_0": np.zeros(1), "ship_1": np.array([np.nan])})
+    with pytest.raises(ValueError, match="shape"):
+        env.step({"ship_0": np.zeros(1), "ship_1": np.zeros(3)})
+    # Nothing was stepped by the refused calls.
+    assert env._task.agents_done == [False, False] and env.vessel_states.shape == (2, 6)
