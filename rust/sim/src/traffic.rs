@@ -30,7 +30,7 @@
 //!   manoeuvres are planned early and made substantially, as Rules 8 and 16 ask of a give-way
 //!   vessel; lane shifts stop [`BANK_MARGIN`] short of the banks;
 //! - it is an **agent** ([`Conduct::Agent`]): steered from outside, as the ASV is, and judged
-//!   from its own side towards every vessel (see [`crate::multi`]).
+//!   from its own side towards every vessel (see [`crate::task::MultiTask`]).
 
 use crate::colreg::{self, Encounter, PASSED_MARGIN, Seen};
 use crate::geom::{Vec2, heading_of};
@@ -65,7 +65,7 @@ pub enum Conduct {
     /// It gives way where the rules make it the give-way vessel, and stands on otherwise.
     KeepsRules,
     /// It is an agent, as the ASV is: steered from outside each control period (a policy, or a
-    /// planner on its own side, see [`crate::multi`]), its encounters judged from its own side,
+    /// planner on its own side, see [`crate::task::MultiTask`]), its encounters judged from its own side,
     /// its own ending (grounding, collision, either end of the reach) stopping it without ending
     /// the episode.
     Agent,
