@@ -13,6 +13,7 @@ __all__ = [
     "REWARD_TERMS",
     "VERDICTS_VERSION",
     "Batch",
+    "MultiBatch",
     "MultiTask",
     "River",
     "Task",
@@ -140,6 +141,43 @@ class Task:
     @property
     def river(self) -> River: ...
     def render(self, width: int, height: int, view: float) -> npt.NDArray[np.uint8]: ...
+
+@final
+class MultiBatch:
+    """N multi-agent worlds stepped together in Rust into caller-owned buffers, agent-major."""
+
+    def __new__(
+        cls,
+        config: dict[str, Any],
+        scenario: str | dict[str, Any],
+        num_worlds: int,
+        random: dict[str, Any] | None = None,
+        seed: int = 0,
+    ) -> Self: ...
+    @property
+    def num_worlds(self) -> int: ...
+    @property
+    def agent_slots(self) -> int: ...
+    @property
+    def observation_size(self) -> int: ...
+    def agents(self, w: int) -> list[int]: ...
+    def observation_names(self) -> list[str]: ...
+    def reset(
+        self, seeds: list[int | None], obs: npt.NDArray[np.float32], alive: npt.NDArray[np.bool_]
+    ) -> None: ...
+    def step(
+        self,
+        actions: _F64Array,
+        obs: npt.NDArray[np.float32],
+        rewards: _F64Array,
+        terminated: npt.NDArray[np.bool_],
+        truncated: npt.NDArray[np.bool_],
+        alive: npt.NDArray[np.bool_],
+        final_obs: npt.NDArray[np.float32],
+        terms: _F64Array,
+    ) -> None: ...
+    def final_metrics(self, i: int) -> dict[str, Any] | None: ...
+    def expert_actions(self, method: str, out: _F64Array) -> None: ...
 
 @final
 class MultiTask:

@@ -29,9 +29,7 @@ from pettingzoo import ParallelEnv
 
 from asv_gym import _core
 from asv_gym.env import EXPERTS, _action_values, _check_render_settings, _check_seed, _task_arguments
-
-#: Chance that a target ship on a lane is an agent, in the random family, unless ``agents`` is given.
-DEFAULT_AGENT_SHARE = 1.0
+from asv_gym.multi_vector import DEFAULT_AGENT_SHARE
 
 
 def agent_name(vessel: int) -> str:

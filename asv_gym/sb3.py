@@ -243,3 +243,96 @@ class MixedVecEnv(VecEnv):
     def expert_actions(self, name: str = "colreg-apf") -> np.ndarray:
         """Batched expert actions of every part."""
         return np.concatenate([part.expert_actions(name) for part in self.parts])
+
+
+class MultiAgentVecEnv(VecEnv):
+    """Every agent slot of ``num_worlds`` multi-agent worlds as one SB3 environment: one policy
+    shared by all agents (parameter sharing), the worlds stepped in one Rust call
+    (:class:`asv_gym.multi_vector.MultiVectorEnv`, whose docs say what a slot holds).
+
+    ``infos[i]["alive"]`` says whether slot ``i`` held a running agent after the step; an
+    ending gives ``terminal_observation``, ``TimeLimit.truncated`` and ``episode_metrics`` as
+    :class:`RiverVecEnv` does. ``seed(s)`` seeds world ``w`` with ``s + w·K``, its first slot's
+    seed.
+
+    Args:
+        num_worlds, scenario, seed, **kwargs: as for :class:`asv_gym.multi_vector.MultiVectorEnv`.
+    """
+
+    def __init__(
+        self,
+        num_worlds: int = 8,
+        scenario: str | os.PathLike[str] | Mapping[str, Any] = "random",
+        *,
+        seed: int = 0,
+        **kwargs: Any,
+    ) -> None:
+        from asv_gym.env import observation_space
+        from asv_gym.multi_vector import MultiVectorEnv
+
+        self.venv = MultiVectorEnv(num_worlds, scenario, seed=seed, **kwargs)
+        self.agent_slots = self.venv.agent_slots
+        self._actions: Any = None
+        self.render_mode = None  # frames come from asv_gym.multi.MultiRiverEnv
+        box = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+        super().__init__(self.venv.num_slots, observation_space(self.venv.observation_size), box)
+
+    def reset(self) -> VecEnvObs:
+        k = self.agent_slots
+        obs = self.venv.reset([self._seeds[w * k] for w in range(self.venv.num_worlds)])
+        self._reset_seeds()
+        self._reset_options()
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        if actions is None:
+            raise TypeError(f"invalid actions None: expected an array of {self.num_envs} actions")
+        self._actions = actions
+
+    def step_wait(self) -> VecEnvStepReturn:
+        if self._actions is None:
+            raise RuntimeError("step_wait() called before step_async()")
+        obs, rewards, terminated, truncated = self.venv.step(self._actions)
+        self._actions = None
+        dones = terminated | truncated
+        infos: list[dict[str, Any]] = [{"alive": bool(a)} for a in self.venv.alive]
+        for i in np.flatnonzero(dones):
+            metrics = self.venv.final_metrics(int(i))
+            infos[i].update(
+                terminal_observation=self.venv.final_obs[i].copy(),
+                episode_metrics=metrics,
+                is_success=metrics is not None and metrics["is_success"],
+            )
+            infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+        return obs, rewards.astype(np.float32), dones, infos
+
+    def close(self) -> None:
+        pass
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        value = getattr(self, attr_name)
+        return [value for _ in _index_list(indices, self.num_envs)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        raise AttributeError(
+            f"MultiAgentVecEnv environments are configured at construction; cannot set {attr_name!r}"
+        )
+
+    def env_method(
+        self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any
+    ) -> list[Any]:
+        if method_name == "expert_action":
+            actions = self.venv.expert_actions(*method_args, **method_kwargs)
+            return [actions[i] for i in _index_list(indices, self.num_envs)]
+        raise AttributeError(
+            f"MultiAgentVecEnv has no per-environment method {method_name!r} (available: expert_action)"
+        )
+
+    def env_is_wrapped(
+        self, wrapper_class: type[gym.Wrapper[Any, Any, Any, Any]], indices: VecEnvIndices = None
+    ) -> list[bool]:
+        return [False for _ in _index_list(indices, self.num_envs)]
+
+    def expert_actions(self, name: str = "colreg-apf") -> np.ndarray:
+        """Every slot's planner action (one Rust call), shape ``(num_envs, 1)``."""
+        return self.venv.expert_actions(name)

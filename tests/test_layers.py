@@ -18,7 +18,7 @@ LAYERS = (
     ("world",),
     ("scenario",),
     ("task",),
-    ("batch", "render"),
+    ("batch", "multi_batch", "render"),
 )
 
 

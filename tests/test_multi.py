@@ -143,3 +143,88 @@ def test_bad_input_is_named() -> None:
         env.step({"ship_0": np.zeros(1), "ship_1": np.zeros(3)})
     # Nothing was stepped by the refused calls.
     assert env._task.agents_done == [False, False] and env.vessel_states.shape == (2, 6)
+
+
+def test_the_shared_policy_vec_env_is_each_world_stepped_alone() -> None:
+    from asv_gym.sb3 import MultiAgentVecEnv
+
+    venv = MultiAgentVecEnv(3, targets=[1, 3], rays=3, max_steps=80)
+    k = venv.agent_slots
+    assert venv.num_envs == 3 * k == 12
+    venv.seed(100)
+    obs = venv.reset()
+    alone = [MultiRiverEnv(targets=[1, 3], rays=3, max_steps=80) for _ in range(3)]
+    env_obs = [env.reset(seed=100 + w * k)[0] for w, env in enumerate(alone)]
+    ended = 0
+    for t in range(200):
+        actions = np.sin(np.arange(12) * 0.7 + t * 0.3).astype(np.float32).reshape(-1, 1)
+        for w, env in enumerate(alone):
+            names = list(env._names)
+            for j in range(k):
+                slot = obs[w * k + j]
+                if j < len(names) and names[j] in env_obs[w]:
+                    np.testing.assert_array_equal(slot, env_obs[w][names[j]], err_msg=f"step {t} world {w}")
+                else:
+                    assert not slot.any()
+        obs, rewards, dones, infos = venv.step(actions)
+        for w, env in enumerate(alone):
+            names = list(env._names)
+            acts = {a: actions[w * k + names.index(a)] for a in env.agents}
+            env_obs[w], r, te, tr, inf = env.step(acts)
+            for a in acts:
+                i = w * k + names.index(a)
+                assert rewards[i] == np.float32(r[a]) and dones[i] == (te[a] or tr[a])
+                if dones[i]:
+                    assert infos[i]["episode_metrics"] == inf[a]["episode_metrics"]
+                    np.testing.assert_array_equal(infos[i]["terminal_observation"], env_obs[w][a])
+            # A slot whose agent's part has ended reads zeros.
+            env_obs[w] = {a: o for a, o in env_obs[w].items() if a in env.agents}
+            if not env.agents:
+                env_obs[w], _ = env.reset()
+                ended += 1
+    assert ended >= 3
+
+
+def test_ppo_trains_one_policy_shared_by_every_agent() -> None:
+    from stable_baselines3 import PPO
+
+    from asv_gym.sb3 import MultiAgentVecEnv
+
+    venv = MultiAgentVecEnv(2, targets=[1, 2], max_steps=50)
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(2 * venv.num_envs * 32)
+    assert model.num_timesteps >= 2 * venv.num_envs * 32
+
+
+def _part(collided_with: str | None, fault: str | None, success: bool = False) -> dict[str, Any]:
+    encounter = {"obstacle": collided_with or "obstacle 0", "fault": fault, "rule_14": None}
+    encounter.update(rule_15=None, rule_17=None)
+    return {"is_success": success, "collision": fault is not None, "encounters": [encounter]}
+
+
+def test_the_multi_suite_splits_fault_by_the_two_sides_verdicts() -> None:
+    from asv_gym.bench.multi import Outcome
+
+    out = Outcome()
+    # The ASV at fault, the other stood on lawfully: the ASV's side only.
+    out.add_episode({0: _part("target 0", "own"), 1: _part("asv", "other")})
+    # Both at fault (a shared fault counts), between two ships of side B.
+    out.add_episode({0: _part(None, None, True), 1: _part("target 1", "shared"), 2: _part("target 0", "own")})
+    # The other ship at fault.
+    out.add_episode({0: _part("target 0", "other"), 1: _part("asv", "own")})
+    assert out.split == {"both": 1, "a": 1, "b": 1, "neither": 0}
+    assert out.episodes == 3 and out.collision_episodes == 3
+    assert (out.sides["a"].parts, out.sides["a"].own_collisions, out.sides["a"].successes) == (3, 1, 1)
+    assert (out.sides["b"].parts, out.sides["b"].own_collisions) == (4, 3)
+
+
+def test_the_multi_suite_runs_a_pairing() -> None:
+    from asv_gym.bench.multi import markdown, run_pairing
+    from asv_gym.policies import make_policy
+
+    apf = make_policy("colreg-apf")
+    row = run_pairing(apf, apf, "two-head-on", 4).row()
+    assert row["episodes"] == 4 and row["a"]["parts"] == row["b"]["parts"] == 4
+    assert row["a"]["rule_14"]["value"] is not None
+    table = markdown({"results": [{"family": "two-head-on", "policy_a": "x", "policy_b": "y", **row}]})
+    assert "| two-head-on | x / y |" in table

@@ -13,6 +13,7 @@
 mod batch;
 mod convert;
 mod multi;
+mod multi_batch;
 mod river;
 mod task;
 mod world;
@@ -110,6 +111,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTask>()?;
     m.add_class::<PyBatch>()?;
     m.add_class::<multi::PyMultiTask>()?;
+    m.add_class::<multi_batch::PyMultiBatch>()?;
     m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(parse_scenario_toml, m)?)?;

@@ -18,6 +18,7 @@ pub mod batch;
 pub mod colreg;
 pub mod error;
 pub mod geom;
+pub mod multi_batch;
 pub mod planners;
 pub mod render;
 pub mod river;
