@@ -118,7 +118,11 @@ impl ApfParams {
             return Err(crate::Error::invalid(
                 f("d_m"),
                 self.d_m,
-                format!("must be finite, greater than d_0 ({}) and at most 10000", self.d_0),
+                format!(
+                    "must be finite, greater than `{}` ({}) and at most 10000",
+                    f("d_0"),
+                    self.d_0
+                ),
             ));
         }
         Ok(())
