@@ -13,7 +13,9 @@ past an end of the reach, is gone), while the others go on. The simulation is th
 With ``scenario="random"`` every target ship drawn on a lane is an agent unless ``agents`` (the
 chance that it is) says otherwise; ferries and the rest keep their scripted conduct. A vessel
 named in ``planners`` is steered by that built-in planner from its own side and is not a
-PettingZoo agent, though it is still judged as one (``planner_metrics``).
+PettingZoo agent, though it is still judged as one (``planner_metrics``); so is a target ship the
+scenario makes an agent with a planner as its ``avoidance`` (``conduct = "agent"``, ``avoidance =
+"vo"``), which the core steers.
 """
 
 from __future__ import annotations
@@ -86,6 +88,7 @@ class MultiRiverEnv(ParallelEnv):  # type: ignore[misc]  # PettingZoo ships no t
         self._seeded = False
         self._rng = np.random.default_rng()
         self._names: list[str] = []
+        self._steered_by: dict[str, str] = {}
         self.agents: list[str] = []
 
     @functools.cache  # noqa: B019 - one space per agent, the same object each call
@@ -112,7 +115,11 @@ class MultiRiverEnv(ParallelEnv):  # type: ignore[misc]  # PettingZoo ships no t
         self._seeded = True
         self._task.reset(seed)
         self._names = [agent_name(k) for k in self._task.agents]
-        self.agents = [n for n in self._names if n not in self._planners]
+        # This episode's vessels that no policy steers: those the scenario pilots (the core
+        # steers them) and those `planners` names.
+        self._steered_by = {n: p for n, p in zip(self._names, self._task.pilots, strict=True) if p}
+        self._steered_by.update({n: p for n, p in self._planners.items() if n not in self._steered_by})
+        self.agents = [n for n in self._names if n not in self._steered_by]
         obs = self._observations()
         return {a: obs[a] for a in self.agents}, {a: {} for a in self.agents}
 
@@ -130,12 +137,9 @@ class MultiRiverEnv(ParallelEnv):  # type: ignore[misc]  # PettingZoo ships no t
         unknown = sorted(set(actions) - set(self.agents))
         if unknown:
             raise ValueError(f"invalid actions for {unknown}: the agents running are {self.agents}")
-        values = np.zeros(len(self._names))
+        values = self._planner_actions()
         for i, name in enumerate(self._names):
-            if name in self._planners:
-                if not self._task.agents_done[i]:
-                    values[i] = self._task.expert_action(i, self._planners[name])
-            elif name in self.agents:
+            if name in self.agents:
                 if name not in actions:
                     raise ValueError(f"missing action for agent {name!r}: every running agent needs one")
                 try:
@@ -157,7 +161,21 @@ class MultiRiverEnv(ParallelEnv):  # type: ignore[misc]  # PettingZoo ships no t
             for d, v in zip(out, values_i, strict=True):
                 d[name] = v
         self.agents = [a for a in self.agents if not (out[2][a] or out[3][a])]
+        if not self.agents:
+            # The policies' parts are over: the planners' vessels sail on to their own ends, so
+            # that planner_metrics() is final.
+            while not all(self._task.agents_done):
+                self._task.step(self._planner_actions())
         return out  # type: ignore[return-value]
+
+    def _planner_actions(self) -> np.ndarray:
+        """Each planner vessel's action now (0 for the others, and for those whose part ended)."""
+        values = np.zeros(len(self._names))
+        done = self._task.agents_done
+        for i, name in enumerate(self._names):
+            if name in self._steered_by and not done[i]:
+                values[i] = self._task.expert_action(i, self._steered_by[name])
+        return values
 
     def render(self) -> np.ndarray | None:
         """A frame centred on the ASV (``ship_0``): every vessel, coloured by its duty towards it."""
@@ -188,8 +206,9 @@ class MultiRiverEnv(ParallelEnv):  # type: ignore[misc]  # PettingZoo ships no t
         return metrics
 
     def planner_metrics(self) -> dict[str, dict[str, Any]]:
-        """The metrics of every vessel a planner steers, by agent name."""
-        return {n: self.metrics(n) for n in self._names if n in self._planners}
+        """The metrics of every vessel a planner steers, by agent name: final once ``agents`` is
+        empty (the planners' vessels sail on to their own ends after the policies' parts)."""
+        return {n: self.metrics(n) for n in self._names if n in self._steered_by}
 
     def observation_names(self) -> list[str]:
         """The name of every observation slot, in order (the single-agent environment's)."""

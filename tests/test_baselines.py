@@ -151,3 +151,45 @@ def test_the_stored_quick_results_of_the_committed_models_reproduce() -> None:
     ):
         assert (old["policy"], old["family"]) == (new["policy"].replace(str(root) + "/", ""), new["family"])
         assert _same_results(old["data"], new["data"]), (old["policy"], old["family"])
+
+
+def test_self_play_starts_from_a_single_agent_model(tmp_path: Path) -> None:
+    from asv_gym.bench.models import load_model
+
+    init = MODELS / "ppo-dagger" / "seed_2"
+    out = tmp_path / "selfplay"
+    # One rollout of 2 worlds × their agent slots × 128 steps, all of it value-only warm-up.
+    subprocess.run(
+        [
+            sys.executable,
+            str(BASELINES / "train_selfplay.py"),
+            "--init",
+            str(init),
+            "--worlds",
+            "2",
+            "--steps",
+            "512",
+            "--critic-warmup",
+            "512",
+            "--out",
+            str(out),
+        ],
+        check=True,
+    )
+    before = load_model(str(init / "model.zip")).policy.state_dict()
+    after = load_model(str(out / "model.zip")).policy.state_dict()
+    for k in before:
+        if k.startswith(("mlp_extractor.policy_net", "action_net")):
+            assert np.array_equal(before[k].numpy(), after[k].numpy()), f"{k} moved during the warm-up"
+    assert np.allclose(after["log_std"].numpy(), math.log(0.3))
+    assert (
+        json.loads((out / "normalization.json").read_text())["count"]
+        > json.loads((init / "normalization.json").read_text())["count"]
+    )
+
+
+def test_three_self_play_seeds_are_committed() -> None:
+    for seed in range(3):
+        folder = MODELS / "selfplay" / f"seed_{seed}"
+        assert (folder / "model.zip").is_file(), folder
+        assert (folder / "normalization.json").is_file(), folder

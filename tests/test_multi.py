@@ -115,9 +115,30 @@ def test_a_planner_steers_a_vessel_that_is_judged_but_not_an_agent() -> None:
         env.step({"ship_0": env.expert_action("ship_0", "colreg-apf")})
     m = env.planner_metrics()["ship_1"]
     assert m["encounters"][0]["obstacle"] == "asv" and m["encounters"][0]["encounter"] == "head-on"
+    # Sailed on to its own end after the ASV's part ended.
+    assert m["end_reason"] is not None
     frame = env.render()
     assert frame is not None and frame.shape == (480, 640, 3)
     assert env.render_agent("ship_1").shape == (480, 640, 3)
+
+
+def test_a_ship_the_scenario_pilots_is_judged_but_not_an_agent() -> None:
+    from asv_gym.multi_vector import MultiVectorEnv
+
+    piloted = {**HEAD_ON, "targets": [{**HEAD_ON["targets"][0], "avoidance": "vo"}]}
+    env = MultiRiverEnv(piloted)
+    env.reset(seed=0)
+    assert env.agents == ["ship_0"] and env._task.pilots == [None, "vo"]
+    while env.agents:
+        env.step({"ship_0": env.expert_action("ship_0", "colreg-apf")})
+    assert env.planner_metrics()["ship_1"]["end_reason"] is not None
+    # In the batch its slot is padding: never alive, zero observation and reward.
+    venv = MultiVectorEnv(2, piloted)
+    venv.reset([0, 1])
+    assert venv.alive.tolist() == [True, False, True, False]
+    for _ in range(20):
+        obs, rewards, _, _ = venv.step(np.zeros(4))
+        assert not obs[1].any() and rewards[1] == 0.0 and not venv.alive[1]
 
 
 def test_bad_input_is_named() -> None:
@@ -128,7 +149,7 @@ def test_bad_input_is_named() -> None:
     with pytest.raises(ValueError, match="agents"):
         MultiRiverEnv(agents=1.5)
     with pytest.raises(ValueError, match="conduct"):
-        MultiRiverEnv({**HEAD_ON, "targets": [{**HEAD_ON["targets"][0], "avoidance": "vo"}]})
+        MultiRiverEnv({**HEAD_ON, "targets": [{**HEAD_ON["targets"][0], "landing_offset": 30.0}]})
     with pytest.raises(ValueError, match="MultiTask"):
         RiverEnv(HEAD_ON)
     env = MultiRiverEnv(HEAD_ON)
@@ -219,7 +240,7 @@ def test_the_multi_suite_splits_fault_by_the_two_sides_verdicts() -> None:
 
 
 def test_the_multi_suite_runs_a_pairing() -> None:
-    from asv_gym.bench.multi import markdown, run_pairing
+    from asv_gym.bench.multi import markdown, pooled, run_pairing, summary
     from asv_gym.policies import make_policy
 
     apf = make_policy("colreg-apf")
@@ -228,3 +249,62 @@ def test_the_multi_suite_runs_a_pairing() -> None:
     assert row["a"]["rule_14"]["value"] is not None
     table = markdown({"results": [{"family": "two-head-on", "policy_a": "x", "policy_b": "y", **row}]})
     assert "| two-head-on | x / y |" in table
+    # Pooled over families (and seeds named as one method): counts add up.
+    other = run_pairing(apf, apf, "two-overtaking", 3).row()
+    doc = {
+        "results": [
+            {"family": "two-head-on", "policy_a": "m/seed_0", "policy_b": "m/seed_0", **row},
+            {"family": "two-overtaking", "policy_a": "m/seed_1", "policy_b": "m/seed_1", **other},
+        ]
+    }
+    (all_,) = pooled(doc, lambda p: p.split("/")[0])
+    assert (all_["policy_a"], all_["episodes"], all_["a"]["parts"]) == ("m", 7, 7)
+    judged = row["a"]["counts"]["rule_14_judged"] + other["a"]["counts"]["rule_14_judged"]
+    kept = row["a"]["counts"]["rule_14_kept"] + other["a"]["counts"]["rule_14_kept"]
+    assert all_["a"]["rule_14"]["value"] == pytest.approx(kept / judged)
+    # The seeds of a learned method pool into one row of the summary.
+    for r, seed in zip(doc["results"], (0, 1), strict=True):
+        r["policy_a"] = r["policy_b"] = f"sb3:runs/m/seed_{seed}/model.zip"
+    text = summary(doc)
+    assert "| all | sb3: m (2 seeds) / sb3: m (2 seeds) |" in text and "| sb3: m (2 seeds) |" in text
+
+
+def test_a_ship_bound_upstream_sees_its_mirror_image_as_the_asv_does() -> None:
+    # A straight, even reach in still water: the ASV 300 m from the upstream end, 10 m to port;
+    # an agent 300 m from the downstream end, bound upstream, 10 m to its own port. Every slot
+    # (offset, banks, heading, station, the other ship ahead) and every reward must agree.
+    river = {"kind": "banks", "left": [[0, 50], [1500, 50]], "right": [[0, -50], [1500, -50]]}
+    ship = {"lane_offset": 5.0, "speed": 2.5}
+    scenario = {
+        "river": river,
+        "asv": {"station": 300.0, "offset": 10.0, **ship},
+        "targets": [
+            {"station": 1200.0, "offset": -10.0, "direction": "upstream", "conduct": "agent", **ship}
+        ],
+        "current": {"max_speed": 0.0},
+    }
+    env = MultiRiverEnv(scenario, rays=5)
+    obs, _ = env.reset(seed=0)
+    for t in range(40):
+        np.testing.assert_allclose(obs["ship_0"], obs["ship_1"], atol=1e-5, err_msg=f"step {t}")
+        turn = np.array([0.4 * np.sin(t / 5)], np.float32)
+        obs, rewards, _, _, _ = env.step({"ship_0": turn, "ship_1": turn})
+        assert rewards["ship_0"] == pytest.approx(rewards["ship_1"], abs=1e-9)
+
+
+def test_the_stored_multi_suite_results_reproduce() -> None:
+    import json
+    from pathlib import Path
+
+    from asv_gym.bench.multi import run_pairing, to_json
+    from asv_gym.policies import make_policy
+
+    stored = json.loads((Path(__file__).parents[1] / "baselines" / "results" / "multi.json").read_text())
+    episodes = stored["episodes"]
+    for a, b, family in (("vo", "sbmpc", "four-current"), ("sbmpc", "sbmpc", "six-ferries")):
+        (want,) = [
+            r for r in stored["results"] if (r["policy_a"], r["policy_b"], r["family"]) == (a, b, family)
+        ]
+        row = run_pairing(make_policy(a), make_policy(b), family, episodes).row()
+        got = {"family": family, "policy_a": a, "policy_b": b, **row}
+        assert json.loads(to_json({"results": [got]}))["results"][0] == want

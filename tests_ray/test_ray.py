@@ -21,6 +21,10 @@ from asv_gym import rllib
 from asv_gym.vector import RiverVectorEnv
 
 ROOT = Path(__file__).resolve().parents[1]
+HEAD_ON = {
+    "asv": {"station": 100.0},
+    "targets": [{"station": 500.0, "direction": "upstream", "speed": 2.0, "conduct": "agent"}],
+}
 
 
 def _free_port() -> int:
@@ -190,3 +194,33 @@ def test_benchmark_ray_errors_name_the_argument() -> None:
         timeout=120,
     )
     assert out.returncode == 2 and "argument --ray" in out.stderr, out.stderr
+
+
+def test_rllib_trains_one_policy_shared_by_every_agent_of_the_pettingzoo_env() -> None:
+    """RLlib's multi-agent API on asv_gym.multi through its ParallelPettingZooEnv wrapper, the
+    agents mapped to one shared policy (sampled in the driver: no cluster needed). The wrapper
+    takes the agents of its first reset for all agents, so the scenario is a fixed one: the ASV
+    and a ship bound upstream, head-on, both agents."""
+    from ray.rllib.algorithms.ppo import PPOConfig
+    from ray.rllib.env.wrappers.pettingzoo_env import ParallelPettingZooEnv
+    from ray.tune.registry import register_env
+
+    from asv_gym.multi import MultiRiverEnv
+
+    register_env("asv_gym_multi", lambda cfg: ParallelPettingZooEnv(MultiRiverEnv(**cfg)))
+    config = (
+        PPOConfig()
+        .environment("asv_gym_multi", env_config={"scenario": HEAD_ON, "max_steps": 60})
+        .env_runners(num_env_runners=0, rollout_fragment_length=64)
+        .multi_agent(policies={"shared"}, policy_mapping_fn=lambda agent_id, *args, **kwargs: "shared")
+        .training(train_batch_size=256, minibatch_size=64, num_epochs=1)
+        .debugging(seed=0)
+    )
+    algo = config.build_algo()
+    try:
+        result = algo.train()
+        sampled = result["env_runners"]["num_agent_steps_sampled_lifetime"]
+        assert set(sampled) == {"ship_0", "ship_1"}
+        assert result["env_runners"]["num_module_steps_sampled_lifetime"]["shared"] == sum(sampled.values())
+    finally:
+        algo.stop()

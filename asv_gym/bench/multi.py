@@ -15,8 +15,9 @@ pairing and family, with 95 % intervals over episodes:
   own fault, reaching the end of the reach, and the Rules 14, 15 and 17 verdicts kept (share of
   those judged).
 
-``python -m asv_gym.bench.multi --policy colreg-apf --policy vo --episodes 40`` runs every
-pairing of the policies given.
+``python -m asv_gym.bench.multi --policy colreg-apf --policy vo --episodes 40 --out R.json`` runs
+every pairing of the policies given; ``--summary R.json`` prints the tables pooled over families
+and over the training seeds of a learned method.
 """
 
 from __future__ import annotations
@@ -24,8 +25,9 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
+import re
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -74,6 +76,12 @@ class Side:
             "own_fault_collisions": wilson(self.own_collisions, self.parts).as_dict(),
             "end_of_reach": wilson(self.successes, self.parts).as_dict(),
             **{r: wilson(sum(v), len(v)).as_dict() for r, v in self.kept.items()},
+            "counts": {
+                "own_fault_collisions": self.own_collisions,
+                "end_of_reach": self.successes,
+                **{f"{r}_kept": sum(v) for r, v in self.kept.items()},
+                **{f"{r}_judged": len(v) for r, v in self.kept.items()},
+            },
         }
 
 
@@ -217,22 +225,131 @@ def markdown(doc: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def pooled(doc: dict[str, Any], method: Callable[[str], str] = lambda p: p) -> list[dict[str, Any]]:
+    """The results pooled over every family, per pairing of *methods* (``method`` names the
+    method of a policy: the seeds of one learned method pool into one row): counts summed,
+    Wilson intervals over the pooled episodes and parts."""
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for r in doc["results"]:
+        groups.setdefault((method(r["policy_a"]), method(r["policy_b"])), []).append(r)
+    out = []
+    for (ma, mb), rows in groups.items():
+        episodes = sum(r["episodes"] for r in rows)
+        hit = sum(round(r["collision_episodes"]["value"] * r["episodes"]) for r in rows)
+        split = {k: sum(r["agent_collisions"][k] for r in rows) for k in ("both", "a", "b", "neither")}
+        sides = {}
+        for side in ("a", "b"):
+            parts = sum(r[side]["parts"] for r in rows)
+            c = {k: sum(r[side]["counts"][k] for r in rows) for k in rows[0][side]["counts"]}
+            sides[side] = {
+                "parts": parts,
+                "own_fault_collisions": wilson(c["own_fault_collisions"], parts).as_dict(),
+                "end_of_reach": wilson(c["end_of_reach"], parts).as_dict(),
+                **{r: wilson(c[f"{r}_kept"], c[f"{r}_judged"]).as_dict() for r in RULES},
+            }
+        out.append(
+            {
+                "family": "all",
+                "policy_a": ma,
+                "policy_b": mb,
+                "episodes": episodes,
+                "collision_episodes": wilson(hit, episodes).as_dict(),
+                "agent_collisions": split,
+                **sides,
+            }
+        )
+    return out
+
+
+def seed_pooling(doc: dict[str, Any]) -> Callable[[str], str]:
+    """The method of a policy, the seeds of a learned method pooled: ``sb3:…/NAME/seed_K/…``
+    is ``sb3: NAME (N seeds)``, N the seeds of NAME in ``doc``; any other policy is itself."""
+    pattern = re.compile(r"sb3:(?:.*/)?([^/]+)/seed_(\d+)/[^/]+$")
+    seeds: dict[str, set[str]] = {}
+    for r in doc["results"]:
+        if m := pattern.match(r["policy_a"]):
+            seeds.setdefault(m.group(1), set()).add(m.group(2))
+
+    def method(policy: str) -> str:
+        m = pattern.match(policy)
+        if m is None:
+            return policy
+        n = len(seeds[m.group(1)])
+        return f"sb3: {m.group(1)} ({n} seed{'s' if n > 1 else ''})"
+
+    return method
+
+
+def summary(doc: dict[str, Any]) -> str:
+    """Three Markdown tables of a results document, pooled over families and over the seeds of a
+    learned method (:func:`seed_pooling`): one policy on every vessel; each learned method
+    against each planner, both ways; and one policy on every vessel per family (the share of
+    episodes with a collision)."""
+    method = seed_pooling(doc)
+    rows = pooled(doc, method)
+    learned = {r["policy_a"] for r in rows if r["policy_a"].startswith("sb3:")}
+    same = [r for r in rows if r["policy_a"] == r["policy_b"]]
+    mixed = [r for r in rows if (r["policy_a"] in learned) != (r["policy_b"] in learned)]
+    families = list(dict.fromkeys(r["family"] for r in doc["results"]))
+    hits: dict[str, dict[str, list[int]]] = {}
+    for r in doc["results"]:
+        if r["policy_a"] == r["policy_b"] or (
+            method(r["policy_a"]) == method(r["policy_b"]) and r["policy_a"].startswith("sb3:")
+        ):
+            cell = hits.setdefault(method(r["policy_a"]), {}).setdefault(r["family"], [0, 0])
+            cell[0] += round(r["collision_episodes"]["value"] * r["episodes"])
+            cell[1] += r["episodes"]
+    per_family = [
+        "| one policy on every vessel | " + " | ".join(families) + " |",
+        "|---|" + "---|" * len(families),
+        *(
+            f"| {m} | " + " | ".join(_pct(wilson(*by[f]).as_dict()) for f in families) + " |"
+            for m, by in hits.items()
+        ),
+    ]
+    return "\n\n".join([markdown({"results": same}), markdown({"results": mixed}), "\n".join(per_family)])
+
+
+def to_json(doc: dict[str, Any]) -> str:
+    """The results document as JSON, one result per line, rates to four decimals."""
+
+    def rounded(x: Any) -> Any:
+        if isinstance(x, float):
+            return round(x, 4)
+        if isinstance(x, dict):
+            return {k: rounded(v) for k, v in x.items()}
+        return x
+
+    head = {k: v for k, v in doc.items() if k != "results"}
+    rows = ",\n".join(json.dumps(rounded(r), separators=(",", ":")) for r in doc["results"])
+    return json.dumps(head)[:-1] + (", " if head else "") + '"results": [\n' + rows + "\n]}\n"
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("--policy", action="append", required=True, help="a policy (as asv-gym benchmark's)")
+    parser.add_argument("--policy", action="append", help="a policy (as asv-gym benchmark's)")
+    parser.add_argument(
+        "--summary", metavar="RESULTS", help="print the pooled tables of a results file instead of running"
+    )
     parser.add_argument("--episodes", type=int, default=40, help="episodes per family and pairing")
     parser.add_argument("--family", action="append", choices=sorted(FAMILIES), help="families (default all)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", help="write the results as JSON here")
     args = parser.parse_args(argv)
+    if args.summary:
+        with open(args.summary, encoding="utf-8") as f:
+            print(summary(json.load(f)))
+        return
+    if not args.policy:
+        parser.error("give at least one --policy (or --summary RESULTS)")
     if args.episodes < 1:
         parser.error(f"invalid --episodes {args.episodes}: expected at least 1")
     doc = run_suite(args.policy, args.episodes, args.family, args.seed)
     if args.out:
         with open(args.out, "w", encoding="utf-8") as f:
-            json.dump(doc, f, indent=1)
+            f.write(to_json(doc))
     print(markdown(doc))
 
 

@@ -57,6 +57,14 @@ impl PyMultiTask {
         self.inner.agents().to_vec()
     }
 
+    /// The planner the scenario pilots each agent with (`None`: a policy steers it).
+    #[getter]
+    fn pilots(&self) -> PyResult<Vec<Option<&'static str>>> {
+        (0..self.inner.agents().len())
+            .map(|a| Ok(self.inner.pilot(a).map_err(to_py)?.map(|m| m.name())))
+            .collect()
+    }
+
     /// Whether agent `a`'s part has ended, for each agent.
     #[getter]
     fn agents_done(&self) -> Vec<bool> {

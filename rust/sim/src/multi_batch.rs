@@ -12,7 +12,7 @@
 //! |---|---|---|
 //! | agent running | its reward, `terminated`, `truncated` | its observation |
 //! | agent whose part ends at this step | the same; its final observation and metrics are kept for the caller | zeros while the world runs on |
-//! | agent whose part had ended, or an empty slot | 0, false, false | zeros |
+//! | agent whose part had ended, one the scenario pilots ([`MultiTask::pilot`]), or an empty slot | 0, false, false | zeros |
 //!
 //! and a world whose every agent's part has ended is reset at once (Gymnasium's same-step
 //! autoreset): its slots then hold the first observations of its next episode. A trainer that
@@ -37,8 +37,9 @@ struct World {
     task: MultiTask,
     /// The agents' outcomes of the last step, reused.
     out: Vec<AgentStep>,
-    /// Each agent's action this step, reused.
+    /// Each agent's action this step, and whether it was running when the step began, reused.
     actions: Vec<f64>,
+    running: Vec<bool>,
     /// Per slot: the metrics of the part that ended on the last step.
     final_metrics: Vec<Option<EpisodeMetrics>>,
 }
@@ -50,7 +51,8 @@ pub struct MultiBuffers<'a> {
     pub rewards: &'a mut [f64],
     pub terminated: &'a mut [bool],
     pub truncated: &'a mut [bool],
-    /// Whether the slot holds an agent still running after the step (or starting a new episode).
+    /// Whether the slot holds an agent a policy steers, running after the step (or starting a
+    /// new episode).
     pub alive: &'a mut [bool],
     /// The final observations of the agents whose part ended at this step (`N·K ×
     /// observation_size`; the other rows are left as they were).
@@ -94,6 +96,7 @@ impl MultiBatch {
                     final_metrics: vec![None; task.max_agents()],
                     out: Vec::new(),
                     actions: Vec::new(),
+                    running: Vec::new(),
                     task,
                 })
             })
@@ -194,13 +197,18 @@ impl MultiBatch {
     }
 }
 
+/// Whether slot `j` of `task` holds an agent a policy steers and whose part runs: not one
+/// the scenario pilots ([`MultiTask::pilot`]), whose slot is padding.
+fn steered(task: &MultiTask, j: usize) -> bool {
+    j < task.agents().len() && !task.agent_done(j) && task.pilot(j).is_ok_and(|p| p.is_none())
+}
+
 /// Writes each slot's first observation of `task`'s episode into `obs` (zeros for empty slots)
-/// and whether it holds an agent into `alive`.
+/// and whether it holds an agent a policy steers into `alive`.
 fn first_observations(task: &mut MultiTask, obs: &mut [f32], alive: &mut [bool], d: usize) -> Result<()> {
-    let n = task.agents().len();
     for (j, (o, al)) in obs.chunks_exact_mut(d).zip(alive.iter_mut()).enumerate() {
-        *al = j < n;
-        if j < n {
+        *al = steered(task, j);
+        if *al {
             task.observe(j, o)?;
         } else {
             o.fill(0.0);
@@ -225,7 +233,8 @@ fn step_world(
 ) -> Result<()> {
     let task = &mut world.task;
     let n = task.agents().len();
-    let was_running: Vec<bool> = (0..n).map(|j| !task.agent_done(j)).collect();
+    world.running.clear();
+    world.running.extend((0..n).map(|j| steered(task, j)));
     world.actions.clear();
     world.actions.extend_from_slice(&actions[..n]);
     task.step(&world.actions, &mut world.out)?;
@@ -235,7 +244,7 @@ fn step_world(
     truncated.fill(false);
     for (j, m) in world.final_metrics.iter_mut().enumerate() {
         *m = None;
-        if j >= n || !was_running[j] {
+        if j >= n || !world.running[j] {
             continue;
         }
         let r = world.out[j];
@@ -254,7 +263,7 @@ fn step_world(
         return first_observations(task, obs, alive, d);
     }
     for (j, (o, al)) in obs.chunks_exact_mut(d).zip(alive.iter_mut()).enumerate() {
-        *al = j < n && !task.agent_done(j);
+        *al = steered(task, j);
         if *al {
             task.observe(j, o)?;
         } else {

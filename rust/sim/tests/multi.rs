@@ -232,3 +232,36 @@ fn a_world_of_several_agents_takes_one_command_each() {
     let err = Task::new(TaskConfig::default(), head_on(), 0).unwrap_err().to_string();
     assert!(err.contains("MultiTask"), "{err}");
 }
+
+#[test]
+fn a_ship_the_scenario_pilots_takes_its_planners_actions() {
+    let piloted = |avoidance: &str| {
+        let s: Scenario = serde_json::from_value(serde_json::json!({
+            "river": straight(),
+            "asv": {"station": 100.0},
+            "targets": [{"station": 700.0, "direction": "upstream", "speed": 2.0,
+                         "conduct": "agent", "avoidance": avoidance}],
+        }))
+        .unwrap();
+        MultiTask::new(TaskConfig::default(), Episodes::fixed(s).unwrap(), 0).unwrap()
+    };
+    let (mut by_pilot, mut by_hand) = (piloted("vo"), piloted("balance"));
+    assert_eq!(by_pilot.pilot(0).unwrap(), None);
+    assert_eq!(by_pilot.pilot(1).unwrap(), Some(Method::Vo));
+    assert_eq!(by_hand.pilot(1).unwrap(), None);
+    let mut out = Vec::new();
+    for _ in 0..200 {
+        if by_pilot.done() {
+            break;
+        }
+        let a0 = by_hand.expert_action(0, Method::ColregApf).unwrap();
+        let a1 = by_hand.expert_action(1, Method::Vo).unwrap();
+        by_hand.step(&[a0, a1], &mut out).unwrap();
+        // The pilot's action replaces whatever is given.
+        by_pilot.step(&[a0, -1.0], &mut out).unwrap();
+        assert_eq!(
+            format!("{:?}", by_pilot.world().vessel(1).state),
+            format!("{:?}", by_hand.world().vessel(1).state)
+        );
+    }
+}

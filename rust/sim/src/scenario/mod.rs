@@ -106,11 +106,11 @@ impl Scenario {
                     "must be \"balance\" for a ferry (it steers for its landing)",
                 ));
             }
-            if t.conduct == Conduct::Agent && (t.avoidance != Method::Balance || t.landing_offset.is_some()) {
+            if t.conduct == Conduct::Agent && t.landing_offset.is_some() {
                 return Err(Error::invalid(
                     format!("targets[{i}].conduct"),
                     "agent",
-                    "an agent is steered from outside: it needs avoidance \"balance\" and no landing_offset",
+                    "an agent sails a lane: a ferry (with a landing_offset) cannot be one",
                 ));
             }
             if t.conduct == Conduct::KeepsRules && t.avoidance != Method::Balance {

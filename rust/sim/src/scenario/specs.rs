@@ -146,14 +146,16 @@ pub struct TargetSpec {
     #[serde(default)]
     pub heading_deg: Option<f64>,
     /// How it avoids others: "balance" (no avoidance, default) or an APF method, with which it
-    /// avoids everything without regard to the rules.
+    /// avoids everything without regard to the rules. For an agent: "balance" leaves it to a
+    /// policy; any other planner pilots it from its own side (`asv_gym.multi`).
     #[serde(default = "default_avoidance")]
     pub avoidance: Method,
     /// Its conduct towards the ASV: "ignores-rules" (default: it holds its lane or crossing) or
     /// "keeps-rules" (it gives way where the COLREGs make it the give-way vessel and stands on
     /// otherwise; see `traffic`) or "agent" (steered from outside as the ASV is, in a
     /// multi-agent task, `asv_gym.multi`). A ship that keeps the rules steers itself and an
-    /// agent is steered: `avoidance` must be "balance".
+    /// agent is steered (by a policy, or by its `avoidance` planner): a ship that keeps the
+    /// rules needs `avoidance` "balance".
     #[serde(default)]
     pub conduct: Conduct,
     /// Makes it a ferry: instead of a lane, it steers straight for a landing at its starting

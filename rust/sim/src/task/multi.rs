@@ -48,7 +48,8 @@ pub struct MultiTask {
     scratch: Scratch,
     /// Control steps taken in this episode.
     steps: u32,
-    /// Each agent's heading command, reused.
+    /// Each agent's action (clipped, or its pilot's) and heading command, reused.
+    actions: Vec<f64>,
     commands: Vec<f64>,
 }
 
@@ -69,6 +70,7 @@ impl MultiTask {
             tallies: Vec::new(),
             scratch: Scratch::new(&config),
             steps: 0,
+            actions: Vec::new(),
             commands: Vec::new(),
         };
         let (obstacles, targets) = t.episodes.capacity();
@@ -160,6 +162,15 @@ impl MultiTask {
         })
     }
 
+    /// The planner the scenario pilots agent `a` with (its `avoidance`, when not `balance`), or
+    /// `None` for an agent a policy steers (the ASV always).
+    pub fn pilot(&self, a: usize) -> Result<Option<Method>> {
+        let k = self.check_agent(a)?;
+        Ok((k > 0)
+            .then(|| self.world.targets()[k - 1].avoidance)
+            .filter(|m| *m != Method::Balance))
+    }
+
     /// The action `method` would take now for agent `a`, in [−1, 1].
     pub fn expert_action(&mut self, a: usize, method: Method) -> Result<f64> {
         let k = self.check_agent(a)?;
@@ -203,8 +214,9 @@ impl MultiTask {
     }
 
     /// Advances one control period, agent `a` under `actions[a]` (clipped to [−1, 1]; an agent
-    /// whose part has ended ignores its own), and writes each agent's outcome into `out`: for
-    /// an agent whose part had already ended, a zero reward and its ending as before.
+    /// whose part has ended ignores its own, and one the scenario pilots ([`MultiTask::pilot`])
+    /// takes its planner's), and writes each agent's outcome into `out`: for an agent whose part
+    /// had already ended, a zero reward and its ending as before.
     pub fn step(&mut self, actions: &[f64], out: &mut Vec<AgentStep>) -> Result<()> {
         let n = self.world.agents().len();
         if actions.len() != n {
@@ -225,21 +237,25 @@ impl MultiTask {
             return Err(Error::invalid("step", "after the episode ended", "call reset() first"));
         }
         let turn = deg(self.config.max_turn_deg);
+        self.actions.clear();
+        for (a, &action) in actions.iter().enumerate() {
+            let act = match self.pilot(a)? {
+                _ if self.tallies[a].done => 0.0,
+                Some(m) => self.expert_action(a, m)?,
+                None => action.clamp(-1.0, 1.0),
+            };
+            self.actions.push(act);
+        }
         self.commands.clear();
         for (a, &k) in self.world.agents().iter().enumerate() {
-            let psi = self.world.vessel(k).state.psi;
-            let act = if self.tallies[a].done {
-                0.0
-            } else {
-                actions[a].clamp(-1.0, 1.0)
-            };
-            self.commands.push(psi + act * turn);
+            self.commands
+                .push(self.world.vessel(k).state.psi + self.actions[a] * turn);
         }
         self.world.step_agents(&self.commands)?;
         self.steps += 1;
         out.clear();
-        for (a, &action) in actions.iter().enumerate() {
-            let k = self.world.agents()[a];
+        for a in 0..n {
+            let (k, act) = (self.world.agents()[a], self.actions[a]);
             let tally = &mut self.tallies[a];
             if tally.done {
                 let (terminated, truncated, _) = ending(self.end_reason(a), 0, u32::MAX);
@@ -251,7 +267,6 @@ impl MultiTask {
                 });
                 continue;
             }
-            let act = action.clamp(-1.0, 1.0);
             tally.record_step(self.world.vessel(k).state.position());
             let mut terms = conduct_terms(&self.config, &self.world, k, tally, act);
             let end = self.world.agent_end(k);
