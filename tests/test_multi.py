@@ -8,6 +8,9 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 from pettingzoo.test import parallel_api_test, parallel_seed_test
 
 from asv_gym import RiverEnv
@@ -150,8 +153,10 @@ def test_bad_input_is_named() -> None:
         MultiRiverEnv(agents=1.5)
     with pytest.raises(ValueError, match="conduct"):
         MultiRiverEnv({**HEAD_ON, "targets": [{**HEAD_ON["targets"][0], "landing_offset": 30.0}]})
-    with pytest.raises(ValueError, match="MultiTask"):
+    with pytest.raises(ValueError, match=r"targets\[0\]\.conduct.*MultiTask"):
         RiverEnv(HEAD_ON)
+    with pytest.raises(ValueError, match=r"`agents` = 0\.5.*MultiTask"):
+        RiverEnv(agents=0.5)
     env = MultiRiverEnv(HEAD_ON)
     env.reset(seed=0)
     with pytest.raises(ValueError, match="missing action for agent 'ship_1'"):
@@ -308,3 +313,38 @@ def test_the_stored_multi_suite_results_reproduce() -> None:
         row = run_pairing(make_policy(a), make_policy(b), family, episodes).row()
         got = {"family": family, "policy_a": a, "policy_b": b, **row}
         assert json.loads(to_json({"results": [got]}))["results"][0] == want
+
+
+ACTIONS: st.SearchStrategy[Any] = st.one_of(
+    hnp.arrays(
+        st.sampled_from([np.float16, np.float32, np.float64, np.int8, np.int64, np.bool_, np.complex64]),
+        st.sampled_from([(), (1,), (2,), (1, 1), (0,)]),
+    ),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.none(),
+    st.text(max_size=3),
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    steps=st.lists(
+        st.dictionaries(st.sampled_from(["ship_0", "ship_1", "ship_2", "asv", ""]), ACTIONS, max_size=3),
+        min_size=1,
+        max_size=8,
+    )
+)
+def test_any_action_dict_steps_or_is_refused_losing_nothing(steps: list[dict[str, Any]]) -> None:
+    env = MultiRiverEnv(HEAD_ON)
+    env.reset(seed=0)
+    for actions in steps:
+        before = env.vessel_states.copy()
+        try:
+            obs, rewards, _, _, _ = env.step(actions)
+        except (ValueError, TypeError) as e:
+            assert "action" in str(e) or "agent" in str(e), e
+            np.testing.assert_array_equal(env.vessel_states, before)
+            continue
+        assert set(obs) == set(actions) and all(np.isfinite(r) for r in rewards.values())
+        if not env.agents:
+            env.reset(seed=1)

@@ -81,12 +81,18 @@ impl Episodes {
         }
     }
 
-    /// Whether its episodes can hold agents other than the ASV (target ships whose conduct is
-    /// [`crate::traffic::Conduct::Agent`]).
-    pub fn has_agents(&self) -> bool {
+    /// The setting that lets its episodes hold agents other than the ASV (target ships whose
+    /// conduct is [`crate::traffic::Conduct::Agent`]), with its value: `targets[i].conduct` of a
+    /// fixed scenario, the random family's `agents`; `None` when they hold none.
+    pub fn agents_setting(&self) -> Option<(String, String)> {
         match self {
-            Episodes::Fixed { scenario, .. } => scenario.targets.iter().any(|t| t.conduct == Conduct::Agent),
-            Episodes::Random { params, .. } => params.agents > 0.0 && params.targets[1] > 0,
+            Episodes::Fixed { scenario, .. } => scenario
+                .targets
+                .iter()
+                .position(|t| t.conduct == Conduct::Agent)
+                .map(|i| (format!("targets[{i}].conduct"), "\"agent\"".to_string())),
+            Episodes::Random { params, .. } => (params.agents > 0.0 && params.targets[1] > 0)
+                .then(|| ("agents".to_string(), params.agents.to_string())),
         }
     }
 

@@ -126,11 +126,11 @@ impl Task {
     /// A task over `episodes`, seeded with `seed` (further resets continue its stream).
     pub fn new(config: TaskConfig, episodes: Episodes, seed: u64) -> Result<Task> {
         config.validate()?;
-        if episodes.has_agents() {
+        if let Some((field, value)) = episodes.agents_setting() {
             return Err(Error::invalid(
-                "scenario",
-                "target ships whose conduct is \"agent\"",
-                "a task with agents besides the ASV is a MultiTask (asv_gym.multi)",
+                field,
+                value,
+                "makes target ships agents: a task with agents besides the ASV is a MultiTask (asv_gym.multi)",
             ));
         }
         let mut rng = Pcg64Mcg::seed_from_u64(seed);
