@@ -372,7 +372,7 @@ impl World {
             return Err(Error::invalid(
                 "step",
                 format!("{} agents", self.agents.len()),
-                "a world with several agents is stepped by step_agents, one command each",
+                "a world with several agents takes one command each (World::step_agents; in Python, asv_gym.multi)",
             ));
         }
         self.asv.heading_command = heading_command;
