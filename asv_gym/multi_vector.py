@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from asv_gym import _core
-from asv_gym.env import _action_values, _task_arguments
+from asv_gym.env import _action_values, _check_seed, _task_arguments
 
 #: Chance that a target ship on a lane is an agent, in the random family, unless ``agents`` is given.
 DEFAULT_AGENT_SHARE = 1.0
@@ -56,15 +56,25 @@ class MultiVectorEnv:
     def reset(self, seeds: Sequence[int | None] | None = None) -> np.ndarray:
         """Resets every world (world ``w`` reseeded with ``seeds[w]`` where given); returns
         every slot's observation (a copy)."""
-        listed: list[int | None] = list(seeds) if seeds is not None else [None] * self.num_worlds
-        self.batch.reset(listed, self.obs, self.alive)
+        listed = list(seeds) if seeds is not None else [None] * self.num_worlds
+        if len(listed) != self.num_worlds:
+            raise ValueError(
+                f"invalid `seeds`: {len(listed)} given, expected one per world ({self.num_worlds})"
+            )
+        checked = [None if s is None else _check_seed(s, f"seeds[{w}]") for w, s in enumerate(listed)]
+        self.batch.reset(checked, self.obs, self.alive)
         return self.obs.copy()
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """One control period, slot ``i`` under ``actions[i]`` (shape ``(num_slots, 1)`` or
         ``(num_slots,)``, in [-1, 1]; ignored where no agent runs): ``(obs, rewards, terminated,
-        truncated)``, copies; ``alive``, ``final_obs`` and ``terms`` are left in attributes."""
-        values = _action_values(actions, None, self.num_slots)
+        truncated)``, copies; ``alive``, ``final_obs`` and ``terms`` are left in attributes. The
+        actions of slots not ``alive`` before the step are not read (a NaN there is fine)."""
+        arr = np.asarray(actions)
+        if arr.shape in ((self.num_slots, 1), (self.num_slots,)) and np.issubdtype(arr.dtype, np.floating):
+            # The slots without an agent a policy steers are not read: whatever they hold.
+            arr = np.where(self.alive, arr.reshape(self.num_slots), 0.0).astype(arr.dtype)
+        values = _action_values(arr, None, self.num_slots)
         self.batch.step(
             values,
             self.obs,

@@ -252,8 +252,13 @@ class MultiAgentVecEnv(VecEnv):
 
     ``infos[i]["alive"]`` says whether slot ``i`` held a running agent after the step; an
     ending gives ``terminal_observation``, ``TimeLimit.truncated`` and ``episode_metrics`` as
-    :class:`RiverVecEnv` does. ``seed(s)`` seeds world ``w`` with ``s + w·K``, its first slot's
-    seed.
+    :class:`RiverVecEnv` does. ``seed(s)`` seeds world ``w`` with ``s + w·K`` (modulo 2⁶⁴), its
+    first slot's seed.
+
+    The padding slots are samples too: their zero observations and rewards enter PPO's batches,
+    VecNormalize's statistics (22.7 % of the slot-steps of ``baselines/train_selfplay.py``'s
+    family) and, joined to the next episode without a ``done`` between, VecMonitor's episode
+    lengths (not its returns). Mask them with ``alive`` where that matters.
 
     Args:
         num_worlds, scenario, seed, **kwargs: as for :class:`asv_gym.multi_vector.MultiVectorEnv`.
@@ -279,7 +284,8 @@ class MultiAgentVecEnv(VecEnv):
 
     def reset(self) -> VecEnvObs:
         k = self.agent_slots
-        obs = self.venv.reset([self._seeds[w * k] for w in range(self.venv.num_worlds)])
+        seeds = [self._seeds[w * k] for w in range(self.venv.num_worlds)]
+        obs = self.venv.reset([None if s is None else int(s) % 2**64 for s in seeds])
         self._reset_seeds()
         self._reset_options()
         return obs

@@ -348,3 +348,47 @@ def test_any_action_dict_steps_or_is_refused_losing_nothing(steps: list[dict[str
         assert set(obs) == set(actions) and all(np.isfinite(r) for r in rewards.values())
         if not env.agents:
             env.reset(seed=1)
+
+
+def test_an_agent_ending_among_others_reads_its_own_motion_and_the_physics_steps_time() -> None:
+    # The mirrored pair of the mirror test, the ASV given 100 m less to go: it reaches its end
+    # while the ship bound upstream sails on. Its final observation still reads its own motion
+    # (still water: no current), as the ASV's final step does alone.
+    river = {"kind": "banks", "left": [[0, 50], [1500, 50]], "right": [[0, -50], [1500, -50]]}
+    ship = {"lane_offset": 5.0, "speed": 2.5}
+    scenario = {
+        "river": river,
+        "asv": {"station": 400.0, "offset": 10.0, **ship},
+        "targets": [
+            {"station": 1200.0, "offset": -10.0, "direction": "upstream", "conduct": "agent", **ship}
+        ],
+        "current": {"max_speed": 0.0},
+    }
+    env = MultiRiverEnv(scenario)
+    names = env.observation_names()
+    env.reset(seed=0)
+    while "ship_0" in env.agents:
+        obs, _, te, _, infos = env.step({a: np.zeros(1, np.float32) for a in env.agents})
+    assert te["ship_0"] and env.agents == ["ship_1"]
+    final = dict(zip(names, obs["ship_0"], strict=True))
+    assert final["current_surge"] == 0.0 and final["current_sway"] == 0.0
+    assert final["surge"] > 0.4
+    # Its part ended at a physics step, not at the control period's end.
+    assert infos["ship_0"]["episode_metrics"]["time_s"] % 1.0 != 0.0
+
+
+def test_the_vector_env_reads_no_padding_and_checks_seeds() -> None:
+    from asv_gym.multi_vector import MultiVectorEnv
+
+    piloted = {**HEAD_ON, "targets": [{**HEAD_ON["targets"][0], "avoidance": "vo"}]}
+    venv = MultiVectorEnv(2, piloted)
+    venv.reset([0, 1])
+    actions = np.where(venv.alive, 0.0, np.nan)
+    assert np.isnan(actions).sum() == 2
+    venv.step(actions)  # the piloted ships' slots hold NaN: not read
+    with pytest.raises(ValueError, match=r"seeds\[1\]"):
+        venv.reset([0, -1])
+    with pytest.raises(TypeError, match=r"seeds\[0\]"):
+        venv.reset([True, 1])
+    with pytest.raises(ValueError, match="one per world"):
+        venv.reset([0])

@@ -150,8 +150,9 @@ impl MultiBatch {
             })
     }
 
-    /// Steps every world, slot `w·K + j`'s action for agent `j` of world `w` (ignored where the
-    /// slot holds no running agent), writing results into `out` (see the module docs).
+    /// Steps every world, slot `w·K + j`'s action for agent `j` of world `w` (ignored, and not
+    /// checked, where the slot holds no agent a policy steers), writing results into `out` (see
+    /// the module docs).
     pub fn step(&mut self, actions: &[f64], out: MultiBuffers<'_>) -> Result<()> {
         let (n, k, d) = (self.len(), self.slots, self.obs_size);
         check_len("actions", actions.len(), n * k)?;
@@ -162,8 +163,15 @@ impl MultiBatch {
         check_len("alive", out.alive.len(), n * k)?;
         check_len("final observations", out.final_obs.len(), n * k * d)?;
         check_len("reward terms", out.terms.len(), n * k * TERMS)?;
-        if let Some((i, a)) = actions.iter().enumerate().find(|(_, a)| !a.is_finite()) {
-            return Err(Error::invalid(format!("actions[{i}]"), a, "must be a finite number"));
+        // Only the slots whose agents take their actions are read, and checked.
+        for (w, world) in self.worlds.iter().enumerate() {
+            if let Some(j) = (0..k).find(|&j| steered(&world.task, j) && !actions[w * k + j].is_finite()) {
+                return Err(Error::invalid(
+                    format!("actions[{}]", w * k + j),
+                    actions[w * k + j],
+                    "must be a finite number",
+                ));
+            }
         }
         self.worlds
             .par_iter_mut()
@@ -200,7 +208,7 @@ impl MultiBatch {
 /// Whether slot `j` of `task` holds an agent a policy steers and whose part runs: not one
 /// the scenario pilots ([`MultiTask::pilot`]), whose slot is padding.
 fn steered(task: &MultiTask, j: usize) -> bool {
-    j < task.agents().len() && !task.agent_done(j) && task.pilot(j).is_ok_and(|p| p.is_none())
+    j < task.agents().len() && task.takes_action(j)
 }
 
 /// Writes each slot's first observation of `task`'s episode into `obs` (zeros for empty slots)

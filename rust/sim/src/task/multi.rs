@@ -171,6 +171,12 @@ impl MultiTask {
             .filter(|m| *m != Method::Balance))
     }
 
+    /// Whether agent `a` takes its action from the caller this step: its part runs and the
+    /// scenario does not pilot it.
+    pub fn takes_action(&self, a: usize) -> bool {
+        !self.tallies[a].done && self.pilot(a).is_ok_and(|p| p.is_none())
+    }
+
     /// The action `method` would take now for agent `a`, in [−1, 1].
     pub fn expert_action(&mut self, a: usize, method: Method) -> Result<f64> {
         let k = self.check_agent(a)?;
@@ -226,7 +232,7 @@ impl MultiTask {
                 format!("must hold one per agent ({n})"),
             ));
         }
-        if let Some(a) = (0..n).find(|&a| !self.tallies[a].done && !actions[a].is_finite()) {
+        if let Some(a) = (0..n).find(|&a| self.takes_action(a) && !actions[a].is_finite()) {
             return Err(Error::invalid(
                 format!("actions[{a}]"),
                 actions[a],
@@ -277,7 +283,7 @@ impl MultiTask {
             }
             tally.done = terminated || truncated;
             if tally.done {
-                tally.end_time = Some(self.world.time());
+                tally.end_time = Some(self.world.agent_end_time(k).unwrap_or(self.world.time()));
             }
             charge_verdicts(&self.config, &self.world, k, tally, &mut terms);
             let reward = terms.total();

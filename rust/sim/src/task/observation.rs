@@ -236,7 +236,7 @@ pub(super) fn observe(
     let probe = world.probe_of(own);
     let f = probe.frame;
     let down = world.downstream(own);
-    let vel = world.velocity(own);
+    let vel = world.own_velocity(own);
     let banks = measure_banks(river, probe, st.psi, vel, down, world.sim().bank_sensor);
     let (sense, lane_offset, half) = lane_offset(world, own, &f);
     let channel = if down {

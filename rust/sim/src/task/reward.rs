@@ -153,7 +153,7 @@ pub(super) fn conduct_terms(config: &TaskConfig, world: &World, own: usize, tall
     // weighted, the centre term, which pulls towards the lane, is not charged on those steps
     // (the two would contradict).
     if !world.evading_of(own) && !world.acting_of(own) && stand_on.is_none() {
-        let along = world.velocity(own).dot(f.tangent);
+        let along = world.own_velocity(own).dot(f.tangent);
         let score = rule_9_score(&f, along, asv.radius);
         tally.free_steps += 1;
         tally.rule_9_sum += score;

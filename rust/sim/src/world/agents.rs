@@ -28,6 +28,8 @@ impl World {
         );
         self.ends.clear();
         self.ends.resize(1 + self.targets.len(), None);
+        self.ended_at.clear();
+        self.ended_at.resize(1 + self.targets.len(), f64::NAN);
         self.side_records.resize_with(self.targets.len(), Vec::new);
         for (i, r) in self.side_records.iter_mut().enumerate() {
             r.clear();
@@ -47,6 +49,11 @@ impl World {
     /// Why vessel `k`'s part ended: its own ending, else the episode's; `None` while it runs.
     pub fn agent_end(&self, k: usize) -> Option<EndReason> {
         self.ends[k].or(self.end)
+    }
+
+    /// When vessel `k`'s own ending came (the physics step's time, s), if it has one.
+    pub fn agent_end_time(&self, k: usize) -> Option<f64> {
+        self.ends[k].map(|_| self.ended_at[k])
     }
 
     /// Vessel `k` (0 the ASV, `i + 1` target ship `i`).
@@ -182,6 +189,7 @@ impl World {
             return;
         }
         self.ends[k] = Some(reason);
+        self.ended_at[k] = self.time;
         self.agent_ended = true;
         if self.agents.iter().all(|&a| self.ends[a].is_some()) {
             self.finish(reason);

@@ -96,8 +96,10 @@ pub struct World {
     /// The agents' vessels (0 the ASV, `i + 1` target ship `i`): the ASV, then every target
     /// ship that is an agent ([`crate::traffic::Conduct::Agent`]).
     agents: Vec<usize>,
-    /// Each vessel's own ending (ASV first; only an agent has one), see [`World::agent_end`].
+    /// Each vessel's own ending (ASV first; only an agent has one), see [`World::agent_end`],
+    /// and the time of the physics step it came at, s.
     ends: Vec<Option<EndReason>>,
+    ended_at: Vec<f64>,
     /// Each target ship's encounter records from its own side, for the agents among them (the
     /// others' are empty): the static obstacles, then every other vessel, the ASV first.
     side_records: Vec<Vec<EncounterRecord>>,
@@ -156,6 +158,7 @@ impl World {
             record_cursor: Cursor::default(),
             agents: Vec::new(),
             ends: Vec::new(),
+            ended_at: Vec::new(),
             side_records: Vec::new(),
             asv_stopped: false,
             asv_gone: false,
@@ -183,6 +186,7 @@ impl World {
         reserve_total(&mut self.target_views, things);
         reserve_total(&mut self.agents, vessels);
         reserve_total(&mut self.ends, vessels);
+        reserve_total(&mut self.ended_at, vessels);
         reserve_total(&mut self.side_records, targets);
     }
 
@@ -342,13 +346,20 @@ impl World {
     }
 
     /// Ground velocity of vessel `k` (0 the ASV, `i + 1` target ship `i`) at the last settling,
-    /// m/s (zero once it has stopped).
+    /// m/s, as the others see it (zero once it has stopped).
     pub fn velocity(&self, k: usize) -> Vec2 {
         if self.under_way(k) {
             self.velocities[k]
         } else {
             Vec2::ZERO
         }
+    }
+
+    /// Ground velocity of vessel `k` at the last settling, m/s, as its own observation and
+    /// reward read it: its last under way once it has stopped, so that the step that ends an
+    /// agent's part reads its motion into the ending as the ASV's final step does.
+    pub fn own_velocity(&self, k: usize) -> Vec2 {
+        self.velocities[k]
     }
 
     /// The target ships still on the reach, with their indices.
@@ -399,8 +410,9 @@ impl World {
         for k in 0..n {
             self.physics_step();
             if self.end.is_some() || self.agent_ended || k + 1 == n || self.sim.check_every_physics_step {
-                self.agent_ended = false;
                 self.settle();
+                // Cleared after the settling, which may itself end an agent's part.
+                self.agent_ended = false;
             } else {
                 self.judge_records();
             }
