@@ -169,12 +169,14 @@ class MultiRiverEnv(ParallelEnv):  # type: ignore[misc]  # PettingZoo ships no t
         return out  # type: ignore[return-value]
 
     def _planner_actions(self) -> np.ndarray:
-        """Each planner vessel's action now (0 for the others, and for those whose part ended)."""
+        """The action of each vessel ``planners`` steers now (0 for the others, and for those whose
+        part ended)."""
         values = np.zeros(len(self._names))
         done = self._task.agents_done
-        for i, name in enumerate(self._names):
-            if name in self._steered_by and not done[i]:
-                values[i] = self._task.expert_action(i, self._steered_by[name])
+        for i, (name, pilot) in enumerate(zip(self._names, self._task.pilots, strict=True)):
+            # The scenario's pilots are steered by the core, whatever is given.
+            if name in self._planners and pilot is None and not done[i]:
+                values[i] = self._task.expert_action(i, self._planners[name])
         return values
 
     def render(self) -> np.ndarray | None:

@@ -218,6 +218,11 @@ pub(crate) fn frame_array<'py>(
 ) -> PyResult<Bound<'py, PyArray3<u8>>> {
     let (width, height, view) = render_args(width, height, view)?;
     let frame = asv_sim::render::render(task, width, height, view).map_err(to_py)?;
+    rgb_array(py, frame, width, height)
+}
+
+/// A rendered frame's `height × width × 3` bytes as a numpy array.
+pub(crate) fn rgb_array(py: Python<'_>, frame: Vec<u8>, width: u32, height: u32) -> PyResult<Bound<'_, PyArray3<u8>>> {
     numpy::ndarray::Array3::from_shape_vec((height as usize, width as usize, 3), frame)
         .map_err(|e| PyValueError::new_err(e.to_string()))
         .map(|a| a.into_pyarray(py))

@@ -164,8 +164,6 @@ impl PyMultiTask {
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let (width, height, view) = render_args(width, height, view)?;
         let frame = asv_sim::render::render_agent(&self.inner, a, width, height, view).map_err(to_py)?;
-        numpy::ndarray::Array3::from_shape_vec((height as usize, width as usize, 3), frame)
-            .map_err(|e| PyValueError::new_err(e.to_string()))
-            .map(|a| a.into_pyarray(py))
+        rgb_array(py, frame, width, height)
     }
 }

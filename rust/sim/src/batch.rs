@@ -142,7 +142,7 @@ pub const MAX_ENVS: usize = 65_536;
 /// Number of reward terms written per environment.
 pub const TERMS: usize = crate::task::REWARD_TERMS.len();
 
-fn check_len(field: &str, got: usize, want: usize) -> Result<()> {
+pub(crate) fn check_len(field: &str, got: usize, want: usize) -> Result<()> {
     if got != want {
         return Err(Error::invalid(
             field,

@@ -20,6 +20,7 @@
 //! slot as an environment; `alive` says which slots held a running agent after the step (the
 //! zeros of the others are SuperSuit's "black death" padding).
 
+use crate::batch::check_len;
 use crate::error::{Error, Result};
 use crate::planners::Method;
 use crate::task::{AgentStep, EpisodeMetrics, Episodes, MultiTask, REWARD_TERMS, TaskConfig};
@@ -67,17 +68,6 @@ pub struct MultiBatch {
     worlds: Vec<World>,
     slots: usize,
     obs_size: usize,
-}
-
-fn check_len(field: &str, got: usize, want: usize) -> Result<()> {
-    if got != want {
-        return Err(Error::invalid(
-            field,
-            format!("length {got}"),
-            format!("expected length {want}"),
-        ));
-    }
-    Ok(())
 }
 
 impl MultiBatch {
