@@ -27,7 +27,7 @@
 //! | next-step | returns the final observation, reward and flags | resets that environment, ignores its action, returns the first observation with reward 0 and both flags false |
 //! | same-step | resets at once: returns the *first* observation of the next episode with the final reward and flags; the final observation and metrics are kept for the caller | steps normally |
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::planners::Method;
 pub use crate::task::Autoreset;
 use crate::task::{EpisodeMetrics, Episodes, StepResult, Task, TaskConfig};
@@ -141,17 +141,6 @@ pub const MAX_ENVS: usize = 65_536;
 
 /// Number of reward terms written per environment.
 pub const TERMS: usize = crate::task::REWARD_TERMS.len();
-
-pub(crate) fn check_len(field: &str, got: usize, want: usize) -> Result<()> {
-    if got != want {
-        return Err(Error::invalid(
-            field,
-            format!("length {got}"),
-            format!("expected length {want}"),
-        ));
-    }
-    Ok(())
-}
 
 impl Batch {
     /// `n` environments over `episodes`, environment `i` seeded with `seed + i`.

@@ -103,3 +103,15 @@ pub fn within(field: impl Display, value: f64, lo: f64, hi: f64) -> Result<f64> 
 pub const MAX_COORDINATE: f64 = 1e7;
 /// Largest speed accepted for any vessel or current, m/s.
 pub const MAX_SPEED: f64 = 50.0;
+
+/// Checks that a buffer or list `field` has length `want`.
+pub fn check_len(field: &str, got: usize, want: usize) -> Result<()> {
+    if got != want {
+        return Err(Error::invalid(
+            field,
+            format!("length {got}"),
+            format!("expected length {want}"),
+        ));
+    }
+    Ok(())
+}

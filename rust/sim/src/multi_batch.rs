@@ -20,8 +20,7 @@
 //! slot as an environment; `alive` says which slots held a running agent after the step (the
 //! zeros of the others are SuperSuit's "black death" padding).
 
-use crate::batch::check_len;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::planners::Method;
 use crate::task::{AgentStep, EpisodeMetrics, Episodes, MultiTask, REWARD_TERMS, TaskConfig};
 use rayon::prelude::*;
