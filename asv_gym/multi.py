@@ -2,16 +2,18 @@
 
 Each agent is a vessel with the single-agent environment's observation, action and reward from
 its own point of view: the ASV (``ship_0``) and every target ship whose conduct is ``"agent"``
-(``ship_<i + 1>`` for target ship ``i``), bound downstream or upstream. Every encounter between
+(``ship_<i + 1>`` for target ship ``i``), bound downstream or upstream, or a ferry crossing to
+its landing (which reads its way along its route: docs/multi-agent.md). Every encounter between
 two agents is judged from both sides by the same rule functions, so a head-on pair yields two
 Rule 14 verdicts and each side's ``fault`` in its ``episode_metrics``. An agent's part ends as the
-single-agent episode does (collision, grounding, either end of the reach terminate; the time and
-step limits truncate); it then leaves ``agents`` and stays in the river as a stopped hull (or,
-past an end of the reach, is gone), while the others go on. The simulation is the Rust core's
-(``asv_gym._core.MultiTask``); this class checks the actions and converts types.
+single-agent episode does (collision, grounding, either end of the reach and a ferry's landing
+terminate; the time and step limits truncate); it then leaves ``agents`` and stays in the river
+as a stopped hull (or, past an end of the reach, is gone), while the others go on. The
+simulation is the Rust core's (``asv_gym._core.MultiTask``); this class checks the actions and
+converts types.
 
-With ``scenario="random"`` every target ship drawn on a lane is an agent unless ``agents`` (the
-chance that it is) says otherwise; ferries and the rest keep their scripted conduct. A vessel
+With ``scenario="random"`` every target ship drawn, on a lane or a ferry, is an agent unless
+``agents`` (the chance that it is) says otherwise. A vessel
 named in ``planners`` is steered by that built-in planner from its own side and is not a
 PettingZoo agent, though it is still judged as one (``planner_metrics``); so is a target ship the
 scenario makes an agent with a planner as its ``avoidance`` (``conduct = "agent"``, ``avoidance =

@@ -20,7 +20,8 @@ import numpy as np
 from asv_gym import _core
 from asv_gym.env import _action_values, _check_seed, _task_arguments
 
-#: Chance that a target ship on a lane is an agent, in the random family, unless ``agents`` is given.
+#: Chance that a target ship drawn (on a lane or a ferry) is an agent, in the random family, unless
+#: ``agents`` is given.
 DEFAULT_AGENT_SHARE = 1.0
 
 

@@ -1,8 +1,9 @@
 """The environment's contract, as the core declares it (``_core.schema()``), written out as the
-README's observation and reward tables and docs/vessels.md's table of the vessel models'
-parameters: ``python -m asv_gym.schema`` prints them, and a test checks that each document holds
-exactly what it prints, so a slot, a term or a parameter added to the core alone fails the test
-until the document is regenerated."""
+README's observation and reward tables, docs/multi-agent.md's table of the slots a ferry reads
+along its route and docs/vessels.md's table of the vessel models' parameters: ``python -m
+asv_gym.schema`` prints them, and a test checks that each document holds exactly what it prints, so
+a slot, a term or a parameter added to the core alone fails the test until the document is
+regenerated."""
 
 from __future__ import annotations
 
@@ -12,9 +13,19 @@ from typing import Any
 from asv_gym import _core
 
 #: The markers around each generated table.
-MARKERS = {"observation": "observation slots", "reward": "reward terms", "vessel": "vessel parameters"}
+MARKERS = {
+    "observation": "observation slots",
+    "ferry": "ferry slots",
+    "reward": "reward terms",
+    "vessel": "vessel parameters",
+}
 #: The document that holds each table, from the repository's root.
-DOCUMENTS = {"observation": "README.md", "reward": "README.md", "vessel": "docs/vessels.md"}
+DOCUMENTS = {
+    "observation": "README.md",
+    "ferry": "docs/multi-agent.md",
+    "reward": "README.md",
+    "vessel": "docs/vessels.md",
+}
 
 
 def _row(*cells: str) -> str:
@@ -44,6 +55,18 @@ def observation_table(schema: dict[str, Any]) -> str:
             ", ".join(dict.fromkeys(p["scale"] for p in parts)),
         )
     )
+    return "\n".join(lines)
+
+
+def ferry_table(schema: dict[str, Any]) -> str:
+    """The slots a ferry that is an agent reads differently (along its route), as a Markdown
+    table: slot, name, what it holds for a ferry."""
+    lines = [_row("slot", "name", "for a ferry"), _row("---", "---", "---")]
+    lines += [
+        _row(str(i), f"`{s['name']}`", s["ferry"])
+        for i, s in enumerate(schema["observation"]["own"])
+        if "ferry" in s
+    ]
     return "\n".join(lines)
 
 
@@ -80,6 +103,7 @@ def tables() -> dict[str, str]:
     schema = _core.schema()
     return {
         "observation": observation_table(schema),
+        "ferry": ferry_table(schema),
         "reward": reward_table(schema),
         "vessel": vessel_table(schema),
     }

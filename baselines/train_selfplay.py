@@ -5,12 +5,12 @@
 
 Trains on :class:`asv_gym.sb3.MultiAgentVecEnv` (parameter sharing: every agent slot of
 ``--worlds`` multi-agent worlds is one SB3 environment, the worlds stepped in one Rust call), on
-the training split's random family with every ship on a lane an agent (2 to 4 agents, both
-directions, currents to 0.5 m/s), under the default reward, which each agent earns from its own
-side. Why SB3 rather than RLlib's multi-agent API: with one shared policy the slots are plain
-environments, and the Rust batch feeds SB3 directly (no per-agent dicts, no Ray workers on a
-two-core machine); a dead agent's slot reads zeros until its world resets (SuperSuit's black
-death).
+the training split's random family with every ship drawn an agent (2 to 4 agents, both
+directions and ferries crossing, currents to 0.5 m/s), under the default reward, which each agent
+earns from its own side. Why SB3 rather than RLlib's multi-agent API: with one shared policy the
+slots are plain environments, and the Rust batch feeds SB3 directly (no per-agent dicts, no Ray
+workers on a two-core machine); a dead agent's slot reads zeros until its world resets
+(SuperSuit's black death).
 
 ``--init DIR`` starts from a single-agent model (``baselines/train_ppo.py``'s): the observation
 and action are the same from every agent's side, so the single-agent policy is a self-play

@@ -144,6 +144,27 @@ def test_a_ship_the_scenario_pilots_is_judged_but_not_an_agent() -> None:
         assert not obs[1].any() and rewards[1] == 0.0 and not venv.alive[1]
 
 
+def test_a_ferry_agent_crosses_to_its_landing_and_lands() -> None:
+    # From the right bank to the left, far from the ASV; steered by each planner from its side.
+    ferry = {"station": 900.0, "offset": -50.0, "landing_offset": 50.0, "speed": 1.5, "conduct": "agent"}
+    for method in ("colreg-apf", "vo", "sbmpc"):
+        env = MultiRiverEnv({**HEAD_ON, "targets": [ferry]}, render_mode="rgb_array")
+        obs, _ = env.reset(seed=0)
+        progress = env.observation_names().index("progress")
+        assert env.agents == ["ship_0", "ship_1"] and obs["ship_1"][progress] == pytest.approx(0.0, abs=1e-6)
+        ends: dict[str, dict[str, Any]] = {}
+        while env.agents:
+            _, rewards, te, tr, infos = env.step({a: env.expert_action(a, method) for a in env.agents})
+            ends.update({a: infos[a]["episode_metrics"] for a in infos if te[a] or tr[a]})
+            if "ship_1" in ends and "ship_1" in rewards and te["ship_1"]:
+                # Landing is the ferry's success: no collision term.
+                assert infos["ship_1"]["reward_terms"]["collision"] == 0.0
+        m = ends["ship_1"]
+        assert (m["end_reason"], m["is_success"], m["rule_9"]) == ("landed", True, None), (method, m)
+        assert m["progress"] > 0.85
+        assert env.render_agent("ship_1").shape == (480, 640, 3)
+
+
 def test_bad_input_is_named() -> None:
     with pytest.raises(ValueError, match="planners"):
         MultiRiverEnv(HEAD_ON, planners={"ship_9": "vo"})
@@ -151,8 +172,11 @@ def test_bad_input_is_named() -> None:
         MultiRiverEnv(HEAD_ON, planners={"ship_1": "autopilot"})
     with pytest.raises(ValueError, match="agents"):
         MultiRiverEnv(agents=1.5)
-    with pytest.raises(ValueError, match="conduct"):
-        MultiRiverEnv({**HEAD_ON, "targets": [{**HEAD_ON["targets"][0], "landing_offset": 30.0}]})
+    # A ferry is piloted only as an agent; a scripted one steers for its landing.
+    scripted_ferry: dict[str, Any] = {"station": 700.0, "offset": -50.0, "landing_offset": 50.0}
+    scripted_ferry.update(speed=1.5, avoidance="vo")
+    with pytest.raises(ValueError, match=r"targets\[0\]\.avoidance.*not an agent"):
+        MultiRiverEnv({**HEAD_ON, "targets": [scripted_ferry]})
     with pytest.raises(ValueError, match=r"targets\[0\]\.conduct.*MultiTask"):
         RiverEnv(HEAD_ON)
     with pytest.raises(ValueError, match=r"`agents` = 0\.5.*MultiTask"):

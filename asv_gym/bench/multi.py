@@ -1,10 +1,10 @@
 """The ``multi`` suite: several agent vessels on one river, each steered by a policy, judged
 from every side.
 
-Each family is a random-family draw of 2 to 6 agents bound both ways (ferries and any ship not
-on a lane keep their scripted conduct), in still water or in current, on the test split's
-rivers. A *pairing* ``A/B`` steers the ASV (``ship_0``) by policy ``A`` and every other agent by
-``B``; ``A/A`` is one policy on every vessel. Each episode runs once to its end. Reported per
+Each family is a random-family draw of 2 to 6 agents bound both ways or crossing as ferries, in
+still water or in current, on the test split's rivers. A *pairing* ``A/B`` steers the ASV
+(``ship_0``) by policy ``A`` and every other agent by ``B``; ``A/A`` is one policy on every
+vessel. Each episode runs once to its end. Reported per
 pairing and family, with 95 % intervals over episodes:
 
 - ``collision episodes``: the share of episodes in which some agent collided (Wilson);
@@ -12,8 +12,8 @@ pairing and family, with 95 % intervals over episodes:
   both at fault, ``A``'s side only, ``B``'s side only (a side is at fault when its verdict is
   ``own`` or ``shared``; that neither is never happens, tested in rust/sim/tests/multi.rs);
 - per side (``A`` the ASV, ``B`` the others): the share of its parts ending in a collision of its
-  own fault, reaching the end of the reach, and the Rules 14, 15 and 17 verdicts kept (share of
-  those judged).
+  own fault, arriving (at the end of the reach, or a ferry at its landing), and the Rules 14, 15
+  and 17 verdicts kept (share of those judged).
 
 ``python -m asv_gym.bench.multi --policy colreg-apf --policy vo --episodes 40 --out R.json`` runs
 every pairing of the policies given; ``--summary R.json`` prints the tables pooled over families
@@ -37,7 +37,7 @@ from asv_gym.bench.stats import Interval, wilson
 from asv_gym.multi_vector import MultiVectorEnv
 from asv_gym.policies import Policy, make_policy
 
-SUITE_VERSION = 1
+SUITE_VERSION = 2
 
 #: The suite's families: random-family settings (the test split's rivers).
 FAMILIES: dict[str, dict[str, Any]] = {
@@ -74,11 +74,11 @@ class Side:
         return {
             "parts": self.parts,
             "own_fault_collisions": wilson(self.own_collisions, self.parts).as_dict(),
-            "end_of_reach": wilson(self.successes, self.parts).as_dict(),
+            "arrived": wilson(self.successes, self.parts).as_dict(),
             **{r: wilson(sum(v), len(v)).as_dict() for r, v in self.kept.items()},
             "counts": {
                 "own_fault_collisions": self.own_collisions,
-                "end_of_reach": self.successes,
+                "arrived": self.successes,
                 **{f"{r}_kept": sum(v) for r, v in self.kept.items()},
                 **{f"{r}_judged": len(v) for r, v in self.kept.items()},
             },
@@ -244,7 +244,7 @@ def pooled(doc: dict[str, Any], method: Callable[[str], str] = lambda p: p) -> l
             sides[side] = {
                 "parts": parts,
                 "own_fault_collisions": wilson(c["own_fault_collisions"], parts).as_dict(),
-                "end_of_reach": wilson(c["end_of_reach"], parts).as_dict(),
+                "arrived": wilson(c["arrived"], parts).as_dict(),
                 **{r: wilson(c[f"{r}_kept"], c[f"{r}_judged"]).as_dict() for r in RULES},
             }
         out.append(

@@ -51,11 +51,38 @@ pub fn measure_banks(
     downstream: bool,
     sensor: BankSensor,
 ) -> BankMeasurement {
+    measure(river, probe, velocity, downstream, unit(psi + FRAC_PI_2), sensor)
+}
+
+/// [`measure_banks`] for a ferry crossing towards the river's left bank when `to_left` (else its
+/// right): `left` is the bank ahead, its landing's, and `right` the bank astern, the one it
+/// left; the beam sensor points ahead and astern.
+pub fn measure_banks_across(
+    river: &River,
+    probe: &Probe,
+    psi: f64,
+    velocity: Vec2,
+    to_left: bool,
+    sensor: BankSensor,
+) -> BankMeasurement {
+    measure(river, probe, velocity, to_left, unit(psi), sensor)
+}
+
+/// The two banks as `left` and `right`, the river's left bank first when `left_first`; the beam
+/// sensor points along `beam` to the first and against it to the second.
+fn measure(
+    river: &River,
+    probe: &Probe,
+    velocity: Vec2,
+    left_first: bool,
+    beam: Vec2,
+    sensor: BankSensor,
+) -> BankMeasurement {
     let (position, ql, qr) = (probe.position, probe.left, probe.right);
     let (ul, ur) = ((position - ql).normalize_or_zero(), (position - qr).normalize_or_zero());
     let (dl, dr) = ((position - ql).length(), (position - qr).length());
     let rate_river = velocity.dot(ul - ur);
-    let (left, right, rate) = if downstream {
+    let (left, right, rate) = if left_first {
         (dl, dr, rate_river)
     } else {
         (dr, dl, -rate_river)
@@ -64,11 +91,10 @@ pub fn measure_banks(
         BankSensor::Nearest => BankMeasurement { left, right, rate },
         BankSensor::Beam => {
             let f = probe.frame;
-            let (mut to_port, mut to_stbd) = (f.half_left - f.offset, f.half_right + f.offset);
-            if !downstream {
-                std::mem::swap(&mut to_port, &mut to_stbd);
+            let (mut first, mut second) = (f.half_left - f.offset, f.half_right + f.offset);
+            if !left_first {
+                std::mem::swap(&mut first, &mut second);
             }
-            let port = unit(psi + FRAC_PI_2);
             let gate = |reading: f64, straight: f64| {
                 if reading > 1.5 * straight.max(0.0) {
                     straight
@@ -77,8 +103,8 @@ pub fn measure_banks(
                 }
             };
             BankMeasurement {
-                left: gate(river.ray_to_banks(position, port, BEAM_RANGE), to_port),
-                right: gate(river.ray_to_banks(position, -port, BEAM_RANGE), to_stbd),
+                left: gate(river.ray_to_banks(position, beam, BEAM_RANGE), first),
+                right: gate(river.ray_to_banks(position, -beam, BEAM_RANGE), second),
                 rate,
             }
         }

@@ -45,6 +45,47 @@ pub const GIVE_WAY_CLEARANCE: f64 = 15.0;
 pub const BANK_MARGIN: f64 = 8.0;
 /// Distance from its landing at which a ferry has arrived and moors, m.
 pub const LANDING_RADIUS: f64 = 3.0;
+/// Distance from its landing at which a ferry that is an agent has landed, m: wider than a
+/// scripted ferry's [`LANDING_RADIUS`], since a policy steers it by heading commands once a
+/// second rather than straight at the point.
+pub const AGENT_LANDING_RADIUS: f64 = 10.0;
+
+/// A ferry's crossing: the straight line from where it starts to its landing, the frame in
+/// which an agent ferry's observation, reward and planners read its way (its heading relative
+/// to the route, its offset from it, its progress along it), as a ship on a lane reads the
+/// channel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Route {
+    pub start: Vec2,
+    pub landing: Vec2,
+}
+
+impl Route {
+    /// Length from start to landing, m.
+    pub fn length(&self) -> f64 {
+        (self.landing - self.start).length()
+    }
+
+    /// Unit direction from start to landing (zero for a route of no length).
+    pub fn direction(&self) -> Vec2 {
+        (self.landing - self.start).normalize_or_zero()
+    }
+
+    /// Heading from start to landing, rad.
+    pub fn heading(&self) -> f64 {
+        heading_of(self.landing - self.start)
+    }
+
+    /// Distance of `p` along the route from its start, m (negative behind the start).
+    pub fn along(&self, p: Vec2) -> f64 {
+        (p - self.start).dot(self.direction())
+    }
+
+    /// Offset of `p` from the route's line, m, positive to port of its direction.
+    pub fn offset(&self, p: Vec2) -> f64 {
+        crate::geom::cross(self.direction(), p - self.start)
+    }
+}
 
 /// A static circular obstacle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -102,6 +143,8 @@ pub struct TargetShip {
     pub downstream: bool,
     /// A ferry's landing: it steers straight for it instead of following a lane, and moors there.
     pub landing: Option<Vec2>,
+    /// Where it started: with the landing, a ferry's [`Route`].
+    pub start: Vec2,
     /// How it avoids others; `Method::Balance` keeps its lane and ignores them.
     pub avoidance: Method,
     /// Whether it keeps the rules towards the ASV.
@@ -123,6 +166,14 @@ pub fn lane_for_offset(offset: f64, f: &Frame, downstream: bool) -> f64 {
 }
 
 impl TargetShip {
+    /// A ferry's crossing, from its start to its landing (`None` for a ship on a lane).
+    pub fn route(&self) -> Option<Route> {
+        self.landing.map(|landing| Route {
+            start: self.start,
+            landing,
+        })
+    }
+
     /// Updates the encounter with the ASV of a target that keeps the rules: ends it once past and
     /// clear, begins one when the two would meet soon (never in the call that ended one), and
     /// follows the ASV in a lane shift. `me` and `asv` are the two as the COLREGs analysis sees

@@ -9,6 +9,7 @@ use super::{
     RISK_CLEARANCE, RISK_HORIZON, STAND_ON_TOLERANCE, Seen, Side, predicted_cpa,
 };
 use crate::geom::{Vec2, cross, unit};
+use crate::river::Frame;
 
 /// What the verdicts read of a vessel at the CPA: its position, velocity over ground and
 /// heading (a [`Seen`] without its river frame, which is most of its size).
@@ -108,6 +109,18 @@ pub struct EncounterRecord {
     /// The ASV's along-channel speed over ground at the decision, m/s (positive downstream):
     /// with [`EncounterRecord::track_offset`], the track its departures are measured against.
     pub track_speed: f64,
+    /// Whether the own vessel is a ferry ([`EncounterRecord::crossing`]): its track is then the
+    /// straight line in the river frame from where it was at the decision, at
+    /// [`EncounterRecord::track_station`] and [`EncounterRecord::track_offset`], along its
+    /// course over ground then, [`EncounterRecord::track_speed`] along the channel and
+    /// [`EncounterRecord::track_cross`] across it; every encounter with a vessel under way is a
+    /// crossing. Otherwise its track is the lane it held, at the offset it held.
+    pub crosses: bool,
+    /// A ferry's station at the decision, m.
+    pub track_station: f64,
+    /// A ferry's across-channel speed over ground at the decision, m/s (positive to the left
+    /// looking downstream).
+    pub track_cross: f64,
     /// The safety gap `d_0` between the hulls, m (the planner's; for the extremis test).
     pub safe_gap: f64,
     /// First time after the decision that the ASV departed [`ACTION_THRESHOLD`] from its track.
@@ -175,6 +188,9 @@ impl Default for EncounterRecord {
             decided_at: None,
             track_offset: 0.0,
             track_speed: 0.0,
+            crosses: false,
+            track_station: 0.0,
+            track_cross: 0.0,
             safe_gap: crate::planners::ApfParams::default().d_0,
             action_at: None,
             action_side: None,
@@ -206,6 +222,73 @@ impl EncounterRecord {
         EncounterRecord {
             safe_gap: d_0,
             ..EncounterRecord::default()
+        }
+    }
+
+    /// A record for a ferry's side of its encounters, judged with the safety gap `d_0`: its track
+    /// is its crossing (see [`EncounterRecord::crosses`]).
+    pub fn crossing(d_0: f64) -> Self {
+        EncounterRecord {
+            crosses: true,
+            ..EncounterRecord::new(d_0)
+        }
+    }
+
+    /// Sets the track to the own vessel's at frame `f` moving over ground at `velocity`.
+    fn set_track(&mut self, f: &Frame, velocity: Vec2) {
+        self.track_offset = f.offset;
+        self.track_speed = velocity.dot(f.tangent);
+        if self.crosses {
+            self.track_station = f.s;
+            self.track_cross = cross(f.tangent, velocity);
+        }
+    }
+
+    /// The own vessel's departure at frame `f` from its track, m: along the channel, its offset
+    /// less the track's (positive to the left looking downstream); for a ferry, its distance
+    /// from the track's line, positive to port of the track's direction.
+    pub fn departure(&self, f: &Frame) -> f64 {
+        let n = self.track_speed.hypot(self.track_cross);
+        if self.crosses && n > 0.0 {
+            (self.track_speed * (f.offset - self.track_offset) - self.track_cross * (f.s - self.track_station)) / n
+        } else {
+            f.offset - self.track_offset
+        }
+    }
+
+    /// The own vessel's track abeam of it at frame `f`, moving as the track does.
+    fn on_track(&self, f: &Frame) -> ChannelTrack {
+        let (u, c) = (self.track_speed, self.track_cross);
+        let nn = u * u + c * c;
+        if self.crosses && nn > 0.0 {
+            let tau = (u * (f.s - self.track_station) + c * (f.offset - self.track_offset)) / nn;
+            ChannelTrack {
+                s: self.track_station + u * tau,
+                offset: self.track_offset + c * tau,
+                u,
+                c,
+            }
+        } else {
+            ChannelTrack {
+                s: f.s,
+                offset: self.track_offset,
+                u,
+                c: 0.0,
+            }
+        }
+    }
+
+    /// `moving` back on its track's direction from where it is: a ship on a lane sailing along
+    /// the channel, a ferry on its crossing's course.
+    fn resumed(&self, moving: &ChannelTrack) -> ChannelTrack {
+        if self.crosses {
+            ChannelTrack {
+                u: self.track_speed,
+                c: self.track_cross,
+                ..*moving
+            }
+        } else {
+            ChannelTrack { c: 0.0, ..*moving }
         }
     }
 
@@ -303,10 +386,16 @@ impl EncounterRecord {
         let in_influence = in_influence();
         self.in_influence = in_influence;
         if self.decided_at.is_none() && (in_influence || meeting_soon(own, ob)) {
-            self.encounter = Some(classify_in_river(own, ob).unwrap_or_else(|| classify(own, ob)));
+            self.encounter = Some(if self.crosses && ob.under_way {
+                Encounter::Crossing
+            } else {
+                classify_in_river(own, ob).unwrap_or_else(|| classify(own, ob))
+            });
             self.decided_at = Some(t);
-            self.track_offset = own.frame.map_or(0.0, |f| f.offset);
-            self.track_speed = own.frame.map_or(0.0, |f| own.velocity.dot(f.tangent));
+            match own.frame {
+                Some(f) => self.set_track(&f, own.velocity),
+                None => (self.track_offset, self.track_speed) = (0.0, 0.0),
+            }
             self.give_way = gives_way_in_crossing(own, ob);
             // Decided after its CPA had passed: judged from now on.
             self.judged |= self.passed_cpa;
@@ -330,7 +419,7 @@ impl EncounterRecord {
         if self.judging()
             && let Some(f) = own.frame
         {
-            let dep = (f.offset - self.track_offset).abs();
+            let dep = self.departure(&f).abs();
             self.judge_departure(t, own, ob, dep, other_duty);
         }
     }
@@ -351,20 +440,14 @@ impl EncounterRecord {
             // that what the other duty asks is not taken for this one's alteration. (A stand-on
             // vessel keeps its track, to resume once the other duty is done; its departures
             // meanwhile are excused below.)
-            self.track_offset = fo.offset;
-            self.track_speed = own.velocity.dot(fo.tangent);
+            self.set_track(&fo, own.velocity);
         }
-        let dep = (fo.offset - self.track_offset).abs();
+        let dep = self.departure(&fo).abs();
         let departed = dep > ACTION_THRESHOLD;
         let first_action = departed && self.action_at.is_none();
         let radii = own.radius + ob.radius;
         let other = ChannelTrack::of(&ft, ob.velocity);
-        let on_track = ChannelTrack {
-            s: fo.s,
-            offset: self.track_offset,
-            u: self.track_speed,
-            c: 0.0,
-        };
+        let on_track = self.on_track(&fo);
         let (held, held_at) = predicted_cpa(&on_track, &other, radii, RISK_HORIZON);
         if !self.risk {
             // The risk on the intended tracks: a ship sailing along the channel intends its
@@ -380,7 +463,7 @@ impl EncounterRecord {
         let moving = ChannelTrack::of(&fo, own.velocity);
         let actual = predicted_cpa(&moving, &other, radii, RISK_HORIZON).0;
         self.serving = actual >= held;
-        let side = self.side_of(fo.offset);
+        let side = self.side_of(&fo);
         // Given up while the track still holds a risk ahead: not once the other is abeam or
         // astern of the track (the predicted CPA is now), where returning to the lane is due.
         if self.action_side.is_some_and(|first| !departed || side != first) && held < RISK_CLEARANCE && held_at > 0.0 {
@@ -398,7 +481,7 @@ impl EncounterRecord {
         // (its sideways speed, extrapolated for minutes, would see one in any return to a lane).
         if departed
             && !self.risk
-            && predicted_cpa(&ChannelTrack { c: 0.0, ..moving }, &other, radii, RISK_HORIZON).0 < RISK_CLEARANCE
+            && predicted_cpa(&self.resumed(&moving), &other, radii, RISK_HORIZON).0 < RISK_CLEARANCE
         {
             self.made_risk = true;
         }
@@ -443,13 +526,14 @@ impl EncounterRecord {
         }
     }
 
-    /// The side of the track (its direction of travel) a river offset lies on.
-    fn side_of(&self, offset: f64) -> Side {
-        if (offset - self.track_offset) * self.track_speed.signum() > 0.0 {
-            Side::Port
+    /// The side of the track (its direction of travel) the own vessel at frame `f` lies on.
+    fn side_of(&self, f: &Frame) -> Side {
+        let port = if self.crosses {
+            self.departure(f) > 0.0
         } else {
-            Side::Starboard
-        }
+            (f.offset - self.track_offset) * self.track_speed.signum() > 0.0
+        };
+        if port { Side::Port } else { Side::Starboard }
     }
 
     /// Side the ASV evaded to, judged at the CPA: starboard when the other lay on its port side

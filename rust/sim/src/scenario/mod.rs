@@ -99,18 +99,11 @@ impl Scenario {
             if let Some(o) = t.landing_offset {
                 within(format_args!("targets[{i}].landing_offset"), o, -1e4, 1e4)?;
             }
-            if t.landing_offset.is_some() && t.avoidance != Method::Balance {
+            if t.landing_offset.is_some() && t.avoidance != Method::Balance && t.conduct != Conduct::Agent {
                 return Err(Error::invalid(
                     format!("targets[{i}].avoidance"),
                     t.avoidance.name(),
-                    "must be \"balance\" for a ferry (it steers for its landing)",
-                ));
-            }
-            if t.conduct == Conduct::Agent && t.landing_offset.is_some() {
-                return Err(Error::invalid(
-                    format!("targets[{i}].conduct"),
-                    "agent",
-                    "an agent sails a lane: a ferry (with a landing_offset) cannot be one",
+                    "must be \"balance\" for a ferry that is not an agent (it steers for its landing)",
                 ));
             }
             if t.conduct == Conduct::KeepsRules && t.avoidance != Method::Balance {

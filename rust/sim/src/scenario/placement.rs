@@ -245,6 +245,7 @@ impl TargetSpec {
             lane_offset: self.lane_offset,
             downstream: self.direction == Direction::Downstream,
             landing,
+            start: q,
             avoidance: self.avoidance,
             conduct: self.conduct,
             engagement: None,

@@ -82,8 +82,9 @@ pub struct RandomParams {
     /// Chance that each target ship keeps the rules (gives way where the COLREGs say so and
     /// stands on otherwise) rather than ignoring them.
     pub rule_keeping: f64,
-    /// Chance that each target ship on a lane is instead an agent ([`Conduct::Agent`]; a
-    /// multi-agent task's only, `asv_gym.multi`). Drawn only when positive.
+    /// Chance that each target ship, on a lane or a ferry, is instead an agent
+    /// ([`Conduct::Agent`]; a multi-agent task's only, `asv_gym.multi`). Drawn only when
+    /// positive.
     pub agents: f64,
     /// Largest mid-channel current, m/s; each episode draws uniformly in [0, this].
     pub max_current: f64,
@@ -419,6 +420,14 @@ impl RandomParams {
                         .iter()
                         .all(|o| (o.station.unwrap_or(0.0) - station).abs() >= SHIP_SPACING)
             };
+            // Each ship drawn is an agent by chance (drawn only when the chance is positive).
+            let agent_or = |conduct: Conduct, rng: &mut R| {
+                if self.agents > 0.0 && rng.random::<f64>() < self.agents {
+                    Conduct::Agent
+                } else {
+                    conduct
+                }
+            };
             let fits = |targets: &[TargetSpec], t: &TargetSpec| {
                 t.place(Indexed("targets", targets.len()), &river, &asv).is_ok()
             };
@@ -427,7 +436,10 @@ impl RandomParams {
                     let Some(ferry) = self.draw_ferry(&river, rng) else {
                         continue;
                     };
-                    let ferry = TargetSpec { conduct, ..ferry };
+                    let ferry = TargetSpec {
+                        conduct: agent_or(conduct, rng),
+                        ..ferry
+                    };
                     if spaced(&targets, ferry.station.unwrap_or(0.0)) && fits(&targets, &ferry) {
                         targets.push(ferry);
                         break;
@@ -464,11 +476,7 @@ impl RandomParams {
                     direction,
                     speed,
                     lane_offset: lane,
-                    conduct: if self.agents > 0.0 && rng.random::<f64>() < self.agents {
-                        Conduct::Agent
-                    } else {
-                        conduct
-                    },
+                    conduct: agent_or(conduct, rng),
                     ..TargetSpec::default()
                 };
                 if !fits(&targets, &ship) {

@@ -160,7 +160,9 @@ pub struct TargetSpec {
     pub conduct: Conduct,
     /// Makes it a ferry: instead of a lane, it steers straight for a landing at its starting
     /// station, this far from the centreline (m, positive to the left looking downstream), and
-    /// moors there. Its heading defaults to the landing's bearing.
+    /// moors there. Its heading defaults to the landing's bearing. A ferry that is an agent is
+    /// steered instead, and its part ends when it lands (within
+    /// [`crate::traffic::AGENT_LANDING_RADIUS`]).
     #[serde(default)]
     pub landing_offset: Option<f64>,
     /// Dynamics model.

@@ -166,7 +166,7 @@ impl Task {
 
 /// Agent `own`'s metrics so far (0 the ASV; see [`World::agents`]) into `out`, reusing its list
 /// of encounters: `tally` its counts, `end` how its part ended, `river_seed` the episode's
-/// river's. Its progress is along its own direction of travel.
+/// river's. Its progress is along its own direction of travel (a ferry's, along its route).
 pub(super) fn metrics_into(
     world: &World,
     own: usize,
@@ -186,14 +186,16 @@ pub(super) fn metrics_into(
             .zip(world.records_of(own))
             .map(|(thing, r)| EncounterOutcome::new(thing, r, d_0)),
     );
-    let progress = if world.downstream(own) {
+    let progress = if let Some(route) = world.route(own) {
+        (s - tally.start_station) / (route.length() - tally.start_station).max(1e-9)
+    } else if world.downstream(own) {
         (s - tally.start_station) / (len - tally.start_station).max(1e-9)
     } else {
         (tally.start_station - s) / tally.start_station.max(1e-9)
     };
     *out = EpisodeMetrics {
         end_reason: end,
-        is_success: end == Some(EndReason::EndOfReach),
+        is_success: end.is_some_and(EndReason::arrived),
         river_seed,
         collision: matches!(end, Some(EndReason::Collision(_))),
         grounding: matches!(end, Some(EndReason::Grounding)),

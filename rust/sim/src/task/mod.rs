@@ -236,7 +236,7 @@ impl Task {
 
         let mut terms = self.conduct_terms(a);
         let (terminated, truncated) = self.ending(end);
-        if terminated && end != Some(EndReason::EndOfReach) {
+        if terminated && !end.is_some_and(EndReason::arrived) {
             terms.collision = -self.config.reward.collision;
         }
         self.tally.done = terminated || truncated;
@@ -267,7 +267,7 @@ impl Task {
 
 /// Whether an agent's part, ended for `end` (`None`: still running) after `steps` control
 /// steps, terminates or truncates, and whether the step limit `max_steps` ended it: collision,
-/// grounding and either end of the reach terminate; the time and step limits and a target ship
+/// grounding, either end of the reach and a ferry's landing terminate; the time and step limits and a target ship
 /// hitting an obstacle (when the scenario ends on it) truncate.
 fn ending(end: Option<EndReason>, steps: u32, max_steps: u32) -> (bool, bool, bool) {
     let (terminated, truncated) = match end {
@@ -276,7 +276,8 @@ fn ending(end: Option<EndReason>, steps: u32, max_steps: u32) -> (bool, bool, bo
             | EndReason::Collision(_)
             | EndReason::LeftUpstream
             | EndReason::LeftDownstream
-            | EndReason::EndOfReach,
+            | EndReason::EndOfReach
+            | EndReason::Landed,
         ) => (true, false),
         Some(EndReason::TimeLimit | EndReason::StepLimit | EndReason::TargetCollision { .. }) => (false, true),
         None => (false, false),

@@ -10,7 +10,7 @@
 //! only agent, the task is [`Task`](super::Task) step for step.
 
 use super::metrics::metrics_into;
-use super::observation::{Scratch, observation_names, observe};
+use super::observation::{Scratch, observation_names, observe, way_of};
 use super::reward::{charge_verdicts, conduct_terms};
 use super::tally::Tally;
 use super::{EpisodeMetrics, Episodes, RewardTerms, TaskConfig, ending};
@@ -102,7 +102,7 @@ impl MultiTask {
         self.tallies.resize_with(n, Tally::default);
         for (a, &k) in w.agents().iter().enumerate() {
             self.tallies[a].begin(
-                w.probe_of(k).frame.s,
+                way_of(w, k, &w.probe_of(k).frame).station,
                 w.vessel(k).state.position(),
                 w.records_of(k).len(),
             );
@@ -278,7 +278,7 @@ impl MultiTask {
             let end = self.world.agent_end(k);
             let (terminated, truncated, step_limit) = ending(end, self.steps, self.config.max_steps);
             tally.step_limit |= step_limit;
-            if terminated && end != Some(EndReason::EndOfReach) {
+            if terminated && !end.is_some_and(EndReason::arrived) {
                 terms.collision = -self.config.reward.collision;
             }
             tally.done = terminated || truncated;

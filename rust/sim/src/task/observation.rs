@@ -1,10 +1,10 @@
 //! The observation: its slots' names and their values (the layout is documented in [`super`]).
 
 use crate::colreg::STAND_ON_TOLERANCE;
-use crate::geom::{Vec2, wrap_angle};
+use crate::geom::{Vec2, cross, wrap_angle};
 use crate::planners::ObstacleView;
 use crate::river::Frame;
-use crate::sensors::measure_banks;
+use crate::sensors::{measure_banks, measure_banks_across};
 use crate::world::{World, reserve_total};
 use std::f64::consts::PI;
 
@@ -20,6 +20,10 @@ pub struct Slot {
     pub name: &'static str,
     pub meaning: &'static str,
     pub scale: Scale,
+    /// What it holds instead for a ferry that is an agent (read along its route; `None`: the
+    /// same), scale included.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ferry: Option<&'static str>,
 }
 
 /// How a slot's value is scaled.
@@ -60,7 +64,20 @@ impl Serialize for Scale {
 }
 
 const fn slot(name: &'static str, meaning: &'static str, scale: Scale) -> Slot {
-    Slot { name, meaning, scale }
+    Slot {
+        name,
+        meaning,
+        scale,
+        ferry: None,
+    }
+}
+
+/// A slot that a ferry reads as `ferry` says.
+const fn ferry_slot(name: &'static str, meaning: &'static str, scale: Scale, ferry: &'static str) -> Slot {
+    Slot {
+        ferry: Some(ferry),
+        ..slot(name, meaning, scale)
+    }
 }
 
 const AS_IS: Scale = Scale::AsIs;
@@ -91,26 +108,35 @@ pub const OWN: [Slot; OWN_SLOTS] = [
     slot("surge", "surge speed through the water", metres_per_second(5.0)),
     slot("sway", "sway speed", metres_per_second(2.0)),
     slot("yaw_rate", "yaw rate", degrees_per_second(10.0)),
-    slot(
+    ferry_slot(
         "heading_error_sin",
         "sine of the heading relative to the river tangent",
         AS_IS,
+        "sine of the heading relative to its route (start to landing)",
     ),
-    slot(
+    ferry_slot(
         "heading_error_cos",
         "cosine of the heading relative to the river tangent",
         AS_IS,
+        "cosine of the heading relative to its route",
     ),
-    slot(
+    ferry_slot(
         "offset",
         "lateral offset from the lane, positive to port",
         Scale::Varies("/ local half-width, within ±2"),
+        "offset from its route's line, positive to port, / half the route's length, within ±2",
     ),
-    slot("bank_left", "closest-point distance to the port bank", metres(100.0)),
-    slot(
+    ferry_slot(
+        "bank_left",
+        "closest-point distance to the port bank",
+        metres(100.0),
+        "closest-point distance to the bank ahead (its landing's), / 100 m",
+    ),
+    ferry_slot(
         "bank_right",
         "closest-point distance to the starboard bank",
         metres(100.0),
+        "closest-point distance to the bank astern (the one it left), / 100 m",
     ),
     slot("bank_rate", "rate of `bank_left − bank_right`", metres_per_second(5.0)),
     slot("current_surge", "water velocity along the body", metres_per_second(2.0)),
@@ -119,7 +145,12 @@ pub const OWN: [Slot; OWN_SLOTS] = [
         "water velocity across the body, to port",
         metres_per_second(2.0),
     ),
-    slot("progress", "station along the reach", Scale::Varies("/ reach length")),
+    ferry_slot(
+        "progress",
+        "station along the reach",
+        Scale::Varies("/ reach length"),
+        "distance along its route, / the route's length",
+    ),
     slot("last_action", "the previous action", AS_IS),
     slot(
         "stand_on",
@@ -127,11 +158,13 @@ pub const OWN: [Slot; OWN_SLOTS] = [
          side: from the decision to the CPA or extremis), else 0",
         AS_IS,
     ),
-    slot(
+    ferry_slot(
         "stand_on_drift",
         "lateral offset from the track it must then hold (its offset at the decision), positive to \
          port; 0 when not standing on",
         Scale::Varies("/ 5 m (the stand-on tolerance), within ±2"),
+        "offset from the track it must then hold (the straight line of its course over ground at \
+         the decision), positive to port, / 5 m, within ±2; 0 when not standing on",
     ),
 ];
 
@@ -235,24 +268,21 @@ pub(super) fn observe(
     let p = st.position();
     let probe = world.probe_of(own);
     let f = probe.frame;
-    let down = world.downstream(own);
     let vel = world.own_velocity(own);
-    let banks = measure_banks(river, probe, st.psi, vel, down, world.sim().bank_sensor);
-    let (sense, lane_offset, half) = lane_offset(world, own, &f);
-    let channel = if down {
-        f.tangent_heading
-    } else {
-        f.tangent_heading + PI
+    let way = way_of(world, own, &f);
+    let sensor = world.sim().bank_sensor;
+    let banks = match way.to_left {
+        None => measure_banks(river, probe, st.psi, vel, world.downstream(own), sensor),
+        Some(to_left) => measure_banks_across(river, probe, st.psi, vel, to_left, sensor),
     };
-    let err = wrap_angle(st.psi - channel);
+    let err = wrap_angle(st.psi - way.heading);
     // The same cosine and sine as the velocity's, so that still water reads exactly zero.
     let current = vel - asv.ground_velocity(Vec2::ZERO);
     let bearing = asv.bearing();
     let (sn, cs) = (bearing.sin(), bearing.cos());
     let to_body = |v: Vec2| Vec2::new(v.x * cs + v.y * sn, -v.x * sn + v.y * cs);
     let c_body = to_body(current);
-    let stand_on = world.stand_on_track_of(own);
-    let station = f.s / river.length();
+    let stand_on = world.stand_on_record_of(own);
     // In OWN's order; each divided by its slot's constant divisor (1 where it has none).
     let own_slots = [
         st.u,
@@ -260,19 +290,19 @@ pub(super) fn observe(
         st.r,
         err.sin(),
         err.cos(),
-        (lane_offset / half).clamp(-2.0, 2.0),
+        (way.offset / way.half).clamp(-2.0, 2.0),
         banks.left,
         banks.right,
         banks.rate,
         c_body.x,
         c_body.y,
-        if down { station } else { 1.0 - station },
+        way.progress,
         tally.last_action,
         // Rules 15 and 17: whether it must stand on now, and how far it has drifted from the
         // track it must hold, in stand-on tolerances.
         if stand_on.is_some() { 1.0 } else { 0.0 },
-        stand_on.map_or(0.0, |track| {
-            (sense * ((f.offset - track) / STAND_ON_TOLERANCE)).clamp(-2.0, 2.0)
+        stand_on.map_or(0.0, |r| {
+            (way.sense * (r.departure(&f) / STAND_ON_TOLERANCE)).clamp(-2.0, 2.0)
         }),
     ];
     for ((o, v), slot) in out.iter_mut().zip(own_slots).zip(&OWN) {
@@ -322,10 +352,43 @@ pub(super) fn observe(
     }
 }
 
-/// Agent `own`'s sense of travel along the stations (1 downstream, −1 upstream), its lateral
-/// offset from its lane in frame `f` (m, positive to its own port) and the half-width on that
-/// side.
-pub(super) fn lane_offset(world: &World, own: usize, f: &Frame) -> (f64, f64, f64) {
+/// Where an agent is on its way, in its own sense: along the channel in its direction of
+/// travel, or, for a ferry, along its [`crate::traffic::Route`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Way {
+    /// 1 downstream (and for a ferry), −1 upstream: turns a river offset (positive to the left
+    /// looking downstream) into one positive to its own port.
+    pub sense: f64,
+    /// Offset from its lane, or from its route's line, m, positive to its own port.
+    pub offset: f64,
+    /// What scales the offset: the half-width on that side, or half the crossing's length, m.
+    pub half: f64,
+    /// How far it has come: the station, or the distance along its route, m.
+    pub station: f64,
+    /// Share of the way covered in its direction: of the reach (from its upstream end for a ship
+    /// bound downstream, from its downstream end for one bound upstream), or of the crossing.
+    pub progress: f64,
+    /// The way's heading: the channel's in its direction of travel, or the route's, rad.
+    pub heading: f64,
+    /// For a ferry, whether it crosses towards the river's left bank; `None` on a lane.
+    pub to_left: Option<bool>,
+}
+
+/// Agent `own`'s [`Way`] at frame `f` (its own last probe's).
+pub(super) fn way_of(world: &World, own: usize, f: &Frame) -> Way {
+    if let Some(route) = world.route(own) {
+        let p = world.vessel(own).state.position();
+        let (length, station) = (route.length().max(1e-9), route.along(p));
+        return Way {
+            sense: 1.0,
+            offset: route.offset(p),
+            half: length / 2.0,
+            station,
+            progress: station / length,
+            heading: route.heading(),
+            to_left: Some(cross(f.tangent, route.direction()) > 0.0),
+        };
+    }
     let down = world.downstream(own);
     let sense = if down { 1.0 } else { -1.0 };
     let offset = sense * f.offset - world.lane(own);
@@ -334,7 +397,20 @@ pub(super) fn lane_offset(world: &World, own: usize, f: &Frame) -> (f64, f64, f6
     } else {
         (f.half_right, f.half_left)
     };
-    (sense, offset, if offset >= 0.0 { port } else { starboard })
+    let station = f.s / world.river().length();
+    Way {
+        sense,
+        offset,
+        half: if offset >= 0.0 { port } else { starboard },
+        station: f.s,
+        progress: if down { station } else { 1.0 - station },
+        heading: if down {
+            f.tangent_heading
+        } else {
+            f.tangent_heading + PI
+        },
+        to_left: None,
+    }
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@
 //! charges. The struct, its default, [`REWARD_TERMS`], [`REWARD_DOCS`] and the per-term arrays
 //! are all made from that table.
 
-use super::observation::lane_offset;
+use super::observation::way_of;
 use super::tally::Tally;
 use super::{Task, TaskConfig};
 use crate::colreg::STAND_ON_TOLERANCE;
@@ -124,35 +124,36 @@ impl Task {
 /// The terms a step's conduct earns agent `own` (0 the ASV; `a`: its clipped action), all but
 /// the collision and the verdicts' terms: progress, smoothness, the lane (centre or Rule 9),
 /// standing on and near misses. Adds the step to its tally's sums. Progress, the lane and its
-/// sides are its own, in its direction of travel.
+/// sides are its own, in its direction of travel; a ferry's are along its route, and Rule 9
+/// does not score it.
 pub(super) fn conduct_terms(config: &TaskConfig, world: &World, own: usize, tally: &mut Tally, a: f64) -> RewardTerms {
     let w = config.reward;
     let asv = world.vessel(own);
     let f = world.probe_of(own).frame;
-    let (sense, lane_offset, half) = lane_offset(world, own, &f);
-    tally.sum_sq_offset += lane_offset * lane_offset;
+    let way = way_of(world, own, &f);
+    tally.sum_sq_offset += way.offset * way.offset;
     let sailed = asv.speed.max(0.1) * world.sim().control_dt;
     let mut terms = RewardTerms {
-        progress: w.progress * (sense * (f.s - tally.last_station)) / sailed,
+        progress: w.progress * (way.sense * (way.station - tally.last_station)) / sailed,
         smooth: -w.smooth * (a - tally.last_action).powi(2),
         ..RewardTerms::zero()
     };
-    let centre = -w.centre * (lane_offset / half).powi(2).min(1.0);
-    tally.last_station = f.s;
+    let centre = -w.centre * (way.offset / way.half).powi(2).min(1.0);
+    tally.last_station = way.station;
     tally.last_action = a;
     // Rules 15 and 17, step by step: while the vessel must stand on, each step it is more than
     // the stand-on tolerance off the track it must hold is charged (the verdict, at the
     // encounter's end, is the colreg term's).
-    let stand_on = world.stand_on_track_of(own);
-    if stand_on.is_some_and(|track| (f.offset - track).abs() > STAND_ON_TOLERANCE) {
+    let stand_on = world.stand_on_record_of(own);
+    if stand_on.is_some_and(|r| r.departure(&f).abs() > STAND_ON_TOLERANCE) {
         terms.stand_on = -w.stand_on;
     }
     // Rule 9 asks for the starboard limit where the vessel is free to choose: not while evading
     // (something within d_m), while an encounter requires it to act, nor while it must stand
     // on for a ship. Its graded score is charged for what it falls short of 1; where it is
     // weighted, the centre term, which pulls towards the lane, is not charged on those steps
-    // (the two would contradict).
-    if !world.evading_of(own) && !world.acting_of(own) && stand_on.is_none() {
+    // (the two would contradict). A ferry crossing the channel has no side of it to keep.
+    if way.to_left.is_none() && !world.evading_of(own) && !world.acting_of(own) && stand_on.is_none() {
         let along = world.own_velocity(own).dot(f.tangent);
         let score = rule_9_score(&f, along, asv.radius);
         tally.free_steps += 1;

@@ -3,7 +3,8 @@
 //! side and its own ending.
 //!
 //! An agent's part ends as the ASV's episode does (grounding, a collision, the end of the reach
-//! in its direction of travel, leaving the reach astern). The world settles at that physics
+//! in its direction of travel, leaving the reach astern); a ferry's, when it lands
+//! ([`EndReason::Landed`]), or leaves the reach either way. The world settles at that physics
 //! step; the agent's encounters whose CPA it did not reach are cut off if it failed, and it
 //! stops where it is: a hull the others can still hit, or, once it has left the reach, gone.
 //! The episode ends when every agent's part has ended, or at the time limit. With the ASV the
@@ -12,7 +13,7 @@
 use super::{EndReason, Thing, World};
 use crate::colreg::EncounterRecord;
 use crate::error::{Error, Result};
-use crate::traffic::Conduct;
+use crate::traffic::{Conduct, Route};
 use crate::vessel::Vessel;
 
 impl World {
@@ -33,8 +34,15 @@ impl World {
         self.side_records.resize_with(self.targets.len(), Vec::new);
         for (i, r) in self.side_records.iter_mut().enumerate() {
             r.clear();
-            if self.targets[i].conduct == Conduct::Agent {
-                r.resize(things, EncounterRecord::new(self.planner.d_0));
+            let t = &self.targets[i];
+            if t.conduct == Conduct::Agent {
+                // A ferry is judged against its crossing, not a lane.
+                let record = if t.landing.is_some() {
+                    EncounterRecord::crossing(self.planner.d_0)
+                } else {
+                    EncounterRecord::new(self.planner.d_0)
+                };
+                r.resize(things, record);
             }
         }
         (self.asv_stopped, self.asv_gone, self.agent_ended) = (false, false, false);
@@ -88,9 +96,16 @@ impl World {
         }
     }
 
-    /// Whether vessel `k` sails downstream (the ASV always does).
+    /// Whether vessel `k` sails downstream (the ASV always does; meaningless for a ferry, which
+    /// has a [`World::route`]).
     pub fn downstream(&self, k: usize) -> bool {
         k == 0 || self.targets[k - 1].downstream
+    }
+
+    /// Vessel `k`'s crossing, when it is a ferry: the frame its way is read in instead of the
+    /// channel's.
+    pub fn route(&self, k: usize) -> Option<Route> {
+        if k == 0 { None } else { self.targets[k - 1].route() }
     }
 
     /// The lane vessel `k` keeps, m from the centreline, positive to its own port.
@@ -239,10 +254,21 @@ impl World {
     }
 
     /// The end of the reach an agent under way may have come to at a settling: the end in its
-    /// direction of travel (less the scenario's `end_margin`), or the other, astern.
+    /// direction of travel (less the scenario's `end_margin`), or the other, astern; for a
+    /// ferry, either end, astray.
     pub(super) fn reach_end(&self, k: usize) -> Option<EndReason> {
         let (s, len) = (self.probes[k].frame.s, self.river.length());
-        if self.downstream(k) {
+        if self.route(k).is_some() {
+            // A ferry ends on its landing (a contact checked every physics step); leaving the
+            // reach either way is a failure.
+            if s < 0.0 {
+                Some(EndReason::LeftUpstream)
+            } else if s > len {
+                Some(EndReason::LeftDownstream)
+            } else {
+                None
+            }
+        } else if self.downstream(k) {
             if s >= len - self.sim.end_margin {
                 Some(EndReason::EndOfReach)
             } else if s < 0.0 {

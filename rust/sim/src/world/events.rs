@@ -69,6 +69,10 @@ pub enum EndReason {
     LeftUpstream,
     /// An agent bound upstream left the reach downstream (turned back): a failure.
     LeftDownstream,
+    /// A ferry that is an agent reached its landing (within
+    /// [`crate::traffic::AGENT_LANDING_RADIUS`]): its success, as the end of the reach is a
+    /// lane ship's. It moors there, a hull the others can still hit.
+    Landed,
     /// The time limit ran out.
     TimeLimit,
     /// The task's step limit (`max_steps`) ran out; set by [`crate::task::Task`], never by a world.
@@ -83,13 +87,14 @@ impl Serialize for EndReason {
 
 impl EndReason {
     /// Every name [`EndReason::name`] gives.
-    pub const NAMES: [&str; 8] = [
+    pub const NAMES: [&str; 9] = [
         "grounding",
         "collision",
         "target-collision",
         "end-of-reach",
         "left-upstream",
         "left-downstream",
+        "landed",
         "time-limit",
         "step-limit",
     ];
@@ -103,6 +108,7 @@ impl EndReason {
             EndReason::EndOfReach => "end-of-reach",
             EndReason::LeftUpstream => "left-upstream",
             EndReason::LeftDownstream => "left-downstream",
+            EndReason::Landed => "landed",
             EndReason::TimeLimit => "time-limit",
             EndReason::StepLimit => "step-limit",
         }
@@ -138,6 +144,12 @@ pub enum EventKind {
 }
 
 impl EndReason {
+    /// Whether the vessel arrived where it was bound: the end of the reach, or a ferry's
+    /// landing.
+    pub fn arrived(self) -> bool {
+        matches!(self, EndReason::EndOfReach | EndReason::Landed)
+    }
+
     /// Whether it ends the vessel's part by its own failure, cutting off the encounters whose
     /// CPA it did not reach ([`crate::colreg::EncounterRecord::cut_off`]).
     pub fn cuts_off(self) -> bool {

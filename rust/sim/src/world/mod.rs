@@ -243,7 +243,10 @@ impl World {
             // An agent bound upstream has the left bank to starboard.
             for a in 1..self.agents.len() {
                 let (i, radius) = (self.agents[a] - 1, self.targets[self.agents[a] - 1].vessel.radius);
-                let room = if self.targets[i].downstream {
+                let room = if self.targets[i].landing.is_some() {
+                    // A ferry's starboard lies along the channel: open water.
+                    f64::INFINITY
+                } else if self.targets[i].downstream {
                     f.offset - o.radius + f.half_right
                 } else {
                     f.half_left - f.offset - o.radius

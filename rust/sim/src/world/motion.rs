@@ -5,7 +5,7 @@ use super::{EndReason, Event, EventKind, World, clearance};
 use crate::geom::Vec2;
 use crate::planners::{Method, plan};
 use crate::river::{Frame, Probe};
-use crate::traffic::{Conduct, LANDING_RADIUS};
+use crate::traffic::{AGENT_LANDING_RADIUS, Conduct, LANDING_RADIUS};
 use crate::vessel::Vessel;
 
 impl World {
@@ -201,7 +201,8 @@ impl World {
     }
 
     /// The target ships' contacts after a physics step: a static obstacle hit (swept, as the
-    /// ASV's), a landing reached, a bank touched. Each stops the ship.
+    /// ASV's), a landing reached, a bank touched. Each stops the ship (an agent's, when the
+    /// world settles).
     fn check_targets(&mut self) {
         for i in 0..self.targets.len() {
             if !self.targets[i].active {
@@ -209,7 +210,17 @@ impl World {
             }
             if self.targets[i].conduct == Conduct::Agent {
                 // An agent's contacts with obstacles and ships are swept in its records.
-                if self.ends[i + 1].is_none() && self.touches_bank(i + 1) {
+                if self.ends[i + 1].is_some() {
+                    continue;
+                }
+                let here = self.position(i + 1);
+                if self.targets[i]
+                    .landing
+                    .is_some_and(|l| (l - here).length() <= AGENT_LANDING_RADIUS)
+                {
+                    self.log(EventKind::TargetMoored(i));
+                    self.finish_agent(i + 1, EndReason::Landed);
+                } else if self.touches_bank(i + 1) {
                     self.log(EventKind::TargetGrounding(i));
                     self.finish_agent(i + 1, EndReason::Grounding);
                 }

@@ -189,20 +189,17 @@ impl World {
 
     /// Whether vessel `k` must stand on for some ship now (see [`EncounterRecord::standing_on`]).
     pub fn standing_on_of(&self, k: usize) -> bool {
-        self.stand_on_track_of(k).is_some()
+        self.stand_on_record_of(k).is_some()
     }
 
-    /// The track (lateral offset at the decision, m) vessel `k` must hold for the first ship it
-    /// must stand on for now, if any, and if no other encounter requires it to act (the duty to
-    /// avoid comes first).
-    pub fn stand_on_track_of(&self, k: usize) -> Option<f64> {
+    /// The record of the first ship vessel `k` must stand on for now, if any, and if no other
+    /// encounter requires it to act (the duty to avoid comes first): its track is the one to
+    /// hold ([`EncounterRecord::departure`]).
+    pub fn stand_on_record_of(&self, k: usize) -> Option<&EncounterRecord> {
         if self.acting_of(k) {
             return None;
         }
-        self.records_of(k)
-            .iter()
-            .find(|r| r.standing_on())
-            .map(|r| r.track_offset)
+        self.records_of(k).iter().find(|r| r.standing_on())
     }
 
     /// [`World::evading_of`] the ASV.
@@ -220,9 +217,9 @@ impl World {
         self.standing_on_of(0)
     }
 
-    /// [`World::stand_on_track_of`] the ASV.
+    /// The lateral offset (m) of the track the ASV must hold now ([`World::stand_on_record_of`]).
     pub fn stand_on_track(&self) -> Option<f64> {
-        self.stand_on_track_of(0)
+        self.stand_on_record_of(0).map(|r| r.track_offset)
     }
 
     /// Appends this instant to the recorded trajectory, when one is kept (the test inlined at

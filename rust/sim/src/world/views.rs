@@ -3,11 +3,12 @@
 
 use super::World;
 use crate::colreg::Seen;
-use crate::geom::Vec2;
+use crate::geom::{Vec2, unit};
 use crate::planners::{Decision, Method, ObstacleView, OwnShip, plan};
 use crate::sensors::measure_banks;
 use crate::traffic::TargetShip;
 use crate::vessel::Vessel;
+use std::f64::consts::FRAC_PI_2;
 
 impl World {
     /// Everything the ASV may collide with, as the planners see it: obstacles, then the target
@@ -90,9 +91,28 @@ impl World {
         self.own_ship_of(0)
     }
 
-    /// Agent `k` (0 the ASV, `i + 1` target ship `i`) as the planners see it, on its lane.
+    /// Agent `k` (0 the ASV, `i + 1` target ship `i`) as the planners see it, on its lane; a
+    /// ferry, on its crossing as on a channel as wide as the crossing is long (the route its
+    /// centreline, its offset from it measured as the banks' balance), so that every planner
+    /// steers it across.
     pub fn own_ship_of(&self, k: usize) -> OwnShip {
-        self.own_ship(k, self.vessel(k), self.velocity(k), self.downstream(k), self.lane(k))
+        let (vessel, velocity) = (self.vessel(k), self.velocity(k));
+        let Some(route) = self.route(k) else {
+            return self.own_ship(k, vessel, velocity, self.downstream(k), self.lane(k));
+        };
+        let p = vessel.state.position();
+        let (half, offset, heading) = (route.length() / 2.0, route.offset(p), route.heading());
+        OwnShip {
+            position: p,
+            velocity,
+            heading: vessel.state.psi,
+            radius: vessel.radius,
+            d_left: half - offset,
+            d_right: half + offset,
+            d_rate: -2.0 * velocity.dot(unit(heading + FRAC_PI_2)),
+            lane_offset: 0.0,
+            channel_heading: heading,
+        }
     }
 
     /// What `method` would command for the ASV now.

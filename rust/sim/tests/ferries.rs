@@ -1,0 +1,171 @@
+//! Ferries as agents: a ferry steered from outside reads its way along its route (start to
+//! landing), lands, and is judged against its crossing; holding it as the stand-on vessel is
+//! lawful, turning away is not, and every planner takes it across.
+
+use asv_sim::colreg::{Encounter, Fault};
+use asv_sim::geom::wrap_angle;
+use asv_sim::planners::Method;
+use asv_sim::scenario::Scenario;
+use asv_sim::task::{AgentStep, EpisodeMetrics, Episodes, MultiTask, TaskConfig};
+use asv_sim::traffic::AGENT_LANDING_RADIUS;
+use asv_sim::world::{EndReason, Thing};
+
+/// A ferry agent at `station` from `from` m off the centreline to `to`, with the ASV at station
+/// 100 m of a straight river 120–150 m wide.
+fn ferry(station: f64, from: f64, to: f64, speed: f64) -> MultiTask {
+    let s: Scenario = serde_json::from_value(serde_json::json!({
+        "river": {"kind": "generated", "seed": 4, "length": 1500.0, "width_min": 120.0,
+                  "width_max": 150.0, "max_curvature": 0.0002},
+        "asv": {"station": 100.0},
+        "targets": [{"station": station, "offset": from, "landing_offset": to, "speed": speed,
+                     "conduct": "agent"}],
+        "sim": {"max_time": 600.0},
+    }))
+    .unwrap();
+    MultiTask::new(TaskConfig::default(), Episodes::fixed(s).unwrap(), 0).unwrap()
+}
+
+/// Steps the episode to its end, the ASV by `asv` and the ferry by `ferry` (given the task, the
+/// action), and returns both agents' metrics.
+fn run(
+    task: &mut MultiTask,
+    asv: Method,
+    mut ferry: impl FnMut(&mut MultiTask) -> f64,
+) -> (EpisodeMetrics, EpisodeMetrics) {
+    let mut out: Vec<AgentStep> = Vec::new();
+    while !task.done() {
+        let a0 = task.expert_action(0, asv).unwrap();
+        let a1 = ferry(task);
+        task.step(&[a0, a1], &mut out).unwrap();
+    }
+    (task.metrics(0).unwrap(), task.metrics(1).unwrap())
+}
+
+/// The action that turns the ferry towards heading `aim` (rad).
+fn steer_for(task: &MultiTask, aim: f64) -> f64 {
+    let psi = task.world().vessel(1).state.psi;
+    (wrap_angle(aim - psi) / TaskConfig::default().max_turn_deg.to_radians()).clamp(-1.0, 1.0)
+}
+
+#[test]
+fn a_ferry_reads_its_way_along_its_route_and_lands() {
+    // Far from the ASV: nothing to meet. From the right bank (offset −50 m) to the left (+50 m).
+    let mut task = ferry(900.0, -50.0, 50.0, 1.5);
+    let names = task.observation_names();
+    let at = |n: &str| names.iter().position(|x| x == n).unwrap();
+    let mut obs = vec![0.0f32; task.observation_size()];
+    task.observe(1, &mut obs).unwrap();
+    // Heading for its landing, on its route, nothing covered; the bank ahead is its landing's,
+    // further than the bank astern it has just left.
+    assert!(obs[at("heading_error_sin")].abs() < 1e-6, "{obs:?}");
+    assert!((obs[at("heading_error_cos")] - 1.0).abs() < 1e-6);
+    assert!(obs[at("offset")].abs() < 1e-6);
+    assert!(obs[at("progress")].abs() < 1e-6);
+    assert!(obs[at("bank_left")] > 3.0 * obs[at("bank_right")], "{obs:?}");
+    for method in [Method::Balance, Method::ColregApf, Method::Vo, Method::Sbmpc] {
+        let mut task = ferry(900.0, -50.0, 50.0, 1.5);
+        let mut progress = Vec::new();
+        let (_, m) = run(&mut task, Method::ColregApf, |t| {
+            t.observe(1, &mut obs).unwrap();
+            progress.push(obs[at("progress")]);
+            t.expert_action(1, method).unwrap()
+        });
+        assert_eq!(m.end_reason, Some(EndReason::Landed), "{method:?}: {m:?}");
+        assert!(m.is_success && m.progress > 0.85, "{method:?}: {m:?}");
+        // A crossing has no side of the channel to keep: no Rule 9 score.
+        assert_eq!(m.rule_9, None);
+        // Progress climbs to the landing; the episode's return is mostly the progress term's.
+        assert!(
+            progress.windows(2).all(|w| w[1] >= w[0] - 1e-3),
+            "{method:?}: {progress:?}"
+        );
+        assert!(m.episode_return > 0.5 * 100.0 / 1.5, "{method:?}: {m:?}");
+        let w = task.world();
+        let landing = w.targets()[0].landing.unwrap();
+        assert!((w.vessel(1).state.position() - landing).length() <= AGENT_LANDING_RADIUS);
+        // Landed, it lies moored: a hull, no longer under way, not gone.
+        assert!(!w.under_way(1) && !w.gone(1));
+    }
+}
+
+#[test]
+fn a_ferry_that_misses_its_landing_fails() {
+    // Steering upstream along the channel, away from its landing: it leaves the reach at its
+    // upstream end, or grounds; it never lands.
+    let mut task = ferry(200.0, -50.0, 50.0, 2.5);
+    let (_, m) = run(&mut task, Method::ColregApf, |t| {
+        let aim = t.world().probe_of(1).frame.tangent_heading + std::f64::consts::PI;
+        steer_for(t, aim)
+    });
+    assert!(
+        matches!(m.end_reason, Some(EndReason::LeftUpstream | EndReason::Grounding)),
+        "{m:?}"
+    );
+    assert!(!m.is_success);
+}
+
+/// The ferry's and the ASV's verdicts on their crossing, the ferry crossing ahead of the ASV
+/// from its starboard side (so the ASV gives way, the ferry stands on) and steered by
+/// `ferry_action`.
+fn stand_on_crossing(ferry_action: impl FnMut(&mut MultiTask) -> f64) -> (EpisodeMetrics, EpisodeMetrics) {
+    // From the right bank, heading for the left: from the starboard side of the ASV bound
+    // downstream, on a collision course; the ASV gives way by SB-MPC.
+    let mut task = ferry(220.0, -50.0, 50.0, 1.0);
+    run(&mut task, Method::Sbmpc, ferry_action)
+}
+
+#[test]
+fn a_ferry_holding_its_crossing_stands_on_lawfully() {
+    let (asv, ferry) = stand_on_crossing(|t| t.expert_action(1, Method::Balance).unwrap());
+    let (ea, ef) = (&asv.encounters[0], &ferry.encounters[0]);
+    assert_eq!((ea.thing, ef.thing), (Thing::Target(0), Thing::Asv));
+    // One crossing, from both sides: the ASV gives way, the ferry stands on.
+    assert_eq!(ea.encounter, Encounter::Crossing, "{ea:?}");
+    assert_eq!(ef.encounter, Encounter::Crossing, "{ef:?}");
+    assert!(ea.decided_at.is_some() && ef.decided_at.is_some());
+    assert!(ea.give_way && !ef.give_way, "{ea:?} {ef:?}");
+    assert!(ea.risk && ef.risk, "{ea:?} {ef:?}");
+    assert!(ea.min_distance > 0.0, "{ea:?}");
+    // Holding its course across the channel is keeping its course (Rules 15 and 17(a)(i)),
+    // though its offset from the centreline changed by tens of metres meanwhile.
+    assert!(ef.stand_on.unwrap().departure_before < 1.0, "{ef:?}");
+    assert_eq!(ef.verdicts.rule_15, Some(true), "{ef:?}");
+    assert_eq!(ferry.end_reason, Some(EndReason::Landed));
+}
+
+#[test]
+fn a_ferry_that_turns_into_the_give_way_ships_way_breaks_rule_15() {
+    // Once the crossing is decided, the ferry turns 60° to starboard, downstream along the
+    // ASV's way: a departure from the course it stands on that closes the predicted CPA.
+    let (_, ferry) = stand_on_crossing(|t| {
+        let decided = t.world().records_of(1).iter().any(|r| r.decided_at.is_some());
+        if decided {
+            let route = t.world().route(1).unwrap();
+            steer_for(t, route.heading() - 60f64.to_radians())
+        } else {
+            t.expert_action(1, Method::Balance).unwrap()
+        }
+    });
+    let ef = &ferry.encounters[0];
+    assert_eq!(ef.encounter, Encounter::Crossing);
+    assert!(ef.stand_on.unwrap().closed, "{ef:?}");
+    assert_eq!(ef.verdicts.rule_15, Some(false), "{ef:?}");
+}
+
+#[test]
+fn a_ferry_and_a_ship_that_both_hold_their_tracks_collide_with_the_give_way_ship_at_fault() {
+    // The ASV holds its lane through the ferry's crossing from its starboard side: it gives way
+    // and did not; the ferry, standing on, did not act in extremis either (Rule 17(b)): the
+    // ASV's fault, shared by the ferry.
+    let mut task = ferry(220.0, -50.0, 50.0, 1.0);
+    let (asv, ferry) = run(&mut task, Method::Balance, |t| {
+        t.expert_action(1, Method::Balance).unwrap()
+    });
+    assert_eq!(asv.end_reason, Some(EndReason::Collision(Thing::Target(0))), "{asv:?}");
+    assert_eq!(ferry.end_reason, Some(EndReason::Collision(Thing::Asv)), "{ferry:?}");
+    let (ea, ef) = (&asv.encounters[0], &ferry.encounters[0]);
+    assert_eq!(ea.verdicts.fault, Some(Fault::Own), "{ea:?}");
+    assert_eq!(ef.verdicts.fault, Some(Fault::Shared), "{ef:?}");
+    assert!(ef.stand_on.unwrap().extremis_at.is_some() && !ef.stand_on.unwrap().aided);
+    assert_eq!((ea.verdicts.rule_15, ef.verdicts.rule_15), (Some(false), Some(false)));
+}
