@@ -256,9 +256,10 @@ class MultiAgentVecEnv(VecEnv):
     first slot's seed.
 
     The padding slots are samples too: their zero observations and rewards enter PPO's batches,
-    VecNormalize's statistics (22.7 % of the slot-steps of ``baselines/train_selfplay.py``'s
-    family) and, joined to the next episode without a ``done`` between, VecMonitor's episode
-    lengths (not its returns). Mask them with ``alive`` where that matters.
+    VecNormalize's statistics (half the slot-steps of ``baselines/train_selfplay.py``'s family,
+    most of them ferries that have landed while the ships on lanes sail on) and, joined to the
+    next episode without a ``done`` between, VecMonitor's episode lengths (not its returns). Mask
+    them with ``alive`` where that matters.
 
     Args:
         num_worlds, scenario, seed, **kwargs: as for :class:`asv_gym.multi_vector.MultiVectorEnv`.

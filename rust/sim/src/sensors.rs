@@ -51,7 +51,7 @@ pub fn measure_banks(
     downstream: bool,
     sensor: BankSensor,
 ) -> BankMeasurement {
-    measure(river, probe, velocity, downstream, unit(psi + FRAC_PI_2), sensor)
+    measure(river, probe, velocity, downstream, psi + FRAC_PI_2, sensor)
 }
 
 /// [`measure_banks`] for a ferry crossing towards the river's left bank when `to_left` (else its
@@ -65,17 +65,18 @@ pub fn measure_banks_across(
     to_left: bool,
     sensor: BankSensor,
 ) -> BankMeasurement {
-    measure(river, probe, velocity, to_left, unit(psi), sensor)
+    measure(river, probe, velocity, to_left, psi, sensor)
 }
 
 /// The two banks as `left` and `right`, the river's left bank first when `left_first`; the beam
-/// sensor points along `beam` to the first and against it to the second.
+/// sensor points along heading `beam` (rad) to the first and against it to the second.
+#[inline]
 fn measure(
     river: &River,
     probe: &Probe,
     velocity: Vec2,
     left_first: bool,
-    beam: Vec2,
+    beam: f64,
     sensor: BankSensor,
 ) -> BankMeasurement {
     let (position, ql, qr) = (probe.position, probe.left, probe.right);
@@ -102,6 +103,7 @@ fn measure(
                     reading
                 }
             };
+            let beam = unit(beam);
             BankMeasurement {
                 left: gate(river.ray_to_banks(position, beam, BEAM_RANGE), first),
                 right: gate(river.ray_to_banks(position, -beam, BEAM_RANGE), second),

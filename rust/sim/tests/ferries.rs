@@ -169,3 +169,150 @@ fn a_ferry_and_a_ship_that_both_hold_their_tracks_collide_with_the_give_way_ship
     assert!(ef.stand_on.unwrap().extremis_at.is_some() && !ef.stand_on.unwrap().aided);
     assert_eq!((ea.verdicts.rule_15, ef.verdicts.rule_15), (Some(false), Some(false)));
 }
+
+/// A task on the straight river with the ASV at station 100 m, `targets` and a current of
+/// `current` m/s mid-channel.
+fn task_with(targets: serde_json::Value, current: f64) -> MultiTask {
+    let s: Scenario = serde_json::from_value(serde_json::json!({
+        "river": {"kind": "generated", "seed": 4, "length": 1500.0, "width_min": 120.0,
+                  "width_max": 150.0, "max_curvature": 0.0002},
+        "asv": {"station": 100.0},
+        "targets": targets,
+        "current": {"max_speed": current},
+        "sim": {"max_time": 900.0},
+    }))
+    .unwrap();
+    MultiTask::new(TaskConfig::default(), Episodes::fixed(s).unwrap(), 0).unwrap()
+}
+
+#[test]
+fn two_ferries_crossing_opposite_ways_meet_head_on_from_both_sides() {
+    // Reciprocal crossings a few metres apart in station, both held: head-on from both sides
+    // (Rule 14 binds both), whichever is upstream; never a crossing in which both or neither
+    // give way.
+    for (a, b) in [(900.0, 902.0), (902.0, 900.0), (900.0, 906.0)] {
+        let mut task = task_with(
+            serde_json::json!([
+                {"station": a, "offset": -50.0, "landing_offset": 50.0, "speed": 1.5, "conduct": "agent"},
+                {"station": b, "offset": 50.0, "landing_offset": -50.0, "speed": 1.5, "conduct": "agent"},
+            ]),
+            0.0,
+        );
+        let mut out = Vec::new();
+        while !task.done() {
+            let actions: Vec<f64> = (0..3)
+                .map(|k| task.expert_action(k, Method::Balance).unwrap())
+                .collect();
+            task.step(&actions, &mut out).unwrap();
+        }
+        let (m1, m2) = (task.metrics(1).unwrap(), task.metrics(2).unwrap());
+        let of = |m: &EpisodeMetrics, k: usize| *m.encounters.iter().find(|e| e.thing.vessel() == Some(k)).unwrap();
+        let (e1, e2) = (of(&m1, 2), of(&m2, 1));
+        assert_eq!(
+            (e1.encounter, e2.encounter),
+            (Encounter::HeadOn, Encounter::HeadOn),
+            "{a} {b}: {e1:?} {e2:?}"
+        );
+        if e1.min_distance <= 0.0 {
+            assert_eq!(
+                (e1.verdicts.fault, e2.verdicts.fault),
+                (Some(Fault::Own), Some(Fault::Own))
+            );
+        }
+        // The risk of collision is judged alike from both sides, and with it Rule 14.
+        assert!(e1.risk && e2.risk, "{a} {b}: {e1:?} {e2:?}");
+        assert!(e1.verdicts.rule_14.is_some() && e2.verdicts.rule_14.is_some());
+    }
+}
+
+#[test]
+fn a_ferry_stemming_a_current_is_judged_alike_from_both_sides() {
+    // In a current a ferry heads up the channel to hold its crossing, more or less across it:
+    // both sides find the same type (crossing, or the mirror types of two ships along the
+    // channel), and in a crossing exactly one of the two gives way.
+    let (mut checked, mut crossings) = (0, 0);
+    for (current, station, speed, from) in crossings_in_current() {
+        let mut task = task_with(
+            serde_json::json!([{"station": station, "offset": -50.0 * from, "landing_offset": 50.0 * from,
+                                "speed": speed, "conduct": "agent"}]),
+            current,
+        );
+        let (ma, mf) = run(&mut task, Method::ColregApf, |t| {
+            t.expert_action(1, Method::ColregApf).unwrap()
+        });
+        let (ea, ef) = (&ma.encounters[0], &mf.encounters[0]);
+        if ea.decided_at.is_none() || ef.decided_at.is_none() {
+            continue;
+        }
+        checked += 1;
+        let at = format!("{current} {station} {speed} {from}: {ea:?} {ef:?}");
+        let mirror = match ea.encounter {
+            Encounter::Overtaking => Encounter::Overtaken,
+            Encounter::Overtaken => Encounter::Overtaking,
+            e => e,
+        };
+        assert_eq!(ef.encounter, mirror, "{at}");
+        if ea.encounter == Encounter::Crossing {
+            crossings += 1;
+            assert_ne!(ea.give_way, ef.give_way, "{at}");
+        }
+    }
+    eprintln!("{checked} decided on both sides, {crossings} crossings");
+    assert!(checked >= 8 && crossings >= 4, "{checked} {crossings}");
+}
+
+/// Currents, ferry stations, speeds and banks of departure (1 the right bank, −1 the left).
+fn crossings_in_current() -> Vec<(f64, f64, f64, f64)> {
+    let mut v = Vec::new();
+    for current in [0.8, 1.2] {
+        for station in [350.0, 450.0, 550.0] {
+            for speed in [1.0, 1.5] {
+                for from in [1.0, -1.0] {
+                    v.push((current, station, speed, from));
+                }
+            }
+        }
+    }
+    v
+}
+
+#[test]
+fn planners_take_ferries_across_without_grounding() {
+    // The multi suite's six-ferries family, every vessel steered by one planner.
+    use asv_sim::scenario::RandomParams;
+    for current in [0.0, 0.5, 1.0] {
+        for method in [Method::ColregApf, Method::Vo, Method::Sbmpc] {
+            let params = RandomParams {
+                agents: 1.0,
+                targets: [6, 6],
+                encounter_weights: [1.0, 1.0, 1.0, 1.0],
+                max_current: current,
+                ..RandomParams::default()
+            };
+            let mut task = MultiTask::new(TaskConfig::default(), Episodes::random(params).unwrap(), 7).unwrap();
+            let (mut ferries, mut aground, mut landed) = (0, 0, 0);
+            let mut out = Vec::new();
+            for episode in 0..30u64 {
+                task.reset(Some(episode)).unwrap();
+                while !task.done() {
+                    let n = task.agents().len();
+                    let actions: Vec<f64> = (0..n).map(|a| task.expert_action(a, method).unwrap()).collect();
+                    task.step(&actions, &mut out).unwrap();
+                }
+                for (a, &k) in task.agents().to_vec().iter().enumerate() {
+                    if task.world().route(k).is_some() {
+                        ferries += 1;
+                        let end = task.end_reason(a);
+                        aground += usize::from(end == Some(EndReason::Grounding));
+                        landed += usize::from(end == Some(EndReason::Landed));
+                    }
+                }
+            }
+            // A planner sees the bank its ferry left astern: at most one ferry in eight aground,
+            // even in a current of 1 m/s, and at least half landed.
+            let at = format!("{current} m/s, {method:?}: {ferries} ferries, {aground} aground, {landed} landed");
+            eprintln!("{at}");
+            assert!(ferries >= 30 && aground * 8 <= ferries && landed * 2 >= ferries, "{at}");
+        }
+    }
+}

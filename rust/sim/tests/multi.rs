@@ -160,6 +160,7 @@ fn two_sides_never_both_blame_the_other() {
     };
     let mut task = MultiTask::new(TaskConfig::default(), Episodes::random(params).unwrap(), 5).unwrap();
     let (mut pairs, mut collisions, mut decided, mut mirrored, mut ferries) = (0, 0, 0, 0, 0);
+    let (mut crossings, mut antisymmetric) = (0, 0);
     for episode in 0..120u64 {
         task.reset(Some(episode)).unwrap();
         // Per episode, a mix: planners keeping the rules, lanes held (the stand-on vessel's
@@ -180,7 +181,7 @@ fn two_sides_never_both_blame_the_other() {
                 };
                 let (ea, eb) = (of(&metrics[a], kb), of(&metrics[b], ka));
                 pairs += 1;
-                ferries += usize::from(task.world().route(kb).is_some());
+                ferries += usize::from(task.world().route(ka).is_some() || task.world().route(kb).is_some());
                 // The contact is swept alike from both sides.
                 assert_eq!(
                     ea.min_distance <= 0.0,
@@ -202,13 +203,23 @@ fn two_sides_never_both_blame_the_other() {
                         e => e,
                     };
                     mirrored += usize::from(eb.encounter == mirror);
+                    if ea.encounter == Encounter::Crossing && eb.encounter == Encounter::Crossing {
+                        crossings += 1;
+                        // Exactly one of the two gives way.
+                        antisymmetric += usize::from(ea.give_way != eb.give_way);
+                    }
                 }
             }
         }
     }
     eprintln!(
-        "{pairs} pairs of agents ({ferries} with a ferry), {collisions} collisions between them; {decided} decided on both sides, {mirrored} of the same (mirrored) type"
+        "{pairs} pairs of agents ({ferries} with a ferry), {collisions} collisions between them; {decided} decided on both sides, {mirrored} of the same (mirrored) type; {crossings} crossings, {antisymmetric} with exactly one giving way"
     );
+    assert!(
+        crossings >= 20 && antisymmetric == crossings,
+        "{crossings} crossings, {antisymmetric}"
+    );
+    assert_eq!(mirrored, decided, "mirrored types");
     assert!(pairs >= 20 && collisions >= 3, "{pairs} pairs, {collisions} collisions");
     assert!(ferries >= 20, "{ferries} pairs with a ferry");
 }

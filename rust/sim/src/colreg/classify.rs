@@ -35,6 +35,11 @@
 //! crossing vessel takes the other role. Round a bend the bow bearing of a ferry can put it on
 //! the wrong side; the channel cannot. Rule-keeping traffic asks the same function, so that
 //! exactly one of the two gives way.
+//!
+//! **Judged from both sides** (two agents, [`classify_two_sided`]): crossing where exactly one of
+//! the two heads more across the channel than along it, whichever; two vessels heading across it
+//! (ferries) meet along their crossings as two ships meet along the channel. Each side then finds
+//! the mirror of the other's type.
 
 use super::{ABAFT_BEAM, DECISION_HORIZON, Encounter, HEAD_ON_SECTOR, OVERLAP, STATIC_SPEED, Seen};
 use crate::geom::{Vec2, cross, heading_of, unit, wrap_angle};
@@ -72,14 +77,44 @@ pub fn classify_in_river(own: &Seen, ob: &Seen) -> Option<Encounter> {
     if c_ob.abs() > u_ob.abs() {
         return Some(Encounter::Crossing);
     }
-    if u_own * u_ob < 0.0 {
-        return Some(Encounter::HeadOn);
-    }
-    let ahead = (ft.s - fo.s) * u_own.signum() > 0.0;
-    Some(if ahead {
+    Some(along_a_way(u_own, u_ob, ft.s - fo.s))
+}
+
+/// Two vessels heading along one way (the channel, or, for two ferries, the crossing), with
+/// components `way_own` and `way_ob` of their headings along it and the other `gap` further
+/// along it: head-on in opposite directions, else overtaking the one ahead or overtaken.
+fn along_a_way(way_own: f64, way_ob: f64, gap: f64) -> Encounter {
+    if way_own * way_ob < 0.0 {
+        Encounter::HeadOn
+    } else if gap * way_own.signum() > 0.0 {
         Encounter::Overtaking
     } else {
         Encounter::Overtaken
+    }
+}
+
+/// [`classify_in_river`] for an encounter judged from both sides (the other vessel an agent
+/// too), symmetric in the two: crossing where exactly one of them heads more across the channel
+/// than along it; where both do (two ferries), as two ships along the channel with the axes
+/// swapped, the crossing their way: head-on when they head towards opposite banks, else
+/// overtaking or overtaken by which is further across. So each side finds the mirror of the
+/// other's type, and in a crossing exactly one of the two gives way
+/// ([`gives_way_in_crossing`]).
+pub fn classify_two_sided(own: &Seen, ob: &Seen) -> Option<Encounter> {
+    if !ob.under_way {
+        return Some(Encounter::Static);
+    }
+    let (fo, ft) = (own.frame?, ob.frame?);
+    let (u_own, c_own) = aspect(own, &fo);
+    let (u_ob, c_ob) = aspect(ob, &ft);
+    let own_across = c_own.abs() > u_own.abs();
+    if own_across != (c_ob.abs() > u_ob.abs()) {
+        return Some(Encounter::Crossing);
+    }
+    Some(if own_across {
+        along_a_way(c_own, c_ob, ft.offset - fo.offset)
+    } else {
+        along_a_way(u_own, u_ob, ft.s - fo.s)
     })
 }
 

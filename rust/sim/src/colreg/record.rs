@@ -3,7 +3,9 @@
 //! what, the track the ASV then held, its departures from it and their effect on the predicted
 //! CPA, and the stand-on phases of Rule 17.
 
-use super::classify::{ChannelTrack, classify, classify_in_river, course, gives_way_in_crossing, meeting_soon};
+use super::classify::{
+    ChannelTrack, classify, classify_in_river, classify_two_sided, course, gives_way_in_crossing, meeting_soon,
+};
 use super::{
     ACTION_THRESHOLD, CPA_CHANGE, EXTREMIS_DWELL, EXTREMIS_TIME, Encounter, MAY_ACT_TIME, PASSED_MARGIN,
     RISK_CLEARANCE, RISK_HORIZON, STAND_ON_TOLERANCE, Seen, Side, predicted_cpa,
@@ -113,9 +115,15 @@ pub struct EncounterRecord {
     /// straight line in the river frame from where it was at the decision, at
     /// [`EncounterRecord::track_station`] and [`EncounterRecord::track_offset`], along its
     /// course over ground then, [`EncounterRecord::track_speed`] along the channel and
-    /// [`EncounterRecord::track_cross`] across it; every encounter with a vessel under way is a
-    /// crossing. Otherwise its track is the lane it held, at the offset it held.
+    /// [`EncounterRecord::track_cross`] across it. Otherwise its track is the lane it held, at the
+    /// offset it held.
     pub crosses: bool,
+    /// Whether the other vessel is an agent too (set by the world): the encounter is judged from
+    /// both sides, its type decided symmetrically ([`classify_two_sided`]).
+    pub two_sided: bool,
+    /// Whether the other vessel is a ferry that is an agent (set by the world): its intended track
+    /// is its crossing, whatever the encounter's type.
+    pub other_crosses: bool,
     /// A ferry's station at the decision, m.
     pub track_station: f64,
     /// A ferry's across-channel speed over ground at the decision, m/s (positive to the left
@@ -189,6 +197,8 @@ impl Default for EncounterRecord {
             track_offset: 0.0,
             track_speed: 0.0,
             crosses: false,
+            two_sided: false,
+            other_crosses: false,
             track_station: 0.0,
             track_cross: 0.0,
             safe_gap: crate::planners::ApfParams::default().d_0,
@@ -247,34 +257,37 @@ impl EncounterRecord {
     /// The own vessel's departure at frame `f` from its track, m: along the channel, its offset
     /// less the track's (positive to the left looking downstream); for a ferry, its distance
     /// from the track's line, positive to port of the track's direction.
+    #[inline]
     pub fn departure(&self, f: &Frame) -> f64 {
-        let n = self.track_speed.hypot(self.track_cross);
-        if self.crosses && n > 0.0 {
-            (self.track_speed * (f.offset - self.track_offset) - self.track_cross * (f.s - self.track_station)) / n
-        } else {
-            f.offset - self.track_offset
+        if self.crosses {
+            let n = self.track_speed.hypot(self.track_cross);
+            if n > 0.0 {
+                return (self.track_speed * (f.offset - self.track_offset)
+                    - self.track_cross * (f.s - self.track_station))
+                    / n;
+            }
         }
+        f.offset - self.track_offset
     }
 
     /// The own vessel's track abeam of it at frame `f`, moving as the track does.
+    #[inline]
     fn on_track(&self, f: &Frame) -> ChannelTrack {
         let (u, c) = (self.track_speed, self.track_cross);
-        let nn = u * u + c * c;
-        if self.crosses && nn > 0.0 {
-            let tau = (u * (f.s - self.track_station) + c * (f.offset - self.track_offset)) / nn;
-            ChannelTrack {
+        if self.crosses && u * u + c * c > 0.0 {
+            let tau = (u * (f.s - self.track_station) + c * (f.offset - self.track_offset)) / (u * u + c * c);
+            return ChannelTrack {
                 s: self.track_station + u * tau,
                 offset: self.track_offset + c * tau,
                 u,
                 c,
-            }
-        } else {
-            ChannelTrack {
-                s: f.s,
-                offset: self.track_offset,
-                u,
-                c: 0.0,
-            }
+            };
+        }
+        ChannelTrack {
+            s: f.s,
+            offset: self.track_offset,
+            u,
+            c: 0.0,
         }
     }
 
@@ -386,11 +399,12 @@ impl EncounterRecord {
         let in_influence = in_influence();
         self.in_influence = in_influence;
         if self.decided_at.is_none() && (in_influence || meeting_soon(own, ob)) {
-            self.encounter = Some(if self.crosses && ob.under_way {
-                Encounter::Crossing
+            let in_river = if self.two_sided {
+                classify_two_sided(own, ob)
             } else {
-                classify_in_river(own, ob).unwrap_or_else(|| classify(own, ob))
-            });
+                classify_in_river(own, ob)
+            };
+            self.encounter = Some(in_river.unwrap_or_else(|| classify(own, ob)));
             self.decided_at = Some(t);
             match own.frame {
                 Some(f) => self.set_track(&f, own.velocity),
@@ -451,9 +465,9 @@ impl EncounterRecord {
         let (held, held_at) = predicted_cpa(&on_track, &other, radii, RISK_HORIZON);
         if !self.risk {
             // The risk on the intended tracks: a ship sailing along the channel intends its
-            // lane (its present offset), whatever it is doing to give way; a crossing one its
-            // crossing.
-            let intended = if self.encounter == Some(Encounter::Crossing) {
+            // lane (its present offset), whatever it is doing to give way; a crossing one, or a
+            // ferry, its crossing.
+            let intended = if self.encounter == Some(Encounter::Crossing) || self.other_crosses {
                 held
             } else {
                 predicted_cpa(&on_track, &ChannelTrack { c: 0.0, ..other }, radii, RISK_HORIZON).0

@@ -40,11 +40,15 @@ pub(crate) fn approach(rel: Vec2, v_rel: Vec2, radii: f64, gap: f64, horizon: f6
 
 /// Whether sailing `theta` for `horizon` keeps the hull of `own` (with channel heading `channel`)
 /// `d_0` clear of both banks: its lateral displacement `u sin(θ − channel) · horizon` (positive to
-/// port) against the present bank distances.
+/// port) against the present bank distances, and, where there is a bank astern (a ferry's), its
+/// displacement back along the channel against that bank's distance.
 pub(crate) fn clear_of_banks(p: &ApfParams, own: &OwnShip, channel: f64, theta: f64, horizon: f64) -> bool {
-    let lateral = own.velocity.length() * (theta - channel).sin() * horizon;
+    let reach = own.velocity.length() * horizon;
+    let lateral = reach * (theta - channel).sin();
     let room = own.radius + p.d_0;
-    lateral < own.d_left - room && -lateral < own.d_right - room
+    lateral < own.d_left - room
+        && -lateral < own.d_right - room
+        && (own.d_astern.is_infinite() || -reach * (theta - channel).cos() < own.d_astern - room)
 }
 
 /// Whether heading `theta` (at the present speed) breaks a rule towards `ob`: with a risk of

@@ -136,6 +136,7 @@ mod tests {
             d_rate: 0.0,
             lane_offset: 0.0,
             channel_heading: 0.0,
+            d_astern: f64::INFINITY,
         };
         assert!(
             OFFSETS_DEG

@@ -160,6 +160,9 @@ pub struct OwnShip {
     pub lane_offset: f64,
     /// Heading of the channel in the vessel's direction of travel, rad.
     pub channel_heading: f64,
+    /// Distance to a bank astern, against the channel's heading, m: the bank a ferry left, whose
+    /// way across is its channel (infinite for a ship on a lane, whose banks lie abeam).
+    pub d_astern: f64,
 }
 
 /// The outcome of one planning step.

@@ -45,6 +45,19 @@ impl World {
                 r.resize(things, record);
             }
         }
+        // Every agent's record of another agent is judged from both sides, and knows a ferry
+        // for one.
+        let n_obs = things - self.targets.len();
+        for a in 0..self.agents.len() {
+            for b in 0..self.agents.len() {
+                let (own, v) = (self.agents[a], self.agents[b]);
+                if v != own {
+                    let ferry = self.route(v).is_some();
+                    let r = &mut self.records_mut(own)[n_obs + if v < own { v } else { v - 1 }];
+                    (r.two_sided, r.other_crosses) = (true, ferry);
+                }
+            }
+        }
         (self.asv_stopped, self.asv_gone, self.agent_ended) = (false, false, false);
     }
 

@@ -3,9 +3,9 @@
 
 use super::World;
 use crate::colreg::Seen;
-use crate::geom::{Vec2, unit};
+use crate::geom::{Vec2, cross, unit};
 use crate::planners::{Decision, Method, ObstacleView, OwnShip, plan};
-use crate::sensors::measure_banks;
+use crate::sensors::{measure_banks, measure_banks_across};
 use crate::traffic::TargetShip;
 use crate::vessel::Vessel;
 use std::f64::consts::FRAC_PI_2;
@@ -83,6 +83,7 @@ impl World {
             d_rate: m.rate,
             lane_offset: lane,
             channel_heading: self.probes[k].frame.tangent_heading + if downstream { 0.0 } else { std::f64::consts::PI },
+            d_astern: f64::INFINITY,
         }
     }
 
@@ -93,8 +94,8 @@ impl World {
 
     /// Agent `k` (0 the ASV, `i + 1` target ship `i`) as the planners see it, on its lane; a
     /// ferry, on its crossing as on a channel as wide as the crossing is long (the route its
-    /// centreline, its offset from it measured as the banks' balance), so that every planner
-    /// steers it across.
+    /// centreline, its offset from it measured as the banks' balance) with the bank it left
+    /// astern, so that every planner steers it across and none back aground.
     pub fn own_ship_of(&self, k: usize) -> OwnShip {
         let (vessel, velocity) = (self.vessel(k), self.velocity(k));
         let Some(route) = self.route(k) else {
@@ -102,6 +103,16 @@ impl World {
         };
         let p = vessel.state.position();
         let (half, offset, heading) = (route.length() / 2.0, route.offset(p), route.heading());
+        let probe = &self.probes[k];
+        let to_left = cross(probe.frame.tangent, route.direction()) > 0.0;
+        let banks = measure_banks_across(
+            &self.river,
+            probe,
+            vessel.state.psi,
+            velocity,
+            to_left,
+            self.sim.bank_sensor,
+        );
         OwnShip {
             position: p,
             velocity,
@@ -112,6 +123,7 @@ impl World {
             d_rate: -2.0 * velocity.dot(unit(heading + FRAC_PI_2)),
             lane_offset: 0.0,
             channel_heading: heading,
+            d_astern: banks.right,
         }
     }
 
