@@ -316,3 +316,53 @@ fn planners_take_ferries_across_without_grounding() {
         }
     }
 }
+
+#[test]
+fn a_ferry_meets_a_scripted_ship_on_a_lane_in_a_crossing() {
+    // Only the ferry judges (a scripted ship keeps no records): its heading across decides,
+    // whichever way the ship is bound.
+    for (station, direction) in [(930.0, "upstream"), (700.0, "downstream")] {
+        let mut task = task_with(
+            serde_json::json!([
+                {"station": 800.0, "offset": -50.0, "landing_offset": 50.0, "speed": 1.0, "conduct": "agent"},
+                {"station": station, "direction": direction, "speed": 2.0},
+            ]),
+            0.0,
+        );
+        let (_, ferry) = run(&mut task, Method::Balance, |t| {
+            t.expert_action(1, Method::Balance).unwrap()
+        });
+        let e = ferry.encounters.iter().find(|e| e.thing == Thing::Target(1)).unwrap();
+        assert!(e.decided_at.is_some(), "{direction}: {e:?}");
+        assert_eq!(e.encounter, Encounter::Crossing, "{direction}: {e:?}");
+    }
+}
+
+#[test]
+fn two_agents_level_along_the_channel_are_one_overtaking_and_one_overtaken() {
+    // Side by side at the same station, bound the same way: which is ahead is told across the
+    // channel, so the two sides find mirror types, never both overtaken.
+    for (offset, speed) in [(10.0, 3.0), (15.0, 1.5), (20.0, 3.0)] {
+        let s: Scenario = serde_json::from_value(serde_json::json!({
+            "river": {"kind": "generated", "seed": 4, "length": 1500.0, "width_min": 120.0,
+                      "width_max": 150.0, "max_curvature": 0.0002},
+            "asv": {"station": 300.0},
+            "targets": [{"station": 300.0, "offset": offset, "speed": speed, "conduct": "agent"}],
+            "sim": {"max_time": 600.0},
+        }))
+        .unwrap();
+        let mut task = MultiTask::new(TaskConfig::default(), Episodes::fixed(s).unwrap(), 0).unwrap();
+        let (asv, ship) = run(&mut task, Method::Balance, |t| {
+            t.expert_action(1, Method::Balance).unwrap()
+        });
+        let (ea, es) = (asv.encounters[0], ship.encounters[0]);
+        if ea.decided_at.is_some() && es.decided_at.is_some() {
+            let pair = (ea.encounter, es.encounter);
+            assert!(
+                pair == (Encounter::Overtaking, Encounter::Overtaken)
+                    || pair == (Encounter::Overtaken, Encounter::Overtaking),
+                "{offset} {speed}: {pair:?}"
+            );
+        }
+    }
+}

@@ -98,8 +98,10 @@ fn along_a_way(way_own: f64, way_ob: f64, gap: f64) -> Encounter {
 /// than along it; where both do (two ferries), as two ships along the channel with the axes
 /// swapped, the crossing their way: head-on when they head towards opposite banks, else
 /// overtaking or overtaken by which is further across. So each side finds the mirror of the
-/// other's type, and in a crossing exactly one of the two gives way
-/// ([`gives_way_in_crossing`]).
+/// other's type (both on the reach; off it, the open-water fallback [`classify`] is not
+/// symmetric), and in a crossing exactly one of the two gives way ([`gives_way_in_crossing`]).
+/// A ferry's records use it of every vessel: a ferry heading across meets a ship on a lane in a
+/// crossing whether or not that ship judges it too.
 pub fn classify_two_sided(own: &Seen, ob: &Seen) -> Option<Encounter> {
     if !ob.under_way {
         return Some(Encounter::Static);
@@ -111,10 +113,18 @@ pub fn classify_two_sided(own: &Seen, ob: &Seen) -> Option<Encounter> {
     if own_across != (c_ob.abs() > u_ob.abs()) {
         return Some(Encounter::Crossing);
     }
-    Some(if own_across {
-        along_a_way(c_own, c_ob, ft.offset - fo.offset)
+    // Level along the way, which of the two is ahead is told across it, so that exactly one
+    // side finds the other ahead.
+    let (along, across) = if own_across {
+        (ft.offset - fo.offset, ft.s - fo.s)
     } else {
-        along_a_way(u_own, u_ob, ft.s - fo.s)
+        (ft.s - fo.s, ft.offset - fo.offset)
+    };
+    let gap = if along != 0.0 { along } else { across };
+    Some(if own_across {
+        along_a_way(c_own, c_ob, gap)
+    } else {
+        along_a_way(u_own, u_ob, gap)
     })
 }
 

@@ -119,7 +119,8 @@ pub struct EncounterRecord {
     /// offset it held.
     pub crosses: bool,
     /// Whether the other vessel is an agent too (set by the world): the encounter is judged from
-    /// both sides, its type decided symmetrically ([`classify_two_sided`]).
+    /// both sides, its type decided symmetrically ([`classify_two_sided`], which a ferry's records
+    /// use of every vessel).
     pub two_sided: bool,
     /// Whether the other vessel is a ferry that is an agent (set by the world): its intended track
     /// is its crossing, whatever the encounter's type.
@@ -399,7 +400,7 @@ impl EncounterRecord {
         let in_influence = in_influence();
         self.in_influence = in_influence;
         if self.decided_at.is_none() && (in_influence || meeting_soon(own, ob)) {
-            let in_river = if self.two_sided {
+            let in_river = if self.two_sided || self.crosses {
                 classify_two_sided(own, ob)
             } else {
                 classify_in_river(own, ob)

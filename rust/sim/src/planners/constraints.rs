@@ -43,12 +43,12 @@ pub(crate) fn approach(rel: Vec2, v_rel: Vec2, radii: f64, gap: f64, horizon: f6
 /// port) against the present bank distances, and, where there is a bank astern (a ferry's), its
 /// displacement back along the channel against that bank's distance.
 pub(crate) fn clear_of_banks(p: &ApfParams, own: &OwnShip, channel: f64, theta: f64, horizon: f64) -> bool {
-    let reach = own.velocity.length() * horizon;
-    let lateral = reach * (theta - channel).sin();
+    let lateral = own.velocity.length() * (theta - channel).sin() * horizon;
     let room = own.radius + p.d_0;
     lateral < own.d_left - room
         && -lateral < own.d_right - room
-        && (own.d_astern.is_infinite() || -reach * (theta - channel).cos() < own.d_astern - room)
+        && (own.d_astern.is_infinite()
+            || -own.velocity.length() * (theta - channel).cos() * horizon < own.d_astern - room)
 }
 
 /// Whether heading `theta` (at the present speed) breaks a rule towards `ob`: with a risk of
