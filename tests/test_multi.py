@@ -298,21 +298,26 @@ def test_the_multi_suite_runs_a_pairing() -> None:
     assert "| all | sb3: m (2 seeds) / sb3: m (2 seeds) |" in text and "| sb3: m (2 seeds) |" in text
 
 
-def test_a_ship_bound_upstream_sees_its_mirror_image_as_the_asv_does() -> None:
-    # A straight, even reach in still water: the ASV 300 m from the upstream end, 10 m to port;
-    # an agent 300 m from the downstream end, bound upstream, 10 m to its own port. Every slot
-    # (offset, banks, heading, station, the other ship ahead) and every reward must agree.
+def mirrored_pair(asv_station: float) -> dict[str, Any]:
+    """A straight, even reach 100 m wide in still water: the ASV at ``asv_station``, 10 m to
+    port, and an agent 300 m from the downstream end, bound upstream, 10 m to its own port."""
     river = {"kind": "banks", "left": [[0, 50], [1500, 50]], "right": [[0, -50], [1500, -50]]}
     ship = {"lane_offset": 5.0, "speed": 2.5}
-    scenario = {
+    return {
         "river": river,
-        "asv": {"station": 300.0, "offset": 10.0, **ship},
+        "asv": {"station": asv_station, "offset": 10.0, **ship},
         "targets": [
             {"station": 1200.0, "offset": -10.0, "direction": "upstream", "conduct": "agent", **ship}
         ],
         "current": {"max_speed": 0.0},
     }
-    env = MultiRiverEnv(scenario, rays=5)
+
+
+def test_a_ship_bound_upstream_sees_its_mirror_image_as_the_asv_does() -> None:
+    # A straight, even reach in still water: the ASV 300 m from the upstream end, 10 m to port;
+    # an agent 300 m from the downstream end, bound upstream, 10 m to its own port. Every slot
+    # (offset, banks, heading, station, the other ship ahead) and every reward must agree.
+    env = MultiRiverEnv(mirrored_pair(asv_station=300.0), rays=5)
     obs, _ = env.reset(seed=0)
     for t in range(40):
         np.testing.assert_allclose(obs["ship_0"], obs["ship_1"], atol=1e-5, err_msg=f"step {t}")
@@ -378,17 +383,7 @@ def test_an_agent_ending_among_others_reads_its_own_motion_and_the_physics_steps
     # The mirrored pair of the mirror test, the ASV given 100 m less to go: it reaches its end
     # while the ship bound upstream sails on. Its final observation still reads its own motion
     # (still water: no current), as the ASV's final step does alone.
-    river = {"kind": "banks", "left": [[0, 50], [1500, 50]], "right": [[0, -50], [1500, -50]]}
-    ship = {"lane_offset": 5.0, "speed": 2.5}
-    scenario = {
-        "river": river,
-        "asv": {"station": 400.0, "offset": 10.0, **ship},
-        "targets": [
-            {"station": 1200.0, "offset": -10.0, "direction": "upstream", "conduct": "agent", **ship}
-        ],
-        "current": {"max_speed": 0.0},
-    }
-    env = MultiRiverEnv(scenario)
+    env = MultiRiverEnv(mirrored_pair(asv_station=400.0))
     names = env.observation_names()
     env.reset(seed=0)
     while "ship_0" in env.agents:

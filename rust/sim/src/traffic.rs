@@ -85,6 +85,11 @@ impl Route {
     pub fn offset(&self, p: Vec2) -> f64 {
         crate::geom::cross(self.direction(), p - self.start)
     }
+
+    /// Whether it crosses towards the river's left bank, seen in the river frame `f`.
+    pub fn towards_left(&self, f: &Frame) -> bool {
+        crate::geom::cross(f.tangent, self.direction()) > 0.0
+    }
 }
 
 /// A static circular obstacle.

@@ -13,15 +13,24 @@ use asv_sim::world::{EndReason, Thing};
 /// A ferry agent at `station` from `from` m off the centreline to `to`, with the ASV at station
 /// 100 m of a straight river 120–150 m wide.
 fn ferry(station: f64, from: f64, to: f64, speed: f64) -> MultiTask {
-    let s: Scenario = serde_json::from_value(serde_json::json!({
+    scenario_task(
+        serde_json::json!([{"station": station, "offset": from, "landing_offset": to, "speed": speed,
+                            "conduct": "agent"}]),
+        serde_json::json!({"sim": {"max_time": 600.0}}),
+    )
+}
+
+/// A task on the straight river 120–150 m wide with the ASV at station 100 m, `targets`, and the
+/// scenario's other fields from `rest`.
+fn scenario_task(targets: serde_json::Value, rest: serde_json::Value) -> MultiTask {
+    let mut spec = serde_json::json!({
         "river": {"kind": "generated", "seed": 4, "length": 1500.0, "width_min": 120.0,
                   "width_max": 150.0, "max_curvature": 0.0002},
         "asv": {"station": 100.0},
-        "targets": [{"station": station, "offset": from, "landing_offset": to, "speed": speed,
-                     "conduct": "agent"}],
-        "sim": {"max_time": 600.0},
-    }))
-    .unwrap();
+        "targets": targets,
+    });
+    spec.as_object_mut().unwrap().extend(rest.as_object().unwrap().clone());
+    let s: Scenario = serde_json::from_value(spec).unwrap();
     MultiTask::new(TaskConfig::default(), Episodes::fixed(s).unwrap(), 0).unwrap()
 }
 
@@ -170,19 +179,12 @@ fn a_ferry_and_a_ship_that_both_hold_their_tracks_collide_with_the_give_way_ship
     assert_eq!((ea.verdicts.rule_15, ef.verdicts.rule_15), (Some(false), Some(false)));
 }
 
-/// A task on the straight river with the ASV at station 100 m, `targets` and a current of
-/// `current` m/s mid-channel.
+/// [`scenario_task`] with a current of `current` m/s mid-channel and 900 s to run.
 fn task_with(targets: serde_json::Value, current: f64) -> MultiTask {
-    let s: Scenario = serde_json::from_value(serde_json::json!({
-        "river": {"kind": "generated", "seed": 4, "length": 1500.0, "width_min": 120.0,
-                  "width_max": 150.0, "max_curvature": 0.0002},
-        "asv": {"station": 100.0},
-        "targets": targets,
-        "current": {"max_speed": current},
-        "sim": {"max_time": 900.0},
-    }))
-    .unwrap();
-    MultiTask::new(TaskConfig::default(), Episodes::fixed(s).unwrap(), 0).unwrap()
+    scenario_task(
+        targets,
+        serde_json::json!({"current": {"max_speed": current}, "sim": {"max_time": 900.0}}),
+    )
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! The observation: its slots' names and their values (the layout is documented in [`super`]).
 
 use crate::colreg::STAND_ON_TOLERANCE;
-use crate::geom::{Vec2, cross, wrap_angle};
+use crate::geom::{Vec2, wrap_angle};
 use crate::planners::ObstacleView;
 use crate::river::Frame;
 use crate::sensors::{measure_banks, measure_banks_across};
@@ -386,7 +386,7 @@ pub(super) fn way_of(world: &World, own: usize, f: &Frame) -> Way {
             station,
             progress: station / length,
             heading: route.heading(),
-            to_left: Some(cross(f.tangent, route.direction()) > 0.0),
+            to_left: Some(route.towards_left(f)),
         };
     }
     let down = world.downstream(own);

@@ -3,7 +3,7 @@
 
 use super::World;
 use crate::colreg::Seen;
-use crate::geom::{Vec2, cross, unit};
+use crate::geom::{Vec2, unit};
 use crate::planners::{Decision, Method, ObstacleView, OwnShip, plan};
 use crate::sensors::{measure_banks, measure_banks_across};
 use crate::traffic::TargetShip;
@@ -104,7 +104,7 @@ impl World {
         let p = vessel.state.position();
         let (half, offset, heading) = (route.length() / 2.0, route.offset(p), route.heading());
         let probe = &self.probes[k];
-        let to_left = cross(probe.frame.tangent, route.direction()) > 0.0;
+        let to_left = route.towards_left(&probe.frame);
         let banks = measure_banks_across(
             &self.river,
             probe,
