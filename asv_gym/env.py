@@ -134,7 +134,7 @@ class RiverEnv(gym.Env[np.ndarray, Any]):
 
         ## Description
 
-        Each control period (1 s, ten 0.1 s physics steps) the policy turns the ASV's commanded
+        Each control period (1 s, two 0.5 s physics steps) the policy turns the ASV's commanded
         heading; the simulation, the observation, the reward, the COLREGs rule verdicts and the
         endings are computed in the Rust core (``asv_gym._core.Task``), which this class wraps.
 

@@ -3,9 +3,10 @@
 A suite's id and version fix every episode: family ``f`` of suite ``s`` version ``v`` runs episodes
 seeded ``base + k`` with ``base = crc32("s/v/f")``, so results compare across releases. Changing a
 family's parameters means a new suite version, and so does a change to the simulator that moves
-stored results: ``standard``, ``standard-train`` and ``quick`` 4 and ``paper`` 2 since the core
-tracks its vessels on the river and judges the encounters' decisions once per control period,
-with swept contacts and CPAs (docs/design.md §8).
+stored results: ``standard``, ``standard-train`` and ``quick`` 5 and ``paper`` 3 since the
+physics step is 0.5 s and a vessel stopped by a contact lies where the contact began (4 and 2
+since the core tracks its vessels on the river and decides the encounters once per control
+period, with swept contacts and CPAs; docs/design.md §8).
 
 Every suite names its split. The environment's default random family (what training sees) draws
 its rivers from the ``train`` split; ``standard`` and ``quick`` evaluate on the ``test`` split,
@@ -164,24 +165,24 @@ def _standard() -> tuple[Family, ...]:
 SUITES: dict[str, Suite] = {
     "paper": Suite(
         "paper",
-        2,
+        3,
         (
             Family("paper-overtaking", "paper-overtaking", episodes=1),
             Family("paper-head-on", "paper-head-on", episodes=1),
         ),
     ),
-    "standard": Suite("standard", 4, _standard()),
+    "standard": Suite("standard", 5, _standard()),
     # The same families on the rivers training sees (the default pool of the train split), for
     # the train-test gap of a learned policy; the families on rivers of other kinds are left out.
     "standard-train": Suite(
         "standard-train",
-        4,
+        5,
         tuple(f for f in _standard() if f.name not in OTHER_RIVERS),
         split="train",
     ),
     "quick": Suite(
         "quick",
-        4,
+        5,
         (
             Family("static", params={**ENCOUNTERS["static"], **STILL}, episodes=6),
             Family("head-on", params={**ENCOUNTERS["head-on"], **STILL}, episodes=6),

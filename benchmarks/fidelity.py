@@ -1,11 +1,12 @@
 """The fidelity contract (docs/design.md §8): what the core's physics step changes against a
 reference ten times finer.
 
-    python -m benchmarks.fidelity [--episodes 12] [--suite standard]   (from the checkout)
+    python -m benchmarks.fidelity [--episodes 12] [--suite standard] [--step S]   (from the checkout)
 
-Runs each episode twice, at the default physics step (0.1 s, the vessels tracked on the river
-and the encounters judged once per 1 s control period) and at the reference's (0.01 s, with
-everything done at every physics step: ``check_every_physics_step``), and reports, in Markdown:
+Runs each episode twice, at the physics step under test (``--step``, the core's default unless
+given; the vessels tracked on the river and the encounters decided once per 1 s control period)
+and at the reference's (0.01 s, with everything done at every physics step:
+``check_every_physics_step``), and reports, in Markdown:
 
 - **trajectories**: for ``--episodes`` episodes of every family of the suite under the
   COLREGs-APF expert (each run steering by its own expert, closed loop), the RMS distance
@@ -32,12 +33,15 @@ from asv_gym import bench, policies, suites
 from asv_gym.bench.metrics import RULES
 from asv_gym.env import RiverEnv
 
-DEFAULT, REFERENCE = 0.1, 0.01
-#: The settings of the two runs.
-SETTINGS: dict[float, dict[str, Any]] = {
-    DEFAULT: {"physics_dt": DEFAULT},
-    REFERENCE: {"physics_dt": REFERENCE, "check_every_physics_step": True},
-}
+#: The core's default physics step, s, and the reference's.
+DEFAULT, REFERENCE = float(suites.RANDOM_DEFAULTS["physics_dt"]), 0.01
+
+
+def settings(physics_dt: float) -> dict[str, Any]:
+    """The settings of a run at ``physics_dt``: the reference's checks everything every step."""
+    return {"physics_dt": physics_dt, "check_every_physics_step": physics_dt == REFERENCE}
+
+
 #: Seconds of track compared.
 HORIZON = 300
 
@@ -47,7 +51,7 @@ def track(
 ) -> tuple[np.ndarray, dict[str, Any]]:
     """The ASV's positions each control step (up to ``HORIZON``) of one episode under the
     COLREGs-APF expert, and its metrics."""
-    env = RiverEnv(family.scenario, **SETTINGS[physics_dt], **family.env_params(suite.split))
+    env = RiverEnv(family.scenario, **settings(physics_dt), **family.env_params(suite.split))
     env.reset(seed=seed)
     positions = [env.asv_state[:2].copy()]
     while True:
@@ -86,24 +90,24 @@ def outcome(m: dict[str, Any]) -> tuple[Any, ...]:
 RMS_M, CPA_M = 0.25, 0.1
 
 
-def difference(a: dict[str, Any], b: dict[str, Any]) -> str:
-    """What differs between two episodes' outcomes, in words."""
+def difference(a: dict[str, Any], b: dict[str, Any], step: float) -> str:
+    """What differs between two episodes' outcomes (``a``'s at ``step``), in words."""
     if a["end_reason"] != b["end_reason"]:
-        return f"{a['end_reason']} at {DEFAULT} s, {b['end_reason']} at {REFERENCE} s"
+        return f"{a['end_reason']} at {step} s, {b['end_reason']} at {REFERENCE} s"
     other = {e["obstacle"]: e for e in b["encounters"]}
     for e in a["encounters"]:
         f = other.get(e["obstacle"], {})
         for key in (*RULES, "fault"):
             if e.get(key) != f.get(key):
-                return f"{e['obstacle']} {key}: {e.get(key)} at {DEFAULT} s, {f.get(key)} at {REFERENCE} s"
+                return f"{e['obstacle']} {key}: {e.get(key)} at {step} s, {f.get(key)} at {REFERENCE} s"
     return "the encounters decided"
 
 
-def trajectories(suite: suites.Suite, episodes: int) -> dict[str, Any]:
+def trajectories(suite: suites.Suite, episodes: int, step: float = DEFAULT) -> dict[str, Any]:
     rms, cpa, ends, over = [], [], 0, []
     for family in suite.families:
         for seed in suite.seeds(family, episodes):
-            (ta, ma), (tb, mb) = track(family, suite, seed, DEFAULT), track(family, suite, seed, REFERENCE)
+            (ta, ma), (tb, mb) = track(family, suite, seed, step), track(family, suite, seed, REFERENCE)
             rms.append(compare_tracks(ta, tb))
             gaps = cpa_differences(ma, mb)
             cpa += gaps
@@ -114,15 +118,15 @@ def trajectories(suite: suites.Suite, episodes: int) -> dict[str, Any]:
     return {"episodes": len(rms), "rms": np.array(rms), "cpa": np.array(cpa), "same_end": ends, "over": over}
 
 
-def outcomes(suite: suites.Suite, planners: Sequence[str]) -> list[dict[str, Any]]:
+def outcomes(suite: suites.Suite, planners: Sequence[str], step: float = DEFAULT) -> list[dict[str, Any]]:
     rows = []
     for name in planners:
         same, total, differ = 0, 0, []
         fast: list[bench.FamilyResult] = []
         fine: list[bench.FamilyResult] = []
         for family in suite.families:
-            a = bench.run_family(policies.make_policy(name), suite, family, **SETTINGS[DEFAULT])
-            b = bench.run_family(policies.make_policy(name), suite, family, **SETTINGS[REFERENCE])
+            a = bench.run_family(policies.make_policy(name), suite, family, **settings(step))
+            b = bench.run_family(policies.make_policy(name), suite, family, **settings(REFERENCE))
             fast.append(a)
             fine.append(b)
             for ea, eb in zip(a.episodes, b.episodes, strict=True):
@@ -130,7 +134,7 @@ def outcomes(suite: suites.Suite, planners: Sequence[str]) -> list[dict[str, Any
                 if outcome(ea) == outcome(eb):
                     same += 1
                 else:
-                    differ.append((family.name, ea["seed"], difference(ea, eb)))
+                    differ.append((family.name, ea["seed"], difference(ea, eb, step)))
         pa, pb = bench.pooled(fast)[0].summary(), bench.pooled(fine)[0].summary()
         inside = {
             k: pa[k].lo is None or pa[k].lo <= (pb[k].value or 0.0) <= pa[k].hi  # type: ignore[operator]
@@ -145,12 +149,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--episodes", type=int, default=12, help="episodes per family for the tracks")
     parser.add_argument("--suite", default="standard")
+    parser.add_argument("--step", type=float, default=DEFAULT, help="the physics step under test, s")
     args = parser.parse_args()
-    suite = suites.get_suite(args.suite)
-    t = trajectories(suite, args.episodes)
-    print(
-        f"Tracks, {t['episodes']} episodes of {suite.id} (colreg-apf, {DEFAULT} s against {REFERENCE} s):\n"
-    )
+    suite, step = suites.get_suite(args.suite), args.step
+    t = trajectories(suite, args.episodes, step)
+    print(f"Tracks, {t['episodes']} episodes of {suite.id} (colreg-apf, {step} s against {REFERENCE} s):\n")
     print("| measure | median | 95th percentile | max |")
     print("|---|---|---|---|")
     for label, v in (("RMS track distance over 300 s, m", t["rms"]), ("CPA gap difference, m", t["cpa"])):
@@ -163,11 +166,9 @@ def main() -> None:
         print(f"- {family} seed {seed}: RMS {rms:.3f} m, largest CPA difference {gap:.3f} m{ending}")
     print()
     print(f"Outcomes, every episode of {suite.id}:\n")
-    print(
-        "| planner | identical end and verdicts | pooled rates of the reference inside the 0.1 s intervals |"
-    )
+    print(f"| planner | identical end and verdicts | reference pooled rates inside the {step} s intervals |")
     print("|---|---|---|")
-    rows = outcomes(suite, ("colreg-apf", "vo", "sbmpc"))
+    rows = outcomes(suite, ("colreg-apf", "vo", "sbmpc"), step)
     for r in rows:
         outside = [k for k, ok in r["inside"].items() if not ok]
         note = f" (outside: {', '.join(outside)})" if outside else ""

@@ -382,8 +382,9 @@ def test_any_action_dict_steps_or_is_refused_losing_nothing(steps: list[dict[str
 def test_an_agent_ending_among_others_reads_its_own_motion_and_the_physics_steps_time() -> None:
     # The mirrored pair of the mirror test, the ASV given 100 m less to go: it reaches its end
     # while the ship bound upstream sails on. Its final observation still reads its own motion
-    # (still water: no current), as the ASV's final step does alone.
-    env = MultiRiverEnv(mirrored_pair(asv_station=400.0))
+    # (still water: no current), as the ASV's final step does alone. (A 0.1 s physics step, so
+    # that the period's end and a physics step's seldom coincide.)
+    env = MultiRiverEnv({**mirrored_pair(asv_station=400.0), "sim": {"dt": 0.1}})
     names = env.observation_names()
     env.reset(seed=0)
     while "ship_0" in env.agents:

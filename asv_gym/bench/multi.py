@@ -37,7 +37,7 @@ from asv_gym.bench.stats import Interval, wilson
 from asv_gym.multi_vector import MultiVectorEnv
 from asv_gym.policies import Policy, make_policy
 
-SUITE_VERSION = 2
+SUITE_VERSION = 3
 
 #: The suite's families: random-family settings (the test split's rivers).
 FAMILIES: dict[str, dict[str, Any]] = {

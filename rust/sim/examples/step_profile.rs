@@ -1,8 +1,9 @@
 //! Steps a batch of the default random scenario for a few seconds, for a profiler:
-//! `cargo run --release -p asv-sim --example step_profile -- [N] [SECONDS] [RAYS] [ACTIONS]`,
+//! `cargo run --release -p asv-sim --example step_profile -- [N] [SECONDS] [RAYS] [ACTIONS] [DT]`,
 //! e.g. under `perf record -g` with `RAYON_NUM_THREADS=1`. ACTIONS is `expert` (the COLREGs-APF
 //! expert's, computed each step by the batch, the default) or `sine` (a fixed small turn per
-//! environment). Prints env-steps per second. SECONDS written as `200steps` runs that many batch
+//! environment), DT the physics step (the random family's `physics_dt`; its default unless
+//! given). Prints env-steps per second. SECONDS written as `200steps` runs that many batch
 //! steps instead, whatever they take: the same work every run, for counting tools such as
 //! `valgrind --tool=cachegrind`, whose instruction and cache-miss counts the host's load does
 //! not move.
@@ -10,6 +11,7 @@
 mod common;
 
 use asv_sim::planners::Method;
+use asv_sim::scenario::RandomParams;
 use std::time::Instant;
 
 fn main() {
@@ -21,7 +23,11 @@ fn main() {
     };
     let rays: usize = args.get(3).map_or(0, |a| a.parse().expect("RAYS"));
     let expert = args.get(4).is_none_or(|a| a == "expert");
-    let (mut batch, mut out) = common::default_random_batch(n, rays, 0);
+    let mut params = RandomParams::default();
+    if let Some(dt) = args.get(5) {
+        params.physics_dt = dt.parse().expect("DT");
+    }
+    let (mut batch, mut out) = common::random_batch(n, rays, 0, params);
     let mut actions: Vec<f64> = (0..n).map(|i| ((i as f64) * 0.1).sin() * 0.2).collect();
     let start = Instant::now();
     let mut steps = 0u64;

@@ -167,6 +167,57 @@ fn yaw_rate_stays_within_the_limit_under_the_autopilot() {
     }
 }
 
+#[test]
+fn a_long_physics_step_integrates_the_same_closed_loop_as_short_ones() {
+    use asv_sim::vessel::Vessel;
+    // The autopilot samples at each multiple of its 0.1 s period inside a step, so the steps'
+    // length does not change the loop: a multiple of the period gives the period's states bit
+    // for bit, and for the closed-form models a step that splits a period (0.25 s, 0.04 s) the
+    // same to within Simpson's error. (The Otter's own shaft controller acts once a segment, so
+    // a split period changes its loop.)
+    let current = Vec2::new(0.3, -0.1);
+    for model in [
+        Model::Nomoto(Nomoto::default()),
+        Model::Nomoto2(Nomoto2::default()),
+        Model::Otter(Otter::default()),
+    ] {
+        let run = |dt: f64| {
+            let mut v = Vessel::new(model.clone(), Vec2::ZERO, 0.0, 2.5, 2.0).unwrap();
+            let mut states = Vec::new();
+            for k in 0..(60.0 / dt).round() as usize {
+                // A new command every second, as the control period gives one.
+                let t = k as f64 * dt;
+                if (t - t.round()).abs() < 1e-9 {
+                    v.heading_command = (t / 7.0).sin() * 1.5;
+                }
+                v.step(dt, current);
+                let t = (k + 1) as f64 * dt;
+                if (t - t.round()).abs() < 1e-9 {
+                    states.push(v.state);
+                }
+            }
+            states
+        };
+        let base = run(0.1);
+        assert_eq!(base.len(), 60);
+        for dt in [0.2, 0.5, 1.0] {
+            assert_eq!(run(dt), base, "{model:?} at dt = {dt}");
+        }
+        if matches!(model, Model::Otter(_)) {
+            continue;
+        }
+        for dt in [0.25, 0.04] {
+            for (a, b) in run(dt).iter().zip(&base) {
+                let gap = ((a.x - b.x).powi(2) + (a.y - b.y).powi(2)).sqrt();
+                assert!(
+                    gap < 1e-6 && (a.psi - b.psi).abs() < 1e-6,
+                    "{model:?} at dt = {dt}: {a:?} against {b:?}"
+                );
+            }
+        }
+    }
+}
+
 /// `Nomoto::advance` from a state with a yaw rate, under a constant demand, `steps` times.
 fn advance_nomoto(m: &Nomoto, s0: VesselState, delta: f64, current: Vec2, dt: f64, steps: usize) -> VesselState {
     let (mut s, mut b) = (s0, Bearing::of(s0.psi));

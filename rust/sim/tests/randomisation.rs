@@ -178,14 +178,10 @@ fn a_parameter_of_another_model_or_out_of_its_bounds_is_refused_by_name() {
 fn every_model_stays_finite_at_the_ends_of_its_parameters_ranges() {
     use asv_sim::vessel::Vessel;
     // Each parameter at either end of its bounds, one at a time and all at once, under a
-    // weaving autopilot, at the steps each model takes (the Otter's at most OTTER_MAX_DT).
+    // weaving autopilot, at physics steps from 0.01 s to 1 s.
     for kind in [ModelKind::Nomoto, ModelKind::Nomoto2, ModelKind::Otter] {
         let mine: Vec<_> = PARAMETERS.iter().filter(|p| p.models.contains(&kind)).collect();
-        let steps: &[f64] = if kind == ModelKind::Otter {
-            &[0.01, 0.1]
-        } else {
-            &[0.01, 0.1, 0.5, 1.0]
-        };
+        let steps: &[f64] = &[0.01, 0.1, 0.5, 1.0];
         let mut settings: Vec<Vec<(&str, f64)>> = Vec::new();
         for end in 0..2 {
             for p in &mine {
@@ -219,15 +215,4 @@ fn every_model_stays_finite_at_the_ends_of_its_parameters_ranges() {
             }
         }
     }
-}
-
-#[test]
-fn the_otter_refuses_a_physics_step_it_cannot_take() {
-    let params = RandomParams {
-        asv_model: ModelKind::Otter,
-        physics_dt: 0.5,
-        ..RandomParams::default()
-    };
-    let e = params.validate("").unwrap_err().to_string();
-    assert!(e.contains("physics_dt") && e.contains("Otter"), "{e}");
 }

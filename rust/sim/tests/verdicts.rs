@@ -76,12 +76,13 @@ fn a_stand_on_asv_that_never_acts_shares_the_fault_of_being_run_down() {
 
 #[test]
 fn turning_towards_the_overtaker_is_the_asvs_own_fault() {
-    // The reviewer's case: the overtaker 8 m to port, the ASV turning 10° to port each period
-    // from t = 106 s.
+    // The reviewer's case: the overtaker 9 m to port, the ASV turning 10° to port each period
+    // from t = 106 s. (At 8 m the hulls pass 7 mm apart at the 0.5 s physics step, within the
+    // error of sweeping a turn as a straight chord, docs/design.md §8.)
     let mut w = world(serde_json::json!({
         "river": straight(),
         "asv": {"station": 200.0},
-        "targets": [{"station": 20.0, "offset": 8.0, "lane_offset": 8.0, "speed": 4.0}],
+        "targets": [{"station": 20.0, "offset": 9.0, "lane_offset": 9.0, "speed": 4.0}],
         "sim": {"max_time": 300.0},
     }));
     let e = sail(&mut w, 0, |w| {

@@ -341,9 +341,9 @@ impl EncounterRecord {
         };
         let reach = self.min_distance + radii;
         let mut fix = None;
-        // In contact at the step's nearest point or its end (an overlap the episode began in,
-        // which no new smallest gap would show, included).
-        let mut touched = near.min(r1sq) <= radii * radii;
+        // In contact at the step's nearest point, its end or its start (an overlap the episode
+        // began in, which no new smallest gap would show and a step may leave).
+        let mut touched = near.min(r1sq).min(rel0.length_squared()) <= radii * radii;
         if near < reach * reach {
             let (mut swept, mut tau) = (near.sqrt() - radii, tau);
             let c = rel0.length_squared() - radii * radii;

@@ -39,7 +39,7 @@ use crate::error::{Error, MAX_SPEED, Result, within};
 use crate::planners::{ApfParams, Method};
 use crate::river::{Current, River};
 use crate::traffic::Conduct;
-use crate::vessel::{ModelKind, OTTER_MAX_DT, Vessel};
+use crate::vessel::Vessel;
 use crate::world::{Contacts, SimParams, World};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -76,13 +76,6 @@ impl Scenario {
         self.planner.validate("planner.")?;
         self.asv.autopilot.validate("asv.autopilot.")?;
         self.asv.dynamics.validate(self.asv.model, "asv.dynamics.")?;
-        if self.asv.model == ModelKind::Otter && self.sim.dt > OTTER_MAX_DT + 1e-12 {
-            return Err(Error::invalid(
-                "sim.dt",
-                self.sim.dt,
-                format!("the Otter needs a physics step of at most {OTTER_MAX_DT} s"),
-            ));
-        }
         within("asv.speed", self.asv.speed, 0.0, MAX_SPEED)?;
         within("asv.radius", self.asv.radius, 1e-3, 1e3)?;
         within("asv.lane_offset", self.asv.lane_offset, -1e4, 1e4)?;

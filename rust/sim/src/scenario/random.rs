@@ -234,16 +234,6 @@ impl RandomParams {
         within(f("asv_station"), self.asv_station, 0.0, crate::river::MAX_LENGTH)?;
         within(f("physics_dt"), self.physics_dt, 1e-3, 1.0)?;
         self.asv_dynamics.validate(self.asv_model, &f("asv_dynamics."))?;
-        if self.asv_model == ModelKind::Otter && self.physics_dt > crate::vessel::OTTER_MAX_DT + 1e-12 {
-            return Err(Error::invalid(
-                f("physics_dt"),
-                self.physics_dt,
-                format!(
-                    "the Otter needs a physics step of at most {} s",
-                    crate::vessel::OTTER_MAX_DT
-                ),
-            ));
-        }
         let per_period = SimParams::default().control_dt / self.physics_dt;
         if (per_period - per_period.round()).abs() > 1e-6 {
             return Err(Error::invalid(

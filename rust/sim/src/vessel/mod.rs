@@ -341,9 +341,9 @@ pub struct Vessel {
     pub radius: f64,
     /// Heading the autopilot steers for, rad.
     pub heading_command: f64,
-    /// The autopilot's demand, rad/s, and the time left until its next sample, s (`None` before
-    /// the first sample).
-    demand: Option<(f64, f64)>,
+    /// The autopilot's demand, rad/s, and the time left until its next sample, s (zero before
+    /// the first sample: it is due).
+    demand: (f64, f64),
 }
 
 /// Default yaw-rate limit of both models: 10°/s (Fossen's Otter reference model, `r_max`).
@@ -385,7 +385,7 @@ impl Vessel {
             speed,
             radius,
             heading_command: psi,
-            demand: None,
+            demand: (0.0, 0.0),
         })
     }
 
@@ -399,26 +399,41 @@ impl Vessel {
         self.state.ground_velocity_on(self.bearing(), current)
     }
 
-    /// Advances one physics step of `dt` seconds in water moving at `current`, the autopilot's
-    /// demand held over it: the Nomoto model in closed form ([`Nomoto::advance`]), the Otter by RK4
-    /// with its shaft speeds ([`Otter::advance`]).
+    /// Advances one physics step of `dt` seconds in water moving at `current`: the closed loop
+    /// of the autopilot, sampled at each multiple of its period within the step and its demand
+    /// held in between, whatever the step's length. Each stretch between two samples is one
+    /// segment: the Nomoto models in closed form ([`Nomoto::advance`]), the Otter by RK4 with
+    /// its shaft speeds ([`Otter::advance`]) in segments of at most [`OTTER_MAX_DT`]. A step of
+    /// the period or a divisor of it is one segment.
     pub fn step(&mut self, dt: f64, current: Vec2) {
-        // A new sample at the first physics step at or after each multiple of the period (to
-        // within rounding of the steps' sum; every step where the step exceeds the period).
-        let delta = match self.demand {
-            Some((delta, left)) if left > 1e-9 => {
-                self.demand = Some((delta, left - dt));
-                delta
-            }
-            held => {
-                let delta = self
+        let mut rest = dt;
+        loop {
+            // Sampled where the time left until the sample has run out (to within rounding of
+            // the segments' sum), the next sample a period after the one due.
+            let (mut delta, mut left) = self.demand;
+            if left <= 1e-9 {
+                delta = self
                     .autopilot
                     .demand(&self.state, self.heading_command, self.model.max_yaw_rate());
-                let left = held.map_or(0.0, |(_, left)| left).max(-dt) + self.autopilot.period - dt;
-                self.demand = Some((delta, left));
-                delta
+                left = left.max(-rest) + self.autopilot.period;
             }
-        };
+            let mut h = left.min(rest);
+            if matches!(self.model, Model::Otter(_)) {
+                h = h.min(OTTER_MAX_DT);
+            }
+            self.demand = (delta, left - h);
+            self.segment(h, delta, current);
+            // What the segments' rounding leaves of the step is no segment.
+            rest -= h;
+            if rest <= 1e-9 {
+                return;
+            }
+        }
+    }
+
+    /// One segment of `dt` seconds under the yaw-rate demand `delta`.
+    #[inline(always)]
+    fn segment(&mut self, dt: f64, delta: f64, current: Vec2) {
         let bearing = self.bearing();
         (self.state, self.bearing) = match &mut self.model {
             Model::Nomoto(m) => {

@@ -121,13 +121,55 @@ impl World {
             self.vessel_mut(k).step(dt, current);
         }
         self.time += dt;
-        if self.under_way(0) && self.touches_bank(0) {
+        if self.under_way(0) && self.grounds(0) {
             self.log(EventKind::AsvGrounding);
             self.finish_agent(0, EndReason::Grounding);
         }
         self.sweep_records(dt);
         self.check_targets();
         self.record();
+    }
+
+    /// Whether vessel `k`'s hull touches or crosses a bank after this physics step; if it does,
+    /// the vessel is put back where its hull first touched ([`World::bank_contact`]).
+    fn grounds(&mut self, k: usize) -> bool {
+        if !self.touches_bank(k) {
+            return false;
+        }
+        let tau = self.bank_contact(k);
+        self.back_to(k, tau);
+        true
+    }
+
+    /// The fraction of this physics step at which vessel `k`'s hull, which touches a bank at
+    /// its end, first touched one: bisection along the straight line from where the step began
+    /// (to a millionth of the step; about a micrometre).
+    fn bank_contact(&self, k: usize) -> f64 {
+        let (p0, p1) = (self.before[k], self.position(k));
+        let radius = self.vessel(k).radius;
+        let mut cursor = self.cursors[k];
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..20 {
+            let mid = 0.5 * (lo + hi);
+            let p = p0 + (p1 - p0) * mid;
+            if hull_grounded(p, radius, &self.river.probe(p, &mut cursor)) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        hi
+    }
+
+    /// Puts vessel `k`, stopped by a contact found at the end of this physics step, back where
+    /// the contact began: `tau` of the way along the straight line from where the step began
+    /// (what a physics step as fine as the contact would have found; its heading and speeds
+    /// are the step's end's).
+    fn back_to(&mut self, k: usize, tau: f64) {
+        let (p0, p1) = (self.before[k], self.position(k));
+        let p = p0 + (p1 - p0) * tau;
+        let state = &mut self.vessel_mut(k).state;
+        (state.x, state.y) = (p.x, p.y);
     }
 
     /// Whether vessel `k`'s hull touches or crosses a bank. Its banks are probed again only
@@ -193,11 +235,7 @@ impl World {
 
     /// Whether the hull circle of `v`, probed as `probe`, touches or crosses a bank.
     pub(super) fn grounded(v: &Vessel, probe: &Probe) -> bool {
-        let p = v.state.position();
-        let r2 = v.radius * v.radius;
-        (probe.left - p).length_squared() <= r2
-            || (probe.right - p).length_squared() <= r2
-            || !probe.frame.between_banks()
+        hull_grounded(v.state.position(), v.radius, probe)
     }
 
     /// The target ships' contacts after a physics step: a static obstacle hit (swept, as the
@@ -213,14 +251,14 @@ impl World {
                 if self.ends[i + 1].is_some() {
                     continue;
                 }
-                let here = self.position(i + 1);
-                if self.targets[i]
-                    .landing
-                    .is_some_and(|l| (l - here).length() <= AGENT_LANDING_RADIUS)
+                let (q0, q1) = (self.before[i + 1], self.position(i + 1));
+                if let Some(l) = self.targets[i].landing
+                    && (l - q1).length() <= AGENT_LANDING_RADIUS
                 {
+                    self.back_to(i + 1, entry(l - q0, l - q1, AGENT_LANDING_RADIUS));
                     self.log(EventKind::TargetMoored(i));
                     self.finish_agent(i + 1, EndReason::Landed);
-                } else if self.touches_bank(i + 1) {
+                } else if self.grounds(i + 1) {
                     self.log(EventKind::TargetGrounding(i));
                     self.finish_agent(i + 1, EndReason::Grounding);
                 }
@@ -233,6 +271,8 @@ impl World {
                 .iter()
                 .position(|o| swept_distance(o.position - q0, o.position - q1) <= o.radius + radius)
             {
+                let o = &self.obstacles[j];
+                self.back_to(i + 1, entry(o.position - q0, o.position - q1, o.radius + radius));
                 self.targets[i].active = false;
                 // Tracked where it stopped: nothing tracks a stopped ship again.
                 self.track(i + 1);
@@ -242,19 +282,41 @@ impl World {
                 }
                 continue;
             }
-            if self.targets[i]
-                .landing
-                .is_some_and(|l| (l - q1).length() <= LANDING_RADIUS)
+            if let Some(l) = self.targets[i].landing
+                && (l - q1).length() <= LANDING_RADIUS
             {
+                self.back_to(i + 1, entry(l - q0, l - q1, LANDING_RADIUS));
                 self.targets[i].active = false;
                 self.track(i + 1);
                 self.log(EventKind::TargetMoored(i));
-            } else if self.touches_bank(i + 1) {
+            } else if self.grounds(i + 1) {
                 self.targets[i].active = false;
+                self.track(i + 1);
                 self.log(EventKind::TargetGrounding(i));
             }
         }
     }
+}
+
+/// Whether a hull circle of `radius` at `p`, probed as `probe`, touches or crosses a bank.
+fn hull_grounded(p: Vec2, radius: f64, probe: &Probe) -> bool {
+    let r2 = radius * radius;
+    (probe.left - p).length_squared() <= r2 || (probe.right - p).length_squared() <= r2 || !probe.frame.between_banks()
+}
+
+/// The fraction of the straight segment from `r0` to `r1` at which it first comes within
+/// `radius` of the origin: 0 where it starts within, 1 where it never does.
+pub(super) fn entry(r0: Vec2, r1: Vec2, radius: f64) -> f64 {
+    let d = r1 - r0;
+    let (a, b, c) = (d.length_squared(), r0.dot(d), r0.length_squared() - radius * radius);
+    if c <= 0.0 {
+        return 0.0;
+    }
+    let disc = b * b - a * c;
+    if a == 0.0 || disc < 0.0 {
+        return 1.0;
+    }
+    ((-b - disc.sqrt()) / a).clamp(0.0, 1.0)
 }
 
 /// The smallest distance from the origin to the straight segment from `r0` to `r1`.

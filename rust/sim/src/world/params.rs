@@ -11,7 +11,10 @@ pub const MAX_TIME: f64 = 1e6;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimParams {
-    /// Physics step, s.
+    /// Physics step, s: how often the contacts are swept and the encounters' departures
+    /// judged. The vessels integrate their autopilot's closed loop at its own 10 Hz within it
+    /// ([`crate::vessel::Vessel::step`]). The default of 0.5 s is the fidelity study's
+    /// (docs/design.md §8, BENCHMARKS.md "Fidelity").
     pub dt: f64,
     /// Control period (one `step`), s; a whole number of physics steps.
     pub control_dt: f64,
@@ -35,7 +38,7 @@ pub struct SimParams {
 impl Default for SimParams {
     fn default() -> Self {
         SimParams {
-            dt: 0.1,
+            dt: 0.5,
             control_dt: 1.0,
             max_time: 1000.0,
             end_on_target_collision: false,

@@ -33,9 +33,10 @@ use nalgebra::Vector3;
 use propellers::Propellers;
 use std::sync::{Arc, LazyLock};
 
-/// The longest physics step the Otter takes, s: its controller acts once a step, and with its
-/// fastest loop and damping time constants (0.2 s, the parameters' bounds) a longer step would
-/// make the loop or RK4 unstable.
+/// The longest integration segment the Otter takes, s ([`crate::vessel::Vessel::step`] splits
+/// a longer physics step): its controller acts once a segment, and with its fastest loop and
+/// damping time constants (0.2 s, the parameters' bounds) a longer one would make the loop or
+/// RK4 unstable.
 pub const OTTER_MAX_DT: f64 = 0.1;
 
 /// The Otter's parameters: its hull, propellers and controller.
