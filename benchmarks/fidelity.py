@@ -1,5 +1,5 @@
 """The fidelity contract (docs/design.md §8): what the core's physics step changes against a
-reference ten times finer.
+reference fifty times finer.
 
     python -m benchmarks.fidelity [--episodes 12] [--suite standard] [--step S]   (from the checkout)
 

@@ -1,5 +1,5 @@
 """The fidelity contract (docs/design.md §8), on a sample small enough for CI: against a
-reference whose physics step is ten times finer (0.01 s, and everything the default step does
+reference whose physics step is fifty times finer (0.01 s, and everything the default step does
 once per control period done at every physics step), the default step keeps trajectories within
 0.25 m RMS over 300 s and CPA gaps within 0.1 m, with the same endings, on the paper scenarios
 and on episodes of every family of ``quick``. ``python -m benchmarks.fidelity`` runs the whole study."""

@@ -6,11 +6,11 @@ use asv_sim::planners::Method;
 use asv_sim::scenario::{RandomParams, Scenario};
 use asv_sim::task::{Episodes, Task, TaskConfig};
 use asv_sim::traffic::LANDING_RADIUS;
-use asv_sim::world::{EndReason, EventKind, World};
+use asv_sim::world::{EndReason, EventKind, Thing, World};
 
 #[test]
 fn a_ship_that_hits_an_obstacle_stops_touching_it_at_any_physics_step() {
-    let mut stops = Vec::new();
+    let (mut stops, mut gaps) = (Vec::new(), Vec::new());
     for dt in [0.01, 0.1, 0.5, 1.0] {
         let mut s = Scenario::builtin("paper-overtaking").unwrap();
         s.sim.dt = dt;
@@ -25,10 +25,18 @@ fn a_ship_that_hits_an_obstacle_stops_touching_it_at_any_physics_step() {
         // Hulls that had overlapped by the step's travel (2.5 m/s × dt) touch.
         assert!(gap.abs() < 1e-9, "dt = {dt}: gap {gap} m");
         stops.push(t.state.position());
+        let (_, r) = w
+            .encounters()
+            .into_iter()
+            .find(|(th, _)| *th == Thing::Target(target))
+            .unwrap();
+        gaps.push(r.min_distance);
     }
     for p in &stops[1..] {
         assert!((*p - stops[0]).length() < 0.05, "{stops:?}");
     }
+    // The ASV's closest approach to it, swept to where it stopped.
+    assert!(gaps.iter().all(|g| (g - gaps[0]).abs() < 0.05), "{gaps:?}");
 }
 
 /// The distance from `p` to the nearer bank of `w`'s river, m.

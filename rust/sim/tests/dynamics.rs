@@ -172,7 +172,8 @@ fn a_long_physics_step_integrates_the_same_closed_loop_as_short_ones() {
     use asv_sim::vessel::Vessel;
     // The autopilot samples at each multiple of its 0.1 s period inside a step, so the steps'
     // length does not change the loop: a multiple of the period gives the period's states bit
-    // for bit, and for the closed-form models a step that splits a period (0.25 s, 0.04 s) the
+    // for bit (0.3 s too, whose rest after two periods rounds to just under one), and for the
+    // closed-form models a step that splits a period (0.25 s, 0.04 s) the
     // same to within Simpson's error. (The Otter's own shaft controller acts once a segment, so
     // a split period changes its loop.)
     let current = Vec2::new(0.3, -0.1);
@@ -184,23 +185,22 @@ fn a_long_physics_step_integrates_the_same_closed_loop_as_short_ones() {
         let run = |dt: f64| {
             let mut v = Vessel::new(model.clone(), Vec2::ZERO, 0.0, 2.5, 2.0).unwrap();
             let mut states = Vec::new();
+            // A new command, and a state kept, every 3 s: a whole number of every step here.
+            let every = (3.0 / dt).round() as usize;
             for k in 0..(60.0 / dt).round() as usize {
-                // A new command every second, as the control period gives one.
-                let t = k as f64 * dt;
-                if (t - t.round()).abs() < 1e-9 {
-                    v.heading_command = (t / 7.0).sin() * 1.5;
+                if k % every == 0 {
+                    v.heading_command = (k as f64 * dt / 7.0).sin() * 1.5;
                 }
                 v.step(dt, current);
-                let t = (k + 1) as f64 * dt;
-                if (t - t.round()).abs() < 1e-9 {
+                if (k + 1) % every == 0 {
                     states.push(v.state);
                 }
             }
             states
         };
         let base = run(0.1);
-        assert_eq!(base.len(), 60);
-        for dt in [0.2, 0.5, 1.0] {
+        assert_eq!(base.len(), 20);
+        for dt in [0.2, 0.3, 0.5, 1.0] {
             assert_eq!(run(dt), base, "{model:?} at dt = {dt}");
         }
         if matches!(model, Model::Otter(_)) {

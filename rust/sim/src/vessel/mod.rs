@@ -280,8 +280,9 @@ pub fn rk4<M: VesselModel + ?Sized>(
 }
 
 /// PD heading autopilot: `δ = sat(kp · wrap(ψ_d − ψ) − kd · r, r_max)`, a digital controller
-/// sampled every `period` seconds — at the first physics step at or after each multiple of it,
-/// so without drift whatever the physics step — and its demand held in between.
+/// sampled every `period` seconds — at each multiple of it, within a physics step where one
+/// falls there ([`Vessel::step`]), so without drift whatever the physics step — and its demand
+/// held in between.
 ///
 /// With a unit-gain, 1 s yaw response, `kp = 3 s⁻¹` and `kd = 1.5` give a well-damped heading
 /// loop that follows a 10° step in about 2 s (the tuning that reproduced the paper, docs/design.md §2).
@@ -404,26 +405,32 @@ impl Vessel {
     /// held in between, whatever the step's length. Each stretch between two samples is one
     /// segment: the Nomoto models in closed form ([`Nomoto::advance`]), the Otter by RK4 with
     /// its shaft speeds ([`Otter::advance`]) in segments of at most [`OTTER_MAX_DT`]. A step of
-    /// the period or a divisor of it is one segment.
+    /// the period or a divisor of it is one segment; a step of a multiple of it is segments of
+    /// the period exactly, so it gives the period's states bit for bit. The current is held
+    /// over the step. A step that is not a positive, finite length does nothing.
     pub fn step(&mut self, dt: f64, current: Vec2) {
+        if !(dt > 0.0 && dt.is_finite()) {
+            return;
+        }
         let mut rest = dt;
         loop {
             // Sampled where the time left until the sample has run out (to within rounding of
-            // the segments' sum), the next sample a period after the one due.
+            // the segments' sum), the next sample a whole period later.
             let (mut delta, mut left) = self.demand;
             if left <= 1e-9 {
                 delta = self
                     .autopilot
                     .demand(&self.state, self.heading_command, self.model.max_yaw_rate());
-                left = left.max(-rest) + self.autopilot.period;
+                left = self.autopilot.period;
             }
-            let mut h = left.min(rest);
+            // A sample at the step's end, to within the rounding of what is left of it, ends
+            // the segment at the sample: the period's own length, not the rounding's.
+            let mut h = if left <= rest + 1e-9 { left } else { rest };
             if matches!(self.model, Model::Otter(_)) {
                 h = h.min(OTTER_MAX_DT);
             }
             self.demand = (delta, left - h);
             self.segment(h, delta, current);
-            // What the segments' rounding leaves of the step is no segment.
             rest -= h;
             if rest <= 1e-9 {
                 return;

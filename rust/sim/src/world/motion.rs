@@ -125,8 +125,9 @@ impl World {
             self.log(EventKind::AsvGrounding);
             self.finish_agent(0, EndReason::Grounding);
         }
-        self.sweep_records(dt);
+        // The ships' contacts first, so that the encounters are swept to where a ship stopped.
         self.check_targets();
+        self.sweep_records(dt);
         self.record();
     }
 
