@@ -3,9 +3,10 @@
 One ASV steered by the COLREGs-APF planner (balance control on closest-point bank distances plus
 Ge & Cui's repulsion with eq. 10's starboard offset, or without it for ``gecui-apf``), one static
 obstacle and one target ship keeping its lane by balance control, in still water. Each control
-period (1 s) holds the commanded headings over ten 0.1 s physics steps: PD autopilot, first-order
-Nomoto yaw (K = 1, T = 1 s, 10°/s) in closed form with Simpson's rule on the kinematics (as the
-core integrates it) and the collision checks after each step; the bank probes and the grounding
+period (1 s) holds the commanded headings over ten 0.1 s autopilot samples: PD autopilot,
+first-order Nomoto yaw (K = 1, T = 1 s, 10°/s) in closed form with Simpson's rule on the
+kinematics (as the core integrates it); the collision checks swept along the chord of each of
+the core's two 0.5 s physics steps, as the core sweeps them; the bank probes and the grounding
 check once per control period (the core makes its grounding check every physics step). The
 nearest bank points are found as the core finds them: a window of segments about each vessel's
 last nearest segment. The equations and parameters are those of ``rust/sim/src/planner.rs`` and
@@ -26,6 +27,8 @@ import numpy as np
 from asv_gym import _core
 
 DT, SUBSTEPS = 0.1, 10
+#: Autopilot samples per physics step of the core (0.5 s): the collision checks' interval.
+CHECK_EVERY = 5
 KP, KD, R_MAX = 3.0, 1.5, np.radians(10.0)
 K_OTT, K_DOTT, K_A = np.radians(0.3), np.radians(4.0), 1.0
 ETA, A_MAX, RHO_0, MAX_TURN = 20.0, 0.3, 20.0, np.radians(10.0)
@@ -189,20 +192,34 @@ class NumpyBatch:
         t.command = t.psi + np.clip(t.balance(), -MAX_TURN, MAX_TURN)
 
     def step(self) -> None:
-        """One control period for every environment: the plan, ten physics steps with the
-        collision checks, then the bank probes with the grounding check."""
+        """One control period for every environment: the plan, ten autopilot samples with the
+        collision checks swept every five, then the bank probes with the grounding check."""
         self.plan()
         a, t = self.asv, self.target
-        o_x, o_y, reach = self.obstacle[:, 0], self.obstacle[:, 1], self.obstacle[:, 2] + a.radius
-        for _ in range(SUBSTEPS):
+        o_xy, reach = self.obstacle[:, :2], self.obstacle[:, 2] + a.radius
+        rel_s, rel_t = o_xy - a.xy, t.xy - a.xy
+        for k in range(SUBSTEPS):
             a.physics_step()
             t.physics_step()
-            hit_s = np.hypot(o_x - a.x, o_y - a.y) <= reach
-            hit_t = np.hypot(t.x - a.x, t.y - a.y) <= a.radius + t.radius
-            self.done |= hit_s | hit_t
+            if (k + 1) % CHECK_EVERY == 0:
+                now_s, now_t = o_xy - a.xy, t.xy - a.xy
+                hit_s = swept_distance(rel_s, now_s) <= reach
+                hit_t = swept_distance(rel_t, now_t) <= a.radius + t.radius
+                self.done |= hit_s | hit_t
+                rel_s, rel_t = now_s, now_t
         a.probe_banks()
         t.probe_banks()
         self.done |= a.aground() | t.aground()
+
+
+def swept_distance(r0: np.ndarray, r1: np.ndarray) -> np.ndarray:
+    """The smallest distance from the origin to each straight segment from a row of ``r0`` to
+    the same row of ``r1`` (the core's ``swept_distance``)."""
+    d = r1 - r0
+    dd = (d**2).sum(1)
+    tau = np.clip(-(r0 * d).sum(1) / np.where(dd > 0.0, dd, 1.0), 0.0, 1.0)
+    near: np.ndarray = np.linalg.norm(r0 + d * tau[:, None], axis=1)
+    return near
 
 
 def tangent_heading(river: _core.River, p: np.ndarray) -> np.ndarray:
