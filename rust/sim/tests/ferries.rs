@@ -91,7 +91,12 @@ fn a_ferry_reads_its_way_along_its_route_and_lands() {
         assert!(m.episode_return > 0.5 * 100.0 / 1.5, "{method:?}: {m:?}");
         let w = task.world();
         let landing = w.targets()[0].landing.unwrap();
-        assert!((w.vessel(1).state.position() - landing).length() <= AGENT_LANDING_RADIUS);
+        // It lies where it reached the landing radius, not where the physics step ended.
+        let d = (w.vessel(1).state.position() - landing).length();
+        assert!(
+            (d - AGENT_LANDING_RADIUS).abs() < 1e-9,
+            "{method:?}: {d} m from its landing"
+        );
         // Landed, it lies moored: a hull, no longer under way, not gone.
         assert!(!w.under_way(1) && !w.gone(1));
     }
