@@ -72,7 +72,8 @@ fn a_ferry_reads_its_way_along_its_route_and_lands() {
     assert!(obs[at("progress")].abs() < 1e-6);
     assert!(obs[at("bank_left")] > 3.0 * obs[at("bank_right")], "{obs:?}");
     for method in [Method::Balance, Method::ColregApf, Method::Vo, Method::Sbmpc] {
-        let mut task = ferry(900.0, -50.0, 50.0, 1.5);
+        // 1.4 m/s: its landing radius falls between two physics steps' ends.
+        let mut task = ferry(900.0, -50.0, 50.0, 1.4);
         let mut progress = Vec::new();
         let (_, m) = run(&mut task, Method::ColregApf, |t| {
             t.observe(1, &mut obs).unwrap();
