@@ -439,7 +439,6 @@ impl Vessel {
     }
 
     /// One segment of `dt` seconds under the yaw-rate demand `delta`.
-    #[inline(always)]
     fn segment(&mut self, dt: f64, delta: f64, current: Vec2) {
         let bearing = self.bearing();
         (self.state, self.bearing) = match &mut self.model {

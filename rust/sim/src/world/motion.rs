@@ -6,7 +6,6 @@ use crate::geom::Vec2;
 use crate::planners::{Method, plan};
 use crate::river::{Frame, Probe};
 use crate::traffic::{AGENT_LANDING_RADIUS, Conduct, LANDING_RADIUS};
-use crate::vessel::Vessel;
 
 impl World {
     /// `f` when it lies on the reach.
@@ -179,16 +178,16 @@ impl World {
     /// have reached one.
     fn touches_bank(&mut self, k: usize) -> bool {
         let v = self.vessel(k);
-        let p = v.state.position();
+        let (p, radius) = (v.state.position(), v.radius);
         let (at, clear) = self.bank_clearance[k];
-        let reach = clear - v.radius;
+        let reach = clear - radius;
         if reach > 0.0 && (p - at).length_squared() < reach * reach {
             return false;
         }
         let probe = self.river.probe(p, &mut self.cursors[k]);
         self.bank_clearance[k] = (p, clearance(&probe));
         self.probes[k] = probe;
-        Self::grounded(self.vessel(k), &probe)
+        hull_grounded(p, radius, &probe)
     }
 
     /// Once per control period, and at the physics step that ends the episode (at every
@@ -232,11 +231,6 @@ impl World {
         if self.end.is_none() {
             self.end = Some(reason);
         }
-    }
-
-    /// Whether the hull circle of `v`, probed as `probe`, touches or crosses a bank.
-    pub(super) fn grounded(v: &Vessel, probe: &Probe) -> bool {
-        hull_grounded(v.state.position(), v.radius, probe)
     }
 
     /// The target ships' contacts after a physics step: a static obstacle hit (swept, as the
@@ -307,7 +301,7 @@ fn hull_grounded(p: Vec2, radius: f64, probe: &Probe) -> bool {
 
 /// The fraction of the straight segment from `r0` to `r1` at which it first comes within
 /// `radius` of the origin: 0 where it starts within, 1 where it never does.
-pub(super) fn entry(r0: Vec2, r1: Vec2, radius: f64) -> f64 {
+fn entry(r0: Vec2, r1: Vec2, radius: f64) -> f64 {
     let d = r1 - r0;
     let (a, b, c) = (d.length_squared(), r0.dot(d), r0.length_squared() - radius * radius);
     if c <= 0.0 {
