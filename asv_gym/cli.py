@@ -219,9 +219,14 @@ def _benchmark(args: argparse.Namespace) -> int:
     else:
         print(f"suite {suite.id} v{suite.version}; 95 % intervals in brackets")
         print(bench.format_table(results))
+        titles = {
+            "pooled": "All families pooled, `tight` and the generalisation families apart:",
+            "generalisation": "The generalisation families pooled:",
+        }
         if len(suite.families) > 1:
-            print("\nAll families pooled, `tight` apart:")
-            print(bench.format_table(bench.pooled(results)))
+            for key, pool in bench.pools(suite, results).items():
+                print(f"\n{titles[key]}")
+                print(bench.format_table(pool))
     if checks:
         for c in checks:
             if c.failed and not args.quiet:

@@ -8,7 +8,7 @@ against the 95 % bound that makes the claim: the upper bound when the metric mus
 the bound, the lower bound when it must stay above. A row with no data for the metric (no
 head-on encounter in a family, say) skips the check; a requirement that no row could check fails.
 
-A *regression* check compares every policy × family (and pooled row) with the same row of a
+A *regression* check compares every policy × family (and pooled rows) with the same row of a
 stored result of the same suite and version: for a rate, a one-sided two-proportion z-test; for a
 statistic, a seeded bootstrap of the difference of the statistic (new − stored), one-sided; each
 at level ``alpha`` in the metric's bad direction (:attr:`asv_gym.bench.Metric.better`).
@@ -30,7 +30,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from asv_gym.bench import METRIC, METRICS
+from asv_gym.bench import METRIC, METRICS, POOLS
 
 _OPS: dict[str, Callable[[float, float], bool]] = {
     "<=": operator.le,
@@ -169,7 +169,7 @@ def check_results_document(doc: Any) -> None:
     for key in ("suite", "suite_version", "results"):
         if key not in doc:
             raise GateError(f"is not a results document: it has no `{key}` (keys: {sorted(doc)[:8]})")
-    for key in ("results", "pooled"):
+    for key in ("results", *POOLS):
         rows = doc.get(key, [])
         if not isinstance(rows, list) or not all(
             isinstance(r, dict) and isinstance(r.get("policy"), str) and isinstance(r.get("family"), str)
@@ -198,9 +198,9 @@ def check_regressions(doc: dict[str, Any], baseline: dict[str, Any], *, alpha: f
             f"{baseline.get('verdicts_version', 1)!r}, this run's {doc.get('verdicts_version', 1)!r} "
             "(re-run the baseline with this version)"
         )
-    stored = {(r["policy"], r["family"]): r for r in [*baseline["results"], *baseline.get("pooled", [])]}
+    stored = {(r["policy"], r["family"]): r for key in ("results", *POOLS) for r in baseline.get(key, [])}
     checks = []
-    for row in [*doc["results"], *doc["pooled"]]:
+    for row in [r for key in ("results", *POOLS) for r in doc.get(key, [])]:
         old = stored.get((row["policy"], row["family"]))
         for metric in METRICS:
             if metric.better is None:

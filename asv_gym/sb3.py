@@ -240,9 +240,13 @@ class MixedVecEnv(VecEnv):
     def get_images(self) -> Sequence[np.ndarray | None]:
         return [frame for part in self.parts for frame in part.get_images()]
 
-    def expert_actions(self, name: str = "colreg-apf") -> np.ndarray:
-        """Batched expert actions of every part."""
-        return np.concatenate([part.expert_actions(name) for part in self.parts])
+    def expert_actions(self, name: str | Sequence[str] = "colreg-apf") -> np.ndarray:
+        """Batched expert actions of every part: of planner ``name``, or of ``name[k]`` in part
+        ``k`` (one name per part)."""
+        names = [name] * len(self.parts) if isinstance(name, str) else list(name)
+        if len(names) != len(self.parts):
+            raise ValueError(f"expert_actions got {len(names)} planner names for {len(self.parts)} parts")
+        return np.concatenate([part.expert_actions(n) for part, n in zip(self.parts, names, strict=True)])
 
 
 class MultiAgentVecEnv(VecEnv):

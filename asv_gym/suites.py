@@ -3,10 +3,11 @@
 A suite's id and version fix every episode: family ``f`` of suite ``s`` version ``v`` runs episodes
 seeded ``base + k`` with ``base = crc32("s/v/f")``, so results compare across releases. Changing a
 family's parameters means a new suite version, and so does a change to the simulator that moves
-stored results: ``standard``, ``standard-train`` and ``quick`` 5 and ``paper`` 3 since the
-physics step is 0.5 s and a vessel stopped by a contact lies where the contact began (4 and 2
-since the core tracks its vessels on the river and decides the encounters once per control
-period, with swept contacts and CPAs; docs/design.md §8).
+stored results: ``standard`` 6 since it holds the generalisation families below;
+``standard-train`` and ``quick`` 5 and ``paper`` 3 since the physics step is 0.5 s and a vessel
+stopped by a contact lies where the contact began (4 and 2 since the core tracks its vessels on
+the river and decides the encounters once per control period, with swept contacts and CPAs;
+docs/design.md §8).
 
 Every suite names its split. The environment's default random family (what training sees) draws
 its rivers from the ``train`` split; ``standard`` and ``quick`` evaluate on the ``test`` split,
@@ -24,9 +25,14 @@ curved generated rivers.
   (:attr:`Family.traffic` says which). Plus ``tight``: shoals that block the track from 2–6 m off
   the starboard bank to 3 m past the centreline, so only a port passage exists and the COLREGs
   rule cannot be kept, to show what each policy does then.
-  ``kerian``, ``geojson`` and ``narrow`` place mixed traffic on those other rivers.
-- ``standard-train`` — ``standard``'s families on the training split's rivers (those on rivers
-  of other kinds left out), other episodes: how much a learned policy overfits its rivers is its
+  And the **generalisation** families (:attr:`Family.generalisation`), whose traffic, current
+  or river the environment's default random family never draws, pooled apart from the rest:
+  ``kerian``, ``geojson`` and ``narrow`` place mixed traffic on those other rivers; ``dense``,
+  ``dense+current`` and ``dense+yielding`` have 3–5 target ships of every kind (the default
+  family at most 2), half or all of them keeping the rules; ``fast-current`` a current of up to
+  1 m/s (the default: 0.5); ``long-bendy`` a 2.2 km reach with bends down to 90 m radius.
+- ``standard-train`` — ``standard``'s families on the training split's rivers (the generalisation
+  families left out), other episodes: how much a learned policy overfits its rivers is its
   ``standard-train`` score less its ``standard`` one.
 - ``quick`` — four small families of ``standard``, for CI.
 """
@@ -35,7 +41,7 @@ from __future__ import annotations
 
 import importlib.resources
 import zlib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from asv_gym import _core
@@ -51,6 +57,10 @@ class Family:
     #: Parameters of the random family.
     params: dict[str, Any] = field(default_factory=dict)
     episodes: int = 50
+    #: Whether the family tests generalisation: traffic, currents or rivers of kinds the
+    #: environment's default (training) family does not draw. Results pool these families apart
+    #: (``generalisation``) from the rest (``pooled``).
+    generalisation: bool = False
 
     @property
     def traffic(self) -> str:
@@ -132,6 +142,20 @@ ENCOUNTERS: dict[str, dict[str, Any]] = {
 YIELDING_FAMILIES = ("head-on", "overtaken", "crossing")
 
 
+#: Denser traffic than the training family's 0–2 ships: 3–5 of every kind, more than the
+#: observation's 4 nearest slots at times.
+DENSE: dict[str, Any] = {
+    "static_obstacles": [0, 2],
+    "targets": [3, 5],
+    "encounter_weights": [1.0] * len(TARGET_KINDS),
+    "rule_keeping": 0.5,
+}
+#: A faster current than any training draws (at most 0.5 m/s there).
+FAST_CURRENT = {"max_current": 1.0}
+#: A longer reach with tighter bends than any training river (1500 m, bends of 150 m radius and
+#: more), still sailable within the step limit at the ASV's speed.
+LONG_BENDY = {"river": {"length": 2200.0, "width_min": 70.0, "width_max": 120.0, "max_curvature": 1.0 / 90.0}}
+
 #: The reach the ``geojson`` family loads (shipped with the package).
 MEANDER = str(importlib.resources.files("asv_gym") / "data" / "rivers" / "meander.geojson")
 #: Rivers of other kinds than the training pool's, for the families that test generalisation.
@@ -156,10 +180,24 @@ def _standard() -> tuple[Family, ...]:
         families.append(Family(f"{name}+current", params={**params, **CURRENT}))
     for name in YIELDING_FAMILIES:
         families.append(Family(f"{name}+yielding", params={**_one(name), **YIELDING, **STILL}))
-    for name, river in OTHER_RIVERS.items():
-        families.append(Family(name, params={**ENCOUNTERS["mixed"], **STILL, **river}))
     families.append(Family("tight", params={**TIGHT, **STILL}))
+    families += _generalisation()
     return tuple(families)
+
+
+def _generalisation() -> list[Family]:
+    """The families of :attr:`Family.generalisation`: mixed traffic on rivers of other kinds,
+    denser traffic of both conducts, a faster current, a longer and bendier reach."""
+    mixed = ENCOUNTERS["mixed"]
+    families = [Family(name, params={**mixed, **STILL, **river}) for name, river in OTHER_RIVERS.items()]
+    families += [
+        Family("dense", params={**DENSE, **STILL}),
+        Family("dense+current", params={**DENSE, **CURRENT}),
+        Family("dense+yielding", params={**DENSE, **YIELDING, **STILL}),
+        Family("fast-current", params={**mixed, **FAST_CURRENT}),
+        Family("long-bendy", params={**mixed, **STILL, **LONG_BENDY}),
+    ]
+    return [replace(f, generalisation=True) for f in families]
 
 
 SUITES: dict[str, Suite] = {
@@ -171,13 +209,13 @@ SUITES: dict[str, Suite] = {
             Family("paper-head-on", "paper-head-on", episodes=1),
         ),
     ),
-    "standard": Suite("standard", 5, _standard()),
+    "standard": Suite("standard", 6, _standard()),
     # The same families on the rivers training sees (the default pool of the train split), for
-    # the train-test gap of a learned policy; the families on rivers of other kinds are left out.
+    # the train-test gap of a learned policy; the generalisation families are left out.
     "standard-train": Suite(
         "standard-train",
         5,
-        tuple(f for f in _standard() if f.name not in OTHER_RIVERS),
+        tuple(f for f in _standard() if not f.generalisation),
         split="train",
     ),
     "quick": Suite(

@@ -1,19 +1,19 @@
-"""Behaviour cloning and DAgger from a batched expert (``colreg-apf-r2`` by default: the
-COLREGs-APF rule with its Rule 2(b) exception, the classical planner that keeps Rules 14 and 2(b)
-best on the standard suite).
+"""Behaviour cloning and DAgger from batched experts: ``--expert`` everywhere but on the blocked
+shoals, where ``--tight-expert`` is imitated (both ``colreg-apf-r2`` by default: the
+COLREGs-APF rule with its Rule 2(b) exception, which passes every ``tight`` shoal).
 
     python baselines/bc_dagger.py --iterations 6 --out runs/dagger [--expert vo]
 
-Iteration 0 rolls the expert itself through the training mixture
+Iteration 0 rolls the experts themselves through the training mixture
 (``baselines/mixture.py``: the default random family on the training split, with
-``--tight-envs`` of the environments on blocked shoals) and records (observation, expert action)
-pairs; each later iteration rolls the learned policy (DAgger) and labels the states it visits
-with the expert's action, all experts of the batch in one Rust call. The policy is an SB3
-``MlpPolicy`` (the network PPO would use) fitted by least squares on its mean action, saved as a
-PPO model so that ``asv-gym benchmark --policy sb3:OUT/model.zip`` loads it. The network sees
-observations normalised by the statistics of the expert's own rollout, stored beside the model
-as ``OUT/normalization.json`` (applied by ``sb3:`` and by ``train_ppo.py --init OUT``);
-``OUT/progress.csv`` logs each iteration's samples and loss.
+``--dense-envs`` of the environments in denser traffic and ``--tight-envs`` on blocked shoals)
+and records (observation, expert action) pairs; each later iteration rolls the learned policy
+(DAgger) and labels the states it visits with the experts' actions, each part's in one Rust
+call. The policy is an SB3 ``MlpPolicy`` (the network PPO would use) fitted by least squares on
+its mean action, saved as a PPO model so that ``asv-gym benchmark --policy sb3:OUT/model.zip``
+loads it. The network sees observations normalised by the statistics of the experts' own
+rollout, stored beside the model as ``OUT/normalization.json`` (applied by ``sb3:`` and by
+``train_ppo.py --init OUT``); ``OUT/progress.csv`` logs each iteration's samples and loss.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from __future__ import annotations
 import argparse
 import csv
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -42,16 +42,17 @@ def rollout(
     model: PPO | None,
     steps: int,
     seed: int,
-    expert_name: str = "colreg-apf-r2",
+    experts: Sequence[str],
     normalize: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """States visited by the expert (``model`` None) or the learner, labelled by the expert; the
-    raw observations (the learner sees them through ``normalize``)."""
+    """States visited by the experts (``model`` None) or the learner, labelled by the expert of
+    each part of ``venv`` (``experts``, one planner name per part); the raw observations (the
+    learner sees them through ``normalize``)."""
     venv.seed(seed)
     obs = venv.reset()
     xs, ys = [], []
     for _ in range(steps):
-        expert = venv.expert_actions(expert_name)
+        expert = venv.expert_actions(experts)
         xs.append(obs.copy())
         ys.append(expert.copy())
         if model is None:
@@ -88,22 +89,35 @@ def main() -> None:
         "--iterations", type=int, default=6, help="DAgger iterations (0 = behaviour cloning only)"
     )
     parser.add_argument("--envs", type=int, default=64)
+    parser.add_argument("--dense-envs", type=int, default=0, help="of them, in denser traffic")
     parser.add_argument("--tight-envs", type=int, default=8, help="of them, on blocked shoals")
+    parser.add_argument(
+        "--randomise-dynamics", action="store_true", help="draw the ASV's Nomoto K and T each episode"
+    )
     parser.add_argument("--steps", type=int, default=400, help="control steps per rollout")
     parser.add_argument("--epochs", type=int, default=8)
     parser.add_argument("--out", default="runs/dagger")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--expert", choices=EXPERTS, default="colreg-apf-r2", help="the planner imitated")
+    parser.add_argument(
+        "--tight-expert",
+        choices=EXPERTS,
+        default="colreg-apf-r2",
+        help="the planner imitated on blocked shoals",
+    )
     args = parser.parse_args()
 
     torch.set_num_threads(1)
     torch.manual_seed(args.seed)
     os.makedirs(args.out, exist_ok=True)
-    venv = training_mixture(args.envs, args.tight_envs)
+    venv = training_mixture(args.envs, args.tight_envs, args.dense_envs, args.randomise_dynamics)
+    experts = [args.expert] * len(venv.parts)
+    if args.tight_envs:
+        experts[-1] = args.tight_expert  # the mixture's last part
     model = PPO(
         "MlpPolicy", RiverVecEnv(1), policy_kwargs={"net_arch": [128, 128]}, seed=args.seed, device="cpu"
     )
-    x, y = rollout(venv, None, args.steps, args.seed, args.expert)
+    x, y = rollout(venv, None, args.steps, args.seed, experts)
     stats = os.path.join(args.out, NORMALIZATION_FILE)
     write_normalization(
         stats,
@@ -120,7 +134,7 @@ def main() -> None:
             writer.writerow([it, len(x), loss])
             print(f"iteration {it}: {len(x)} samples, mse {loss:.4f}", flush=True)
             if it < args.iterations:
-                xi, yi = rollout(venv, model, args.steps, args.seed + 1000 * (it + 1), args.expert, normalize)
+                xi, yi = rollout(venv, model, args.steps, args.seed + 1000 * (it + 1), experts, normalize)
                 x, y = np.concatenate([x, xi]), np.concatenate([y, yi])
     model.save(os.path.join(args.out, "model.zip"))
     print(f"saved {args.out}/model.zip and {stats}")

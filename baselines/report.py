@@ -3,12 +3,13 @@
     python baselines/report.py test.json [more.json ...] [--train train.json ...]
 
 A policy ``sb3:.../METHOD/seed_K/model.zip`` is seed K of METHOD; every other policy is a method
-of one run (a planner). Per method and for the families pooled (``tight`` apart) and for
-``tight``, each score is the mean over the seeds of the seed's score, with a 95 % Student-t
-interval across the seeds (a row is a method, not one lucky run), and the return is also given as
-the interquartile mean over seeds × episodes. With ``--train`` (the same policies on
-``standard-train``), the train-test gap: the pooled score on the training rivers less the one on
-the test rivers, per method.
+of one run (a planner). Per method and for the families pooled (``tight`` and the
+generalisation families apart), for the generalisation families pooled, and for ``tight``, each
+score is the mean over the seeds of the seed's score, with a 95 % Student-t interval across the
+seeds (a row is a method, not one lucky run), and the return is also given as the interquartile
+mean over seeds × episodes. With ``--train`` (the same policies on ``standard-train``), the
+train-test gap: the pooled score on the training rivers less the one on the test rivers, per
+method.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from asv_gym.bench import METRIC
+from asv_gym.bench import METRIC, POOLS
 
 #: Two-sided 97.5 % quantiles of Student's t by degrees of freedom (seeds − 1).
 T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262}
@@ -55,9 +56,19 @@ FAMILY_TABLES: tuple[tuple[str, tuple[str, ...], tuple[str | tuple[str, ...], ..
         ("collision_rate", "collision_own_fault_rate", ("rule_14", "rule_17", "rule_15")),
     ),
     (
-        "Mixed traffic on rivers of other kinds (collision / grounding / Rule 14)",
-        ("mixed", "kerian", "geojson", "narrow"),
-        ("collision_rate", "grounding_rate", "rule_14"),
+        "Generalisation, per family (collision / own fault, shared included / grounding)",
+        (
+            "mixed",
+            "kerian",
+            "geojson",
+            "narrow",
+            "dense",
+            "dense+current",
+            "dense+yielding",
+            "fast-current",
+            "long-bendy",
+        ),
+        ("collision_rate", "collision_own_fault_rate", "grounding_rate"),
     ),
 )
 SEED = re.compile(r"^sb3:(?:.*/)?(?P<method>[^/]+)/seed_(?P<seed>\d+)/model\.zip$")
@@ -98,8 +109,9 @@ def iqm(values: Sequence[float]) -> float:
 
 
 def rows_by_method(doc: dict[str, Any], family: str) -> dict[str, list[dict[str, Any]]]:
-    """The result rows of ``family`` (``pooled`` or a family name), grouped by method."""
-    rows = doc["pooled"] if family == "pooled" else [r for r in doc["results"] if r["family"] == family]
+    """The result rows of ``family`` (a pool, ``pooled`` or ``generalisation``, or a family name),
+    grouped by method."""
+    rows = doc.get(family, []) if family in POOLS else [r for r in doc["results"] if r["family"] == family]
     out: dict[str, list[dict[str, Any]]] = {}
     for r in rows:
         out.setdefault(method_of(r["policy"]), []).append(r)
@@ -135,9 +147,9 @@ def first(rows: Sequence[dict[str, Any]], metrics: Sequence[str]) -> tuple[float
 
 
 def table(doc: dict[str, Any], family: str, columns: Sequence[str]) -> str:
-    """Per method, each score of ``family`` (``pooled``: every family but ``tight``)."""
+    """Per method, each score of ``family`` (a pool or a family)."""
     head = ["method", "seeds", *(HEADER[c][0] for c in columns)]
-    pooled = family == "pooled"
+    pooled = family in POOLS
     if pooled:
         head.append("return IQM (seeds × episodes)")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -202,7 +214,7 @@ def merged(paths: Sequence[str]) -> dict[str, Any]:
     return {
         **docs[0],
         "results": [r for d in docs for r in d["results"]],
-        "pooled": [r for d in docs for r in d["pooled"]],
+        **{key: [r for d in docs for r in d.get(key, [])] for key in POOLS},
     }
 
 
@@ -215,8 +227,11 @@ def main() -> None:
     args = parser.parse_args()
     test = merged(args.test)
     names = [n for n, _, _ in COLUMNS]
-    print(f"**{test['suite']} v{test['suite_version']}, pooled (`tight` apart):**\n")
+    print(f"**{test['suite']} v{test['suite_version']}, pooled (`tight` and generalisation apart):**\n")
     print(table(test, "pooled", names))
+    if test.get("generalisation"):
+        print("\n**The generalisation families, pooled:**\n")
+        print(table(test, "generalisation", names))
     if any(r["family"] == "tight" for r in test["results"]):
         print("\n**`tight`:**\n")
         print(table(test, "tight", TIGHT_COLUMNS))

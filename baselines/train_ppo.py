@@ -3,8 +3,9 @@
     python baselines/train_ppo.py --steps 2000000 --out runs/ppo
     python baselines/train_ppo.py --init runs/dagger --steps 1000000 --out runs/ppo-dagger
 
-Trains on the training split: the environment's default random family, with ``--tight-envs``
-of the environments on blocked shoals (``baselines/mixture.py``), under the default
+Trains on the training split: the environment's default random family, with ``--dense-envs``
+of the environments in denser traffic and ``--tight-envs`` on blocked shoals
+(``baselines/mixture.py``), under the default
 reward (its COLREGs, Rule 9 and Rule 8 terms charge what the benchmark scores).
 Writes ``OUT/model.zip`` (the SB3 model) and ``OUT/normalization.json`` (observation statistics,
 as JSON, so that loading them runs no code), which ``asv-gym benchmark --policy sb3:OUT/model.zip``
@@ -57,7 +58,11 @@ def main() -> None:
     )
     parser.add_argument("--steps", type=int, default=2_000_000, help="environment steps to train for")
     parser.add_argument("--envs", type=int, default=16, help="parallel environments")
+    parser.add_argument("--dense-envs", type=int, default=0, help="of them, in denser traffic")
     parser.add_argument("--tight-envs", type=int, default=2, help="of them, on blocked shoals")
+    parser.add_argument(
+        "--randomise-dynamics", action="store_true", help="draw the ASV's Nomoto K and T each episode"
+    )
     parser.add_argument("--out", default="runs/ppo", help="output folder")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--checkpoint", type=int, default=500_000, help="steps between checkpoints")
@@ -71,7 +76,7 @@ def main() -> None:
 
     torch.set_num_threads(1)
     os.makedirs(args.out, exist_ok=True)
-    venv = training_mixture(args.envs, args.tight_envs)
+    venv = training_mixture(args.envs, args.tight_envs, args.dense_envs, args.randomise_dynamics)
     venv.seed(args.seed)
     env = VecNormalize(VecMonitor(venv), norm_reward=True, clip_obs=10.0)
     model = PPO(

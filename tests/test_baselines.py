@@ -54,6 +54,8 @@ def test_fine_tuning_starts_from_the_dagger_policy(tmp_path: Path) -> None:
         "0",
         "--envs",
         "4",
+        "--dense-envs",
+        "1",
         "--tight-envs",
         "1",
     ]
@@ -66,8 +68,11 @@ def test_fine_tuning_starts_from_the_dagger_policy(tmp_path: Path) -> None:
         str(dagger),
         "--envs",
         "4",
+        "--dense-envs",
+        "1",
         "--tight-envs",
         "1",
+        "--randomise-dynamics",
     ]
     subprocess.run(
         [*tune, "--steps", "2048", "--critic-warmup", "2048", "--init-std", "0.3", "--out", str(ppo)],
@@ -86,6 +91,24 @@ def test_fine_tuning_starts_from_the_dagger_policy(tmp_path: Path) -> None:
     d = json.loads((dagger / "normalization.json").read_text())
     p = json.loads((ppo / "normalization.json").read_text())
     assert p["count"] > d["count"] == 80
+
+
+def test_the_training_mixture_labels_each_part_with_its_expert() -> None:
+    from baselines.mixture import training_mixture
+
+    venv = training_mixture(6, tight_envs=1, dense_envs=2, randomise_dynamics=True)
+    assert [p.num_envs for p in venv.parts] == [3, 2, 1]
+    venv.seed(5)
+    venv.reset()
+    mixed = venv.expert_actions(["vo", "sbmpc", "colreg-apf-r2"])
+    parts = [p.expert_actions(n) for p, n in zip(venv.parts, ["vo", "sbmpc", "colreg-apf-r2"], strict=True)]
+    assert np.array_equal(mixed, np.concatenate(parts))
+    one = np.concatenate([p.expert_actions("vo") for p in venv.parts])
+    assert np.array_equal(venv.expert_actions("vo"), one)
+    with pytest.raises(ValueError, match="2 planner names for 3 parts"):
+        venv.expert_actions(["vo", "vo"])
+    with pytest.raises(ValueError, match="tight_envs \\+ dense_envs"):
+        training_mixture(4, tight_envs=1, dense_envs=3)
 
 
 MODELS = BASELINES / "models"

@@ -10,7 +10,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from asv_gym import River, RiverEnv, bench, policies, suites
+from asv_gym import River, RiverEnv, bench, gate, policies, suites
 from asv_gym.vector import RiverVectorEnv
 
 TEST_SEED_BASE = 2**62
@@ -64,7 +64,9 @@ def test_the_training_suite_runs_on_training_rivers_only() -> None:
     suite = suites.get_suite("standard-train")
     assert suite.split == "train"
     names = {f.name for f in suite.families}
-    assert names == {f.name for f in suites.get_suite("standard").families} - set(suites.OTHER_RIVERS)
+    standard = suites.get_suite("standard").families
+    assert names == {f.name for f in standard if not f.generalisation}
+    assert set(suites.OTHER_RIVERS) <= {f.name for f in standard if f.generalisation}
     for family in suite.families:
         seeds = suite.seeds(family, 20)
         venv = RiverVectorEnv(len(seeds), rays=0, max_steps=1, **family.env_params(suite.split))
@@ -160,3 +162,56 @@ def test_pooled_clusters_keep_fixed_and_generated_rivers_apart() -> None:
     fixed = [c for c in clusters if json.loads(c).get("river") in (labels["kerian"], labels["geojson"])]
     assert len(fixed) == 4 and len(set(fixed)) == 4
     assert [r.episodes[0]["river"] for r in results[:2]] == [labels["kerian"], labels["geojson"]]
+
+
+def test_the_generalisation_families_draw_what_the_default_family_never_does() -> None:
+    d = suites.RANDOM_DEFAULTS
+    general = {f.name: {**d, **f.params} for f in suites.get_suite("standard").families if f.generalisation}
+    assert set(general) == {*suites.OTHER_RIVERS, "dense", "dense+current", "dense+yielding"} | {
+        "fast-current",
+        "long-bendy",
+    }
+    for name in ("dense", "dense+current", "dense+yielding"):
+        assert general[name]["targets"][0] > d["targets"][1], name
+    assert general["dense+yielding"]["rule_keeping"] == 1.0
+    assert general["fast-current"]["max_current"] > d["max_current"]
+    for name in ("narrow", "long-bendy"):
+        assert general[name]["river"]["max_curvature"] > d["river"]["max_curvature"], name
+    assert general["long-bendy"]["river"]["length"] > d["river"]["length"]
+    for name in ("kerian", "geojson"):
+        assert general[name]["fixed_river"] is not None, name
+
+
+@pytest.mark.parametrize("name", ["dense", "dense+yielding"])
+def test_dense_episodes_place_more_ships_than_training_draws(name: str) -> None:
+    suite = suites.get_suite("standard")
+    family = next(f for f in suite.families if f.name == name)
+    seeds = suite.seeds(family)
+    venv = RiverVectorEnv(len(seeds), rays=0, max_steps=1, **family.env_params(suite.split))
+    venv.reset(seed=seeds)
+    _, _, _, truncated, infos = venv.step(np.zeros((venv.num_envs, 1), dtype=np.float32))
+    assert truncated.all()
+    ships = [sum(e["kind"] == "target" for e in es) for es in infos["episode_metrics"]["encounters"]]
+    # A placement that finds no room is left out, so a few episodes may hold fewer than 3.
+    assert np.mean(ships) >= 3.5 and sum(n >= 3 for n in ships) >= 0.9 * len(ships), ships
+    assert max(ships) == 5
+
+
+def test_the_generalisation_families_are_pooled_apart() -> None:
+    standard = suites.get_suite("standard")
+    fam = {f.name: f for f in standard.families}
+    sub = replace(standard, families=(fam["head-on"], fam["tight"], fam["dense"], fam["narrow"]))
+    balance = [policies.make_policy("balance")]
+    results = bench.run_suite(balance, sub, episodes=2, max_steps=20, progress=False)
+    doc = bench.to_json(sub, results)
+    ((pool,), (general,)) = doc["pooled"], doc["generalisation"]
+    assert (pool["family"], pool["episodes"]) == ("pooled", 2)
+    assert (general["family"], general["episodes"]) == ("generalisation", 4)
+    head_on = next(r for r in doc["results"] if r["family"] == "head-on")
+    assert pool["data"] == head_on["data"]
+    # The gate compares the generalisation pool with a stored run's too.
+    checks = gate.check_regressions(doc, doc)
+    assert any(c.family == "generalisation" and c.status == "pass" for c in checks)
+    assert not any(c.failed for c in checks)
+    # A suite without generalisation families has no such pool.
+    assert "generalisation" not in bench.to_json(replace(sub, families=sub.families[:2]), results[:2])

@@ -34,7 +34,7 @@ from asv_gym.bench.metrics import (
     interval,
     river_label,
 )
-from asv_gym.bench.report import COLUMNS, format_table, pooled, to_csv_rows, to_json
+from asv_gym.bench.report import COLUMNS, POOLS, format_table, pooled, pools, to_csv_rows, to_json
 from asv_gym.bench.run import check_policies, print_progress, run_family, run_suite
 from asv_gym.bench.stats import Interval, bootstrap, clustered_bootstrap, clustered_rate, wilson
 
@@ -42,6 +42,7 @@ __all__ = [
     "COLUMNS",
     "METRIC",
     "METRICS",
+    "POOLS",
     "FamilyResult",
     "Interval",
     "Metric",
@@ -55,6 +56,7 @@ __all__ = [
     "format_table",
     "interval",
     "pooled",
+    "pools",
     "print_progress",
     "river_label",
     "run_family",

@@ -239,6 +239,14 @@ def page(doc: dict[str, Any], failures: Sequence[Failure], results_path: str = "
         for n in ("asv", "give_way", "stand_on", "no_duty", "obstacle", "ray")
     )
     title = f"asv-gym benchmark: {doc['suite']} v{doc['suite_version']}"
+    general = doc.get("generalisation", [])
+    general_note = ", which are pooled on their own" if general else ""
+    general_table = (
+        '<h2 id="generalisation">Generalisation families, pooled</h2>\n'
+        f"{_table(general, COLUMNS, family=False)}\n"
+        if general
+        else ""
+    )
     run = doc.get("run") or {}
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
@@ -246,12 +254,12 @@ def page(doc: dict[str, Any], failures: Sequence[Failure], results_path: str = "
 <h1>{html.escape(title)}</h1>
 <p>Rule verdicts version {html.escape(str(doc.get("verdicts_version", 1)))}; {len(policies)} policies;
 step limit {html.escape(str(run.get("max_steps", "–")))}; 95 % intervals clustered by river.
-Families pooled apart from <code>tight</code>.</p>
+Families pooled apart from <code>tight</code> and the generalisation families{general_note}.</p>
 <h2 id="rules">Scores, pooled over the families</h2>
 <div class="charts">{charts}</div>
 <h2 id="pooled">Pooled</h2>
 {_table(pooled, COLUMNS, family=False)}
-<h2 id="gallery">Failures</h2>
+{general_table}<h2 id="gallery">Failures</h2>
 <p class="legend">In each still:{legend}</p>
 {_gallery(failures, results_path)}
 <h2 id="families">Per family</h2>

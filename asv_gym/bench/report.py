@@ -46,16 +46,34 @@ def format_table(results: Sequence[FamilyResult]) -> str:
     return "\n".join(lines)
 
 
-def pooled(results: Sequence[FamilyResult], apart: Sequence[str] = ("tight",)) -> list[FamilyResult]:
-    """Per policy, every family's episodes pooled into one result (families in ``apart`` are
-    left out: ``tight`` measures what happens when the rule cannot be kept)."""
+def pooled(
+    results: Sequence[FamilyResult], apart: Sequence[str] = ("tight",), name: str = "pooled"
+) -> list[FamilyResult]:
+    """Per policy, every family's episodes pooled into one result called ``name`` (families in
+    ``apart`` are left out: ``tight`` measures what happens when the rule cannot be kept)."""
     out = []
     for policy in dict.fromkeys(r.policy for r in results):
         mine = [r for r in results if r.policy == policy and r.family not in apart]
         if mine:
             episodes = [e for r in mine for e in r.episodes]
             seeds = [s for r in mine for s in r.seeds]
-            out.append(FamilyResult(policy, "pooled", seeds, episodes))
+            out.append(FamilyResult(policy, name, seeds, episodes))
+    return out
+
+
+#: The pools of a results document: ``pooled`` (every family but ``tight`` and the
+#: generalisation families) and ``generalisation`` (those families alone, where a suite has them).
+POOLS = ("pooled", "generalisation")
+
+
+def pools(suite: Suite, results: Sequence[FamilyResult]) -> dict[str, list[FamilyResult]]:
+    """Per policy, the results pooled as :data:`POOLS` says (``generalisation`` only where the
+    suite has generalisation families, :attr:`asv_gym.suites.Family.generalisation`)."""
+    general = [f.name for f in suite.families if f.generalisation]
+    out = {"pooled": pooled(results, ("tight", *general))}
+    if general:
+        others = [f.name for f in suite.families if not f.generalisation]
+        out["generalisation"] = pooled(results, others, "generalisation")
     return out
 
 
@@ -68,7 +86,8 @@ def to_json(
     seed: int = 0,
 ) -> dict[str, Any]:
     """The results as one JSON object: per policy and family (``results``) and per policy with
-    the families pooled (``pooled``), every metric with its interval, and under ``data`` what
+    the families pooled (``pooled``, and ``generalisation`` where the suite has such families:
+    :func:`pools`), every metric with its interval, and under ``data`` what
     each metric was computed from (what ``--baseline`` compares against); ``families`` says
     which traffic each family has. Each per-family row lists its ``failures``
     (:meth:`FamilyResult.failures`), and ``run`` holds the settings that rerun any episode
@@ -87,7 +106,7 @@ def to_json(
         "run": {"episodes": episodes, "max_steps": max_steps, "seed": seed},
         "families": {f.name: {"traffic": f.traffic, "episodes": f.episodes} for f in suite.families},
         "results": [row(r, True) for r in results],
-        "pooled": [row(r, False) for r in pooled(results)],
+        **{key: [row(r, False) for r in rows] for key, rows in pools(suite, results).items()},
     }
 
 
