@@ -202,6 +202,66 @@ def gap_table(test: dict[str, Any], train: dict[str, Any], columns: Sequence[str
     return "\n".join(lines)
 
 
+#: The graded rules a learned method must keep at least as well as the best planner does.
+GRADED_RULES = ("rule_8_score", "rule_9", "rule_14", "rule_15", "rule_17")
+
+
+def targets_table(doc: dict[str, Any]) -> str:
+    """Issue 31's targets, per learned method (the mean over its seeds, with the t-interval) and
+    pool: own-fault collisions (shared included) under 1 %, all collisions no higher than `vo`'s
+    upper bound, groundings under 0.5 %, each graded rule at least the best planner's score, and
+    every seed passing ``tight``'s shoals safely (Rule 2(b)) in at least 95 % of them. A target is
+    met (``yes``) on the point estimate; the interval says how surely."""
+    head = ["method", "pool", "own + shared < 1 %", "collisions ≤ vo's bound", "groundings < 0.5 %"]
+    head += [f"{HEADER[r][0]} ≥ best planner" for r in GRADED_RULES] + ["`tight` ≥ 95 %, worst seed"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    tight = rows_by_method(doc, "tight")
+    for pool in POOLS:
+        if not doc.get(pool):
+            continue
+        by_method = rows_by_method(doc, pool)
+        planners = {m: rows for m, rows in by_method.items() if not m.startswith("sb3: ")}
+        vo = cell(planners["vo"], "collision_rate") if "vo" in planners else None
+        best = {}
+        for r in GRADED_RULES:
+            scored = [(c[0], m) for m, rows in planners.items() if (c := cell(rows, r)) is not None]
+            best[r] = max(scored, default=None)
+
+        def verdict(c: tuple[float, float, float] | None, ok: bool, text: str) -> str:
+            return "-" if c is None else f"{'yes' if ok else 'no'} ({text})"
+
+        for method, rows in by_method.items():
+            if method in planners:
+                continue
+            metrics = ("collision_own_fault_rate", "collision_rate", "grounding_rate")
+            own, every, ground = (cell(rows, m) for m in metrics)
+            cells = [method, pool]
+            cells.append(verdict(own, own is not None and own[0] < 0.01, fmt_cell(own, ".3f")))
+            every_ok = every is not None and vo is not None and every[0] <= vo[2]
+            bound = "" if vo is None else f"; vo ≤ {vo[2]:.3f}"
+            cells.append(verdict(every, every_ok, fmt_cell(every, ".3f") + bound))
+            cells.append(verdict(ground, ground is not None and ground[0] < 0.005, fmt_cell(ground, ".3f")))
+            for r in GRADED_RULES:
+                c, b = cell(rows, r), best[r]
+                ok = c is not None and b is not None and c[0] >= b[0]
+                cells.append(
+                    verdict(
+                        c,
+                        ok,
+                        "" if c is None else f"{c[0]:.2f}" + ("" if b is None else f"; {b[1]} {b[0]:.2f}"),
+                    )
+                )
+            if pool == "pooled" and method in tight:
+                worst = min(
+                    (v for r in tight[method] if (v := score(r, "rule_2b")) is not None), default=None
+                )
+                cells.append("-" if worst is None else f"{'yes' if worst >= 0.95 else 'no'} ({worst:.2f})")
+            else:
+                cells.append("")
+            lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def merged(paths: Sequence[str]) -> dict[str, Any]:
     """The results files of one suite version (runs of different policies) as one."""
     docs = []
@@ -235,6 +295,9 @@ def main() -> None:
     if any(r["family"] == "tight" for r in test["results"]):
         print("\n**`tight`:**\n")
         print(table(test, "tight", TIGHT_COLUMNS))
+    if any(r["policy"].startswith("sb3:") for r in test["results"]):
+        print("\n**Issue 31's targets, per learned method (mean over its seeds):**\n")
+        print(targets_table(test))
     families = {r["family"] for r in test["results"]}
     for title, shown, metrics in FAMILY_TABLES:
         if set(shown) <= families:

@@ -43,6 +43,43 @@ def test_the_seed_statistics_on_hand_made_values() -> None:
     assert report.method_of("colreg-apf") == "colreg-apf"
 
 
+def test_the_targets_table_judges_each_method_against_the_best_planner() -> None:
+    report = script("report")
+
+    def row(policy: str, family: str, **values: float) -> dict[str, object]:
+        return {
+            "policy": policy,
+            "family": family,
+            **{m: {"value": v, "lo": v / 2, "hi": 2 * v} for m, v in values.items()},
+        }
+
+    common = {"grounding_rate": 0.0, "rule_8_score": 0.3, "rule_9": 0.1, "rule_15": 0.9, "rule_17": 0.7}
+    seed = lambda k: f"sb3:m/x/seed_{k}/model.zip"  # noqa: E731
+    doc = {
+        "pooled": [
+            row("vo", "pooled", collision_rate=0.004, collision_own_fault_rate=0.004, rule_14=0.95, **common),
+            row("sbmpc", "pooled", collision_rate=0.01, collision_own_fault_rate=0.01, rule_14=0.9, **common),
+            *(
+                row(seed(k), "pooled", collision_rate=c, collision_own_fault_rate=c, rule_14=0.96, **common)
+                for k, c in ((0, 0.004), (1, 0.006))
+            ),
+        ],
+        "results": [row(seed(k), "tight", rule_2b=v) for k, v in ((0, 0.96), (1, 0.9))],
+    }
+    lines = report.targets_table(doc).splitlines()
+    assert len(lines) == 3
+    cells = [c.strip() for c in lines[2].strip("|").split("|")]
+    assert cells[:2] == ["sb3: x", "pooled"]
+    # The mean of the seeds, 0.5 %: under 1 %, and under vo's upper bound (0.8 %).
+    assert (
+        cells[2].startswith("yes (0.005") and cells[3].startswith("yes (0.005") and "vo ≤ 0.008" in cells[3]
+    )
+    # Rule 14 above the best planner's (vo, 0.95); the rest level with it, which meets the target.
+    assert cells[7] == "yes (0.96; vo 0.95)" and all(c.startswith("yes") for c in cells[4:10])
+    # The worse seed decides `tight`.
+    assert cells[10] == "no (0.90)"
+
+
 def test_fine_tuning_starts_from_the_dagger_policy(tmp_path: Path) -> None:
     from asv_gym.bench.models import load_model
 
@@ -96,18 +133,19 @@ def test_fine_tuning_starts_from_the_dagger_policy(tmp_path: Path) -> None:
 def test_the_training_mixture_labels_each_part_with_its_expert() -> None:
     from baselines.mixture import training_mixture
 
-    venv = training_mixture(6, tight_envs=1, dense_envs=2, randomise_dynamics=True)
-    assert [p.num_envs for p in venv.parts] == [3, 2, 1]
+    venv = training_mixture(7, tight_envs=1, dense_envs=2, river_envs=1, randomise_dynamics=True)
+    assert [p.num_envs for p in venv.parts] == [3, 2, 1, 1]
     venv.seed(5)
     venv.reset()
-    mixed = venv.expert_actions(["vo", "sbmpc", "colreg-apf-r2"])
-    parts = [p.expert_actions(n) for p, n in zip(venv.parts, ["vo", "sbmpc", "colreg-apf-r2"], strict=True)]
+    names = ["vo", "sbmpc", "vo", "colreg-apf-r2"]
+    mixed = venv.expert_actions(names)
+    parts = [p.expert_actions(n) for p, n in zip(venv.parts, names, strict=True)]
     assert np.array_equal(mixed, np.concatenate(parts))
     one = np.concatenate([p.expert_actions("vo") for p in venv.parts])
     assert np.array_equal(venv.expert_actions("vo"), one)
-    with pytest.raises(ValueError, match="2 planner names for 3 parts"):
+    with pytest.raises(ValueError, match="2 planner names for 4 parts"):
         venv.expert_actions(["vo", "vo"])
-    with pytest.raises(ValueError, match="tight_envs \\+ dense_envs"):
+    with pytest.raises(ValueError, match="tight_envs \\+ dense_envs \\+ river_envs"):
         training_mixture(4, tight_envs=1, dense_envs=3)
 
 
