@@ -1,6 +1,6 @@
 """Tables of the learned baselines over their training seeds, from ``asv-gym benchmark`` results.
 
-    python baselines/report.py test.json [more.json ...] [--train train.json ...]
+    python baselines/report.py test.json [more.json ...] [--train train.json ...] [--brief]
 
 A policy ``sb3:.../METHOD/seed_K/model.zip`` is seed K of METHOD; every other policy is a method
 of one run (a planner). Per method and for the families pooled (``tight`` and the
@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from asv_gym.bench import METRIC, POOLS
+from asv_gym.bench import METRIC, POOLS, wilson
 
 #: Two-sided 97.5 % quantiles of Student's t by degrees of freedom (seeds − 1).
 T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262}
@@ -44,6 +44,18 @@ COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("cpa_p5_m", "CPA p5 m", ".1f"),
     ("progress", "progress", ".2f"),
     ("mean_return", "return", ".0f"),
+)
+#: The columns of the README's shorter tables (``--brief``).
+BRIEF = (
+    "collision_rate",
+    "collision_own_fault_rate",
+    "grounding_rate",
+    "rule_14",
+    "rule_17",
+    "rule_15",
+    "rule_9",
+    "rule_8_score",
+    "progress",
 )
 #: Header and format of every column, ``tight``'s Rule 2(b) included.
 HEADER = {n: (h, spec) for n, h, spec in (*COLUMNS, ("rule_2b", "Rule 2(b)", ".2f"))}
@@ -146,10 +158,11 @@ def first(rows: Sequence[dict[str, Any]], metrics: Sequence[str]) -> tuple[float
     return None
 
 
-def table(doc: dict[str, Any], family: str, columns: Sequence[str]) -> str:
-    """Per method, each score of ``family`` (a pool or a family)."""
+def table(doc: dict[str, Any], family: str, columns: Sequence[str], iqm_column: bool = True) -> str:
+    """Per method, each score of ``family`` (a pool or a family; a pool with the return's
+    interquartile mean unless not ``iqm_column``)."""
     head = ["method", "seeds", *(HEADER[c][0] for c in columns)]
-    pooled = family in POOLS
+    pooled = family in POOLS and iqm_column
     if pooled:
         head.append("return IQM (seeds × episodes)")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -202,6 +215,17 @@ def gap_table(test: dict[str, Any], train: dict[str, Any], columns: Sequence[str
     return "\n".join(lines)
 
 
+def vo_bound(row: dict[str, Any]) -> float:
+    """The upper bound of a planner's collision rate that the learned methods are held to: its
+    95 % Wilson bound over the episodes as independent units. (The clustered interval falls back
+    to one unit per river where a rate is 0, which for `vo`'s 0 of 750 gives 0.19, a bound any
+    method would meet.)"""
+    d = row["data"]["collision_rate"]
+    hi = wilson(int(d["successes"]), int(d["n"])).hi
+    assert hi is not None
+    return hi
+
+
 #: The graded rules a learned method must keep at least as well as the best planner does.
 GRADED_RULES = ("rule_8_score", "rule_9", "rule_14", "rule_15", "rule_17")
 
@@ -209,9 +233,9 @@ GRADED_RULES = ("rule_8_score", "rule_9", "rule_14", "rule_15", "rule_17")
 def targets_table(doc: dict[str, Any]) -> str:
     """Issue 31's targets, per learned method (the mean over its seeds, with the t-interval) and
     pool: own-fault collisions (shared included) under 1 %, all collisions no higher than `vo`'s
-    upper bound, groundings under 0.5 %, each graded rule at least the best planner's score, and
-    every seed passing ``tight``'s shoals safely (Rule 2(b)) in at least 95 % of them. A target is
-    met (``yes``) on the point estimate; the interval says how surely."""
+    upper bound (:func:`vo_bound`), groundings under 0.5 %, each graded rule at least the best
+    planner's score, and every seed passing ``tight``'s shoals safely (Rule 2(b)) in at least 95 %
+    of them. A target is met (``yes``) on the point estimate; the interval says how surely."""
     head = ["method", "pool", "own + shared < 1 %", "collisions ≤ vo's bound", "groundings < 0.5 %"]
     head += [f"{HEADER[r][0]} ≥ best planner" for r in GRADED_RULES] + ["`tight` ≥ 95 %, worst seed"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -221,7 +245,7 @@ def targets_table(doc: dict[str, Any]) -> str:
             continue
         by_method = rows_by_method(doc, pool)
         planners = {m: rows for m, rows in by_method.items() if not m.startswith("sb3: ")}
-        vo = cell(planners["vo"], "collision_rate") if "vo" in planners else None
+        vo = vo_bound(planners["vo"][0]) if "vo" in planners else None
         best = {}
         for r in GRADED_RULES:
             scored = [(c[0], m) for m, rows in planners.items() if (c := cell(rows, r)) is not None]
@@ -237,8 +261,8 @@ def targets_table(doc: dict[str, Any]) -> str:
             own, every, ground = (cell(rows, m) for m in metrics)
             cells = [method, pool]
             cells.append(verdict(own, own is not None and own[0] < 0.01, fmt_cell(own, ".3f")))
-            every_ok = every is not None and vo is not None and every[0] <= vo[2]
-            bound = "" if vo is None else f"; vo ≤ {vo[2]:.3f}"
+            every_ok = every is not None and vo is not None and every[0] <= vo
+            bound = "" if vo is None else f"; vo ≤ {vo:.3f}"
             cells.append(verdict(every, every_ok, fmt_cell(every, ".3f") + bound))
             cells.append(verdict(ground, ground is not None and ground[0] < 0.005, fmt_cell(ground, ".3f")))
             for r in GRADED_RULES:
@@ -284,8 +308,15 @@ def main() -> None:
     )
     parser.add_argument("test", nargs="+", help="results.json files of the test suite (standard)")
     parser.add_argument("--train", nargs="+", help="results.json files of the policies on standard-train")
+    parser.add_argument("--brief", action="store_true", help="only the pools, in the README's columns")
     args = parser.parse_args()
     test = merged(args.test)
+    if args.brief:
+        for pool in POOLS:
+            if test.get(pool):
+                print(f"**{test['suite']} v{test['suite_version']}, {pool}:**\n")
+                print(table(test, pool, BRIEF, iqm_column=False) + "\n")
+        return
     names = [n for n, _, _ in COLUMNS]
     print(f"**{test['suite']} v{test['suite_version']}, pooled (`tight` and generalisation apart):**\n")
     print(table(test, "pooled", names))
