@@ -6,7 +6,8 @@ COLREGs-APF rule with its Rule 2(b) exception, which passes every ``tight`` shoa
 
 Iteration 0 rolls the experts themselves through the training mixture
 (``baselines/mixture.py``: the default random family on the training split, with
-``--dense-envs`` of the environments in denser traffic and ``--tight-envs`` on blocked shoals)
+``--dense-envs`` of the environments in denser traffic, ``--river-envs`` on narrower, bendier
+rivers and ``--tight-envs`` on blocked shoals)
 and records (observation, expert action) pairs; each later iteration rolls the learned policy
 (DAgger) and labels the states it visits with the experts' actions, each part's in one Rust
 call. The policy is an SB3 ``MlpPolicy`` (the network PPO would use) fitted by least squares on
@@ -89,7 +90,8 @@ def main() -> None:
         "--iterations", type=int, default=6, help="DAgger iterations (0 = behaviour cloning only)"
     )
     parser.add_argument("--envs", type=int, default=64)
-    parser.add_argument("--dense-envs", type=int, default=0, help="of them, in denser traffic")
+    parser.add_argument("--dense-envs", type=int, default=16, help="of them, in denser traffic")
+    parser.add_argument("--river-envs", type=int, default=0, help="of them, on narrower, bendier rivers")
     parser.add_argument("--tight-envs", type=int, default=8, help="of them, on blocked shoals")
     parser.add_argument(
         "--randomise-dynamics", action="store_true", help="draw the ASV's Nomoto K and T each episode"
@@ -110,7 +112,9 @@ def main() -> None:
     torch.set_num_threads(1)
     torch.manual_seed(args.seed)
     os.makedirs(args.out, exist_ok=True)
-    venv = training_mixture(args.envs, args.tight_envs, args.dense_envs, args.randomise_dynamics)
+    venv = training_mixture(
+        args.envs, args.tight_envs, args.dense_envs, args.river_envs, args.randomise_dynamics
+    )
     experts = [args.expert] * len(venv.parts)
     if args.tight_envs:
         experts[-1] = args.tight_expert  # the mixture's last part

@@ -4,8 +4,8 @@
     python baselines/train_ppo.py --init runs/dagger --steps 1000000 --out runs/ppo-dagger
 
 Trains on the training split: the environment's default random family, with ``--dense-envs``
-of the environments in denser traffic and ``--tight-envs`` on blocked shoals
-(``baselines/mixture.py``), under the default
+of the environments in denser traffic, ``--river-envs`` on narrower, bendier rivers and
+``--tight-envs`` on blocked shoals (``baselines/mixture.py``), under the default
 reward (its COLREGs, Rule 9 and Rule 8 terms charge what the benchmark scores).
 Writes ``OUT/model.zip`` (the SB3 model) and ``OUT/normalization.json`` (observation statistics,
 as JSON, so that loading them runs no code), which ``asv-gym benchmark --policy sb3:OUT/model.zip``
@@ -58,7 +58,8 @@ def main() -> None:
     )
     parser.add_argument("--steps", type=int, default=2_000_000, help="environment steps to train for")
     parser.add_argument("--envs", type=int, default=16, help="parallel environments")
-    parser.add_argument("--dense-envs", type=int, default=0, help="of them, in denser traffic")
+    parser.add_argument("--dense-envs", type=int, default=4, help="of them, in denser traffic")
+    parser.add_argument("--river-envs", type=int, default=4, help="of them, on narrower, bendier rivers")
     parser.add_argument("--tight-envs", type=int, default=2, help="of them, on blocked shoals")
     parser.add_argument(
         "--randomise-dynamics", action="store_true", help="draw the ASV's Nomoto K and T each episode"
@@ -76,7 +77,9 @@ def main() -> None:
 
     torch.set_num_threads(1)
     os.makedirs(args.out, exist_ok=True)
-    venv = training_mixture(args.envs, args.tight_envs, args.dense_envs, args.randomise_dynamics)
+    venv = training_mixture(
+        args.envs, args.tight_envs, args.dense_envs, args.river_envs, args.randomise_dynamics
+    )
     venv.seed(args.seed)
     env = VecNormalize(VecMonitor(venv), norm_reward=True, clip_obs=10.0)
     model = PPO(

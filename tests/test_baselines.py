@@ -47,11 +47,10 @@ def test_the_targets_table_judges_each_method_against_the_best_planner() -> None
     report = script("report")
 
     def row(policy: str, family: str, **values: float) -> dict[str, object]:
-        return {
-            "policy": policy,
-            "family": family,
-            **{m: {"value": v, "lo": v / 2, "hi": 2 * v} for m, v in values.items()},
-        }
+        metrics = {m: {"value": v, "lo": v / 2, "hi": 2 * v} for m, v in values.items()}
+        # 1 collision in 500 episodes (what the bound on vo's rate is computed from).
+        data = {"collision_rate": {"successes": 1, "n": 500}}
+        return {"policy": policy, "family": family, **metrics, "data": data}
 
     common = {"grounding_rate": 0.0, "rule_8_score": 0.3, "rule_9": 0.1, "rule_15": 0.9, "rule_17": 0.7}
     seed = lambda k: f"sb3:m/x/seed_{k}/model.zip"  # noqa: E731
@@ -70,14 +69,27 @@ def test_the_targets_table_judges_each_method_against_the_best_planner() -> None
     assert len(lines) == 3
     cells = [c.strip() for c in lines[2].strip("|").split("|")]
     assert cells[:2] == ["sb3: x", "pooled"]
-    # The mean of the seeds, 0.5 %: under 1 %, and under vo's upper bound (0.8 %).
-    assert (
-        cells[2].startswith("yes (0.005") and cells[3].startswith("yes (0.005") and "vo ≤ 0.008" in cells[3]
-    )
+    # The mean of the seeds, 0.5 %: under 1 %, and not above vo's Wilson bound for 1 in 500 (1.1 %).
+    assert cells[2].startswith("yes (0.005") and cells[3] == "yes (0.005 [0.000, 0.018]; vo ≤ 0.011)"
     # Rule 14 above the best planner's (vo, 0.95); the rest level with it, which meets the target.
     assert cells[7] == "yes (0.96; vo 0.95)" and all(c.startswith("yes") for c in cells[4:10])
     # The worse seed decides `tight`.
     assert cells[10] == "no (0.90)"
+    # 1.5 %: over both bounds.
+    doc["pooled"] = [
+        *doc["pooled"][:2],
+        row(
+            "sb3:m/y/seed_0/model.zip",
+            "pooled",
+            collision_rate=0.015,
+            collision_own_fault_rate=0.015,
+            rule_14=0.9,
+            **common,
+        ),
+    ]
+    cells = [c.strip() for c in report.targets_table(doc).splitlines()[2].strip("|").split("|")]
+    assert cells[0] == "sb3: y" and cells[2].startswith("no (") and cells[3].startswith("no (")
+    assert cells[7] == "no (0.90; vo 0.95)" and cells[10] == ""
 
 
 def test_fine_tuning_starts_from_the_dagger_policy(tmp_path: Path) -> None:
