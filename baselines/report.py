@@ -244,7 +244,8 @@ def targets_table(doc: dict[str, Any]) -> str:
         if not doc.get(pool):
             continue
         by_method = rows_by_method(doc, pool)
-        planners = {m: rows for m, rows in by_method.items() if not m.startswith("sb3: ")}
+        # Every method of one run but `random`, which plans nothing.
+        planners = {m: rows for m, rows in by_method.items() if not m.startswith("sb3: ") and m != "random"}
         vo = vo_bound(planners["vo"][0]) if "vo" in planners else None
         best = {}
         for r in GRADED_RULES:
@@ -255,7 +256,7 @@ def targets_table(doc: dict[str, Any]) -> str:
             return "-" if c is None else f"{'yes' if ok else 'no'} ({text})"
 
         for method, rows in by_method.items():
-            if method in planners:
+            if not method.startswith("sb3: "):
                 continue
             metrics = ("collision_own_fault_rate", "collision_rate", "grounding_rate")
             own, every, ground = (cell(rows, m) for m in metrics)

@@ -119,8 +119,10 @@ def test_fine_tuning_starts_from_the_dagger_policy(tmp_path: Path) -> None:
         "4",
         "--dense-envs",
         "1",
-        "--tight-envs",
+        "--river-envs",
         "1",
+        "--tight-envs",
+        "0",
         "--randomise-dynamics",
     ]
     subprocess.run(
@@ -165,9 +167,10 @@ MODELS = BASELINES / "models"
 METHODS = ("ppo", "dagger", "ppo-dagger")
 
 
-def test_three_training_seeds_of_each_learned_baseline_are_committed() -> None:
+def test_five_training_seeds_of_each_learned_baseline_are_committed() -> None:
     for method in METHODS:
-        for seed in range(3):
+        assert len(list((MODELS / method).glob("seed_*"))) == 5, method
+        for seed in range(5):
             folder = MODELS / method / f"seed_{seed}"
             assert (folder / "model.zip").is_file(), folder
             assert (folder / "normalization.json").is_file(), folder
