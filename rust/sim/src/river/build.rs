@@ -3,6 +3,7 @@
 
 use super::River;
 use super::probe::segments;
+use super::raygrid::RayGrid;
 use crate::error::{Error, Result};
 use crate::geom::{Vec2, cross, heading_of, unit};
 use parry2d_f64::query::PointQuery;
@@ -299,6 +300,7 @@ impl River {
             centre_segments: segments(&centre),
             left_segments: segments(&left),
             right_segments: segments(&right),
+            bank_grid: RayGrid::new(&[&left, &right]),
             centre,
             station,
             normal,

@@ -9,7 +9,8 @@
 //! The frame: every point `p` near the river has a station `s` (arc length along the centreline
 //! from its first vertex, in metres) and a signed lateral `offset` (metres, positive to the left of
 //! the downstream direction). Projections onto the polylines use parry's bounding-volume trees,
-//! so queries cost O(log n).
+//! so queries cost O(log n); rays to the banks walk a grid of their segments from the ray's origin
+//! (`raygrid`).
 
 mod build;
 mod current;
@@ -19,6 +20,7 @@ pub mod geodesy;
 mod kerian;
 mod load;
 mod probe;
+mod raygrid;
 #[cfg(test)]
 mod tests;
 
@@ -66,6 +68,8 @@ pub struct River {
     centre_segments: Vec<Segment>,
     left_segments: Vec<Segment>,
     right_segments: Vec<Segment>,
+    /// Both banks' segments in a grid, for rays.
+    bank_grid: raygrid::RayGrid,
 }
 
 impl std::fmt::Debug for River {
@@ -259,10 +263,11 @@ impl River {
             .unwrap_or(max_range)
     }
 
-    /// Distance along `dir` from `p` to the nearer bank, or `max_range`.
+    /// Distance along the unit direction `dir` from `p` to the nearer bank, or `max_range`: the
+    /// smaller of [`River::ray_to_bank`]'s two, bit for bit, found by walking a grid of the
+    /// banks' segments from `p`.
     pub fn ray_to_banks(&self, p: Vec2, dir: Vec2, max_range: f64) -> f64 {
-        self.ray_to_bank(p, dir, max_range, true)
-            .min(self.ray_to_bank(p, dir, max_range, false))
+        self.bank_grid.cast(p, dir, max_range)
     }
 
     /// Velocity of the water moving with `current` at a point with frame `f`, m/s.

@@ -113,3 +113,81 @@ fn parabolic_current_profile() {
     assert!((r.current_at(&c, Vec2::new(50.0, 5.0)).x - 0.75).abs() < 1e-12);
     assert_eq!(r.current_at(&c, Vec2::new(50.0, 12.0)), Vec2::ZERO);
 }
+
+/// The banks' ray grid gives what parry's two polylines give, bit for bit: rays from points in
+/// the water, on and beyond the banks and outside the river's box, in any direction (the axes
+/// too), of ranges from 0.5 m to past the river's size; on generated rivers, narrow and bendy
+/// ones, the Kerian reach and banks of long, uneven segments.
+#[test]
+fn ray_grid_equals_the_polylines() {
+    use rand::{RngExt, SeedableRng};
+    let mut rivers: Vec<River> = (0..4)
+        .map(|k| {
+            GeneratorParams {
+                seed: 7 + k,
+                width_min: 40.0 + 20.0 * k as f64,
+                max_curvature: 1.0 / (90.0 + 40.0 * k as f64),
+                ..GeneratorParams::default()
+            }
+            .generate()
+            .unwrap()
+        })
+        .collect();
+    rivers.push(kerian_reach().unwrap());
+    let zigzag = |y: f64, sign: f64| -> Vec<Vec2> {
+        (0..=24)
+            .map(|i| Vec2::new(i as f64 * 37.0, y + sign * 9.0 * (i % 3) as f64))
+            .collect()
+    };
+    rivers.push(River::from_banks(zigzag(60.0, 1.0), zigzag(0.0, -1.0)).unwrap());
+    // Rays along a straight bank, on it and a hair off it.
+    let r = straight(300.0, 20.0);
+    for y in [20.0, 20.0 - 1e-7, 20.0 + 1e-7, -20.0, 19.0, 0.0] {
+        for dir in [
+            Vec2::X,
+            -Vec2::X,
+            Vec2::new(1.0, 1e-9).normalize(),
+            Vec2::new(1.0, -1e-9).normalize(),
+        ] {
+            let p = Vec2::new(150.0, y);
+            let want = r.ray_to_bank(p, dir, 1e3, true).min(r.ray_to_bank(p, dir, 1e3, false));
+            assert_eq!(r.ray_to_banks(p, dir, 1e3).to_bits(), want.to_bits(), "{p} along {dir}");
+        }
+    }
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+    for river in &rivers {
+        let l = river.length();
+        for i in 0..4000 {
+            let s = rng.random_range(-50.0..l + 50.0);
+            let (hl, hr) = river.half_widths_at(s.clamp(0.0, l));
+            let offset = match i % 4 {
+                0 => rng.random_range(-hr..hl),
+                1 => hl * (1.0 + 1e-9 * rng.random_range(-1.0..1.0)),
+                2 => rng.random_range(-3.0 * hr..3.0 * hl),
+                _ => rng.random_range(-hr..hl) * 0.5,
+            };
+            let p = if i % 97 == 0 {
+                Vec2::new(rng.random_range(-5e3..5e3), rng.random_range(-5e3..5e3))
+            } else {
+                river.point_at(s.clamp(0.0, l), offset)
+            };
+            let psi = if i % 7 == 0 {
+                std::f64::consts::FRAC_PI_2 * (i % 4) as f64
+            } else {
+                rng.random_range(-4.0..4.0)
+            };
+            let dir = crate::geom::unit(psi);
+            let dir = if i % 7 == 0 { dir.round() } else { dir };
+            let range = [0.5, 100.0, 1000.0, 1e5][i % 4];
+            let want = river
+                .ray_to_bank(p, dir, range, true)
+                .min(river.ray_to_bank(p, dir, range, false));
+            let got = river.ray_to_banks(p, dir, range);
+            assert_eq!(
+                got.to_bits(),
+                want.to_bits(),
+                "ray from {p} along {dir}, range {range}: {got} != {want}"
+            );
+        }
+    }
+}

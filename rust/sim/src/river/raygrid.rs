@@ -1,0 +1,186 @@
+//! A uniform grid over both banks' segments, for the rays of the rangefinder and the beam bank
+//! sensor. A ray walks the cells it crosses from its origin, nearest first (the traversal of
+//! J. Amanatides and A. Woo, "A fast voxel traversal algorithm for ray tracing", Eurographics
+//! 1987), tests the segments listed in each, and stops once its nearest hit lies before the
+//! current cell's exit: no later cell can hold a nearer one. A bank hit is usually a few cells
+//! from the vessel, where the search of a bank's bounding-volume tree descends from its root for
+//! every ray and every bank.
+//!
+//! The result is the one parry's polylines give, bit for bit: each segment is tested with parry's
+//! own `Segment` ray cast, every segment a ray can hit is tested (each is listed in every cell its
+//! bounding box, grown by [`MARGIN`], overlaps; only those whose two ends lie clearly on one side
+//! of the ray's line, or behind its origin, are passed over untested), and the nearest of the hits
+//! is kept, as parry's tree search keeps it.
+
+use crate::geom::{Vec2, cross};
+use parry2d_f64::query::{Ray, RayCast};
+use parry2d_f64::shape::Segment;
+
+/// Side of a cell, m: about a dozen of a bank's 1 m segments in a cell it crosses, and a dozen
+/// cells along a ray across 100 m of water. Counted per env-step (9 rays, `instructions.sh`), 4 m
+/// cost 18 % more than 12 m, 24 m 2 % more; 10 to 15 m are within 1 %.
+const CELL: f64 = 12.0;
+/// Most cells in one river's grid (4 bytes each); a larger river gets larger cells.
+const MAX_CELLS: f64 = (1u32 << 18) as f64;
+/// How far each segment's bounding box is grown before it is listed in the cells it overlaps, m:
+/// far more than the rounding of the traversal, so that no cell a hit lies in goes unvisited.
+const MARGIN: f64 = 1e-3;
+
+#[derive(Debug, Clone)]
+pub(super) struct RayGrid {
+    min: Vec2,
+    max: Vec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    /// Cell `c`'s segments are `segments[start[c]..start[c + 1]]`, cell `c = iy · nx + ix`.
+    start: Vec<u32>,
+    segments: Vec<Segment>,
+}
+
+impl RayGrid {
+    /// The grid of the segments of the polylines `lines`.
+    pub(super) fn new(lines: &[&[Vec2]]) -> RayGrid {
+        let points = || lines.iter().flat_map(|l| l.iter());
+        let (mut min, mut max) = (Vec2::splat(f64::INFINITY), Vec2::splat(f64::NEG_INFINITY));
+        for p in points() {
+            (min, max) = (min.min(*p), max.max(*p));
+        }
+        (min, max) = (min - Vec2::splat(2.0 * MARGIN), max + Vec2::splat(2.0 * MARGIN));
+        let size = max - min;
+        let cell = CELL.max((size.x * size.y / MAX_CELLS).sqrt());
+        let (nx, ny) = (cells_along(size.x, cell), cells_along(size.y, cell));
+        let grid_of = |v: f64, lo: f64, n: usize| (((v - lo) / cell).floor().max(0.0) as usize).min(n - 1);
+        let cells_of = |s: &Segment| {
+            let (lo, hi) = (s.a.min(s.b) - Vec2::splat(MARGIN), s.a.max(s.b) + Vec2::splat(MARGIN));
+            let xs = grid_of(lo.x, min.x, nx)..=grid_of(hi.x, min.x, nx);
+            let ys = grid_of(lo.y, min.y, ny)..=grid_of(hi.y, min.y, ny);
+            ys.flat_map(move |iy| xs.clone().map(move |ix| iy * nx + ix))
+        };
+        let all: Vec<Segment> = lines
+            .iter()
+            .flat_map(|l| l.windows(2).map(|w| Segment::new(w[0], w[1])))
+            .collect();
+        let mut count = vec![0u32; nx * ny + 1];
+        for s in &all {
+            for c in cells_of(s) {
+                count[c + 1] += 1;
+            }
+        }
+        for c in 1..count.len() {
+            count[c] += count[c - 1];
+        }
+        let start = count.clone();
+        let mut segments = vec![Segment::new(Vec2::ZERO, Vec2::ZERO); *start.last().unwrap() as usize];
+        for s in &all {
+            for c in cells_of(s) {
+                segments[count[c] as usize] = *s;
+                count[c] += 1;
+            }
+        }
+        RayGrid {
+            min,
+            max,
+            cell,
+            nx,
+            ny,
+            start,
+            segments,
+        }
+    }
+
+    /// Distance along the unit direction `dir` from `p` to the nearest segment, or `max_range`
+    /// when none is hit nearer (as parry's `cast_local_ray` on each line, `solid`, gives it).
+    pub(super) fn cast(&self, p: Vec2, dir: Vec2, max_range: f64) -> f64 {
+        let ray = Ray::new(p, dir);
+        // The part of the ray inside the grid's box: [t, end].
+        let (mut t, mut end) = (0.0f64, max_range);
+        for (o, d, lo, hi) in [
+            (p.x, dir.x, self.min.x, self.max.x),
+            (p.y, dir.y, self.min.y, self.max.y),
+        ] {
+            if d == 0.0 {
+                if o < lo || o > hi {
+                    return max_range;
+                }
+            } else {
+                let (a, b) = ((lo - o) / d, (hi - o) / d);
+                t = t.max(a.min(b));
+                end = end.min(a.max(b));
+            }
+        }
+        if t > end || t.is_nan() || end.is_nan() {
+            return max_range;
+        }
+        let entry = p + dir * t;
+        let index = |v: f64, lo: f64, n: usize| (((v - lo) / self.cell).floor().max(0.0) as usize).min(n - 1);
+        let (mut ix, mut iy) = (index(entry.x, self.min.x, self.nx), index(entry.y, self.min.y, self.ny));
+        // The ray's distance to the next cell boundary on each axis, and between boundaries.
+        let next = |o: f64, d: f64, lo: f64, i: usize| {
+            if d > 0.0 {
+                (lo + (i + 1) as f64 * self.cell - o) / d
+            } else if d < 0.0 {
+                (lo + i as f64 * self.cell - o) / d
+            } else {
+                f64::INFINITY
+            }
+        };
+        let (mut tx, mut ty) = (next(p.x, dir.x, self.min.x, ix), next(p.y, dir.y, self.min.y, iy));
+        let (dx, dy) = (self.cell / dir.x.abs(), self.cell / dir.y.abs());
+        let mut best = max_range;
+        loop {
+            let c = iy * self.nx + ix;
+            for s in &self.segments[self.start[c] as usize..self.start[c + 1] as usize] {
+                let (a, b) = (s.a - p, s.b - p);
+                // A segment whose ends both lie off the ray's line on one side, or behind its
+                // origin, by more than the rounding of these products, cannot be hit.
+                let (ca, cb) = (cross(dir, a), cross(dir, b));
+                if (ca > MARGIN && cb > MARGIN)
+                    || (ca < -MARGIN && cb < -MARGIN)
+                    || (a.dot(dir) < -MARGIN && b.dot(dir) < -MARGIN)
+                {
+                    continue;
+                }
+                if let Some(hit) = s.cast_local_ray(&ray, best, true) {
+                    best = best.min(hit);
+                }
+            }
+            let exit = tx.min(ty);
+            if best < exit - MARGIN || exit >= end {
+                return best;
+            }
+            if tx < ty {
+                tx += dx;
+                if dir.x > 0.0 {
+                    ix += 1;
+                    if ix == self.nx {
+                        return best;
+                    }
+                } else {
+                    if ix == 0 {
+                        return best;
+                    }
+                    ix -= 1;
+                }
+            } else {
+                ty += dy;
+                if dir.y > 0.0 {
+                    iy += 1;
+                    if iy == self.ny {
+                        return best;
+                    }
+                } else {
+                    if iy == 0 {
+                        return best;
+                    }
+                    iy -= 1;
+                }
+            }
+        }
+    }
+}
+
+/// Cells of side `cell` that cover `length` (at least one).
+fn cells_along(length: f64, cell: f64) -> usize {
+    ((length / cell).ceil() as usize).max(1)
+}
