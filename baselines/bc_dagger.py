@@ -96,11 +96,24 @@ def main() -> None:
     parser.add_argument(
         "--randomise-dynamics", action="store_true", help="draw the ASV's Nomoto K and T each episode"
     )
+    parser.add_argument(
+        "--nearest",
+        type=int,
+        default=None,
+        help="obstacle and ship slots of the observation (default: the environment's); "
+        "`asv-gym benchmark` runs only the default, `asv_gym.bench.run.run_family(..., nearest=K)` any",
+    )
     parser.add_argument("--steps", type=int, default=400, help="control steps per rollout")
     parser.add_argument("--epochs", type=int, default=8)
     parser.add_argument("--out", default="runs/dagger")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--expert", choices=EXPERTS, default="colreg-apf-r2", help="the planner imitated")
+    parser.add_argument(
+        "--dense-expert",
+        choices=EXPERTS,
+        default=None,
+        help="the planner imitated in denser traffic (default: --expert)",
+    )
     parser.add_argument(
         "--tight-expert",
         choices=EXPERTS,
@@ -112,14 +125,21 @@ def main() -> None:
     torch.set_num_threads(1)
     torch.manual_seed(args.seed)
     os.makedirs(args.out, exist_ok=True)
+    settings = {} if args.nearest is None else {"nearest": args.nearest}
     venv = training_mixture(
-        args.envs, args.tight_envs, args.dense_envs, args.river_envs, args.randomise_dynamics
+        args.envs, args.tight_envs, args.dense_envs, args.river_envs, args.randomise_dynamics, **settings
     )
     experts = [args.expert] * len(venv.parts)
+    if args.dense_envs and args.dense_expert:
+        experts[1] = args.dense_expert  # the mixture's second part
     if args.tight_envs:
         experts[-1] = args.tight_expert  # the mixture's last part
     model = PPO(
-        "MlpPolicy", RiverVecEnv(1), policy_kwargs={"net_arch": [128, 128]}, seed=args.seed, device="cpu"
+        "MlpPolicy",
+        RiverVecEnv(1, **settings),
+        policy_kwargs={"net_arch": [128, 128]},
+        seed=args.seed,
+        device="cpu",
     )
     x, y = rollout(venv, None, args.steps, args.seed, experts)
     stats = os.path.join(args.out, NORMALIZATION_FILE)

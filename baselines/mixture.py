@@ -22,7 +22,12 @@ DYNAMICS: dict[str, Any] = {"asv_dynamics": {"gain": [0.7, 1.3], "time_constant"
 
 
 def training_mixture(
-    envs: int, tight_envs: int, dense_envs: int = 0, river_envs: int = 0, randomise_dynamics: bool = False
+    envs: int,
+    tight_envs: int,
+    dense_envs: int = 0,
+    river_envs: int = 0,
+    randomise_dynamics: bool = False,
+    **settings: Any,
 ) -> MixedVecEnv:
     """The learned baselines' training environments, all on the training split: ``tight_envs`` of
     the ``envs`` on blocked shoals (the ``tight`` placement of :data:`asv_gym.suites.TIGHT`, where
@@ -30,11 +35,12 @@ def training_mixture(
     ``dense_envs`` in denser traffic (:data:`DENSER`), ``river_envs`` on narrower, bendier
     rivers (:data:`RIVERS`), the rest on the environment's default random family (the parts in
     that order: default, dense, rivers, tight; an empty one left out); with
-    ``randomise_dynamics``, every part draws the ASV's dynamics (:data:`DYNAMICS`)."""
+    ``randomise_dynamics``, every part draws the ASV's dynamics (:data:`DYNAMICS`); ``settings``
+    (``nearest``, say) go to every part."""
     shares = {"tight_envs": tight_envs, "dense_envs": dense_envs, "river_envs": river_envs}
     if min(shares.values()) < 0 or sum(shares.values()) >= envs:
         raise ValueError(f"tight_envs + dense_envs + river_envs must be in [0, envs): got {shares} of {envs}")
-    extra = DYNAMICS if randomise_dynamics else {}
+    extra = {**(DYNAMICS if randomise_dynamics else {}), **settings}
     parts = [RiverVecEnv(envs - sum(shares.values()), **extra)]
     if dense_envs:
         parts.append(RiverVecEnv(dense_envs, **DENSER, **extra))

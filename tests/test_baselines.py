@@ -161,6 +161,19 @@ def test_the_training_mixture_labels_each_part_with_its_expert() -> None:
         venv.expert_actions(["vo", "vo"])
     with pytest.raises(ValueError, match="tight_envs \\+ dense_envs \\+ river_envs"):
         training_mixture(4, tight_envs=1, dense_envs=3)
+    # Settings reach every part: 6 obstacle slots of 6 values after the 15 own slots and 9 rays.
+    wide = training_mixture(4, tight_envs=1, dense_envs=1, river_envs=1, nearest=6)
+    assert {p.observation_space.shape for p in wide.parts} == {(15 + 9 + 6 * 6,)}
+
+
+def test_dagger_takes_the_observation_slots_and_a_teacher_for_dense_traffic(tmp_path: Path) -> None:
+    from asv_gym.bench.models import load_model
+
+    run = [sys.executable, str(BASELINES / "bc_dagger.py"), "--iterations", "0", "--envs", "3"]
+    run += ["--dense-envs", "1", "--tight-envs", "1", "--steps", "5", "--epochs", "1"]
+    subprocess.run([*run, "--nearest", "6", "--dense-expert", "sbmpc", "--out", str(tmp_path)], check=True)
+    assert load_model(str(tmp_path / "model.zip")).observation_space.shape == (60,)
+    assert len(json.loads((tmp_path / "normalization.json").read_text())["mean"]) == 60
 
 
 MODELS = BASELINES / "models"
