@@ -149,35 +149,28 @@ impl RayGrid {
             if best < exit - MARGIN || exit >= end {
                 return best;
             }
-            if tx < ty {
+            let inside = if tx < ty {
                 tx += dx;
-                if dir.x > 0.0 {
-                    ix += 1;
-                    if ix == self.nx {
-                        return best;
-                    }
-                } else {
-                    if ix == 0 {
-                        return best;
-                    }
-                    ix -= 1;
-                }
+                step(&mut ix, self.nx, dir.x > 0.0)
             } else {
                 ty += dy;
-                if dir.y > 0.0 {
-                    iy += 1;
-                    if iy == self.ny {
-                        return best;
-                    }
-                } else {
-                    if iy == 0 {
-                        return best;
-                    }
-                    iy -= 1;
-                }
+                step(&mut iy, self.ny, dir.y > 0.0)
+            };
+            if !inside {
+                return best;
             }
         }
     }
+}
+
+/// Moves cell index `i` one cell up (`up`) or down an axis of `n` cells; false past either end.
+fn step(i: &mut usize, n: usize, up: bool) -> bool {
+    match (up, *i) {
+        (true, k) if k + 1 < n => *i += 1,
+        (false, k) if k > 0 => *i -= 1,
+        _ => return false,
+    }
+    true
 }
 
 /// Cells of side `cell` that cover `length` (at least one).
