@@ -121,6 +121,8 @@ def main() -> None:
         help="the planner imitated on blocked shoals",
     )
     args = parser.parse_args()
+    if args.dense_expert and not args.dense_envs:
+        parser.error(f"--dense-expert {args.dense_expert} needs --dense-envs above 0")
 
     torch.set_num_threads(1)
     torch.manual_seed(args.seed)
@@ -130,7 +132,7 @@ def main() -> None:
         args.envs, args.tight_envs, args.dense_envs, args.river_envs, args.randomise_dynamics, **settings
     )
     experts = [args.expert] * len(venv.parts)
-    if args.dense_envs and args.dense_expert:
+    if args.dense_expert:
         experts[1] = args.dense_expert  # the mixture's second part
     if args.tight_envs:
         experts[-1] = args.tight_expert  # the mixture's last part

@@ -67,7 +67,7 @@ def main() -> None:
         ax.set_xlabel("environment steps")
         ax.grid(alpha=0.3)
         ax.legend()
-    fig.suptitle("PPO on the training split: from scratch and from the DAgger policy")
+    fig.suptitle(f"PPO on the training split: {', '.join(methods)}")
     fig.tight_layout()
     os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
     fig.savefig(args.out, dpi=110)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Trains every learned baseline over five seeds, two runs at a time (one per core), on the
 # training mixture (baselines/mixture.py): a quarter of the environments in denser traffic, and
-# for PPO a quarter on narrower, bendier rivers:
+# for PPO from DAgger a quarter on narrower, bendier rivers; PPO from scratch with 6 of its 16
+# environments in each:
 #   ppo/seed_K         PPO from scratch, 3 M steps
 #   dagger/seed_K      DAgger from colreg-apf-r2, 6 iterations
 #   ppo-dagger/seed_K  PPO initialised from dagger/seed_K, 1.5 M steps
@@ -20,7 +21,8 @@ timed() { # NAME COMMAND...: runs COMMAND, appends its wall time to the log
     printf '%s\t%s s\n' "$name" "$(($(date +%s) - start))" >>"$out/wall_times.tsv"
 }
 scratch() {
-    timed "ppo-$1" python "$here/train_ppo.py" --steps 3000000 --seed "$1" --out "$out/ppo/seed_$1"
+    timed "ppo-$1" python "$here/train_ppo.py" --steps 3000000 --dense-envs 6 --river-envs 6 \
+        --seed "$1" --out "$out/ppo/seed_$1"
 }
 imitation() { # then seed 4 of PPO from scratch, which balances the two lanes
     for k in 0 1 2 3 4; do

@@ -174,6 +174,10 @@ def test_dagger_takes_the_observation_slots_and_a_teacher_for_dense_traffic(tmp_
     subprocess.run([*run, "--nearest", "6", "--dense-expert", "sbmpc", "--out", str(tmp_path)], check=True)
     assert load_model(str(tmp_path / "model.zip")).observation_space.shape == (60,)
     assert len(json.loads((tmp_path / "normalization.json").read_text())["mean"]) == 60
+    bad = subprocess.run(
+        [*run[:2], "--dense-envs", "0", "--dense-expert", "vo"], capture_output=True, text=True
+    )
+    assert bad.returncode == 2 and "--dense-expert vo needs --dense-envs above 0" in bad.stderr
 
 
 MODELS = BASELINES / "models"
