@@ -22,6 +22,10 @@ use parry2d_f64::shape::Segment;
 const CELL: f64 = 12.0;
 /// Most cells in one river's grid (4 bytes each); a larger river gets larger cells.
 const MAX_CELLS: f64 = (1u32 << 18) as f64;
+/// Most cells a grid lists a segment in, on average, beyond [`ENTRIES_FLOOR`] in all (the
+/// generated rivers list about 1.1 per segment; bank lines of long segments more).
+const ENTRIES_PER_SEGMENT: usize = 4;
+const ENTRIES_FLOOR: usize = 1 << 16;
 /// How far each segment's bounding box is grown before it is listed in the cells it overlaps, m:
 /// far more than the rounding of the traversal, so that no cell a hit lies in goes unvisited.
 const MARGIN: f64 = 1e-3;
@@ -48,19 +52,41 @@ impl RayGrid {
         }
         (min, max) = (min - Vec2::splat(2.0 * MARGIN), max + Vec2::splat(2.0 * MARGIN));
         let size = max - min;
-        let cell = CELL.max((size.x * size.y / MAX_CELLS).sqrt());
-        let (nx, ny) = (cells_along(size.x, cell), cells_along(size.y, cell));
-        let grid_of = |v: f64, lo: f64, n: usize| (((v - lo) / cell).floor().max(0.0) as usize).min(n - 1);
-        let cells_of = |s: &Segment| {
-            let (lo, hi) = (s.a.min(s.b) - Vec2::splat(MARGIN), s.a.max(s.b) + Vec2::splat(MARGIN));
-            let xs = grid_of(lo.x, min.x, nx)..=grid_of(hi.x, min.x, nx);
-            let ys = grid_of(lo.y, min.y, ny)..=grid_of(hi.y, min.y, ny);
-            ys.flat_map(move |iy| xs.clone().map(move |ix| iy * nx + ix))
-        };
         let all: Vec<Segment> = lines
             .iter()
             .flat_map(|l| l.windows(2).map(|w| Segment::new(w[0], w[1])))
             .collect();
+        let spans = |s: &Segment, cell: f64, nx: usize, ny: usize| {
+            let of = |v: f64, lo: f64, n: usize| (((v - lo) / cell).floor().max(0.0) as usize).min(n - 1);
+            let (lo, hi) = (s.a.min(s.b) - Vec2::splat(MARGIN), s.a.max(s.b) + Vec2::splat(MARGIN));
+            (
+                of(lo.x, min.x, nx)..=of(hi.x, min.x, nx),
+                of(lo.y, min.y, ny)..=of(hi.y, min.y, ny),
+            )
+        };
+        // Long segments are listed in every cell of their boxes: where that would list more than
+        // ENTRIES_PER_SEGMENT per segment (and ENTRIES_FLOOR in all), the cells grow, so that
+        // memory stays bounded whatever the bank lines.
+        let mut cell = CELL.max((size.x * size.y / MAX_CELLS).sqrt());
+        let budget = ENTRIES_PER_SEGMENT * all.len() + ENTRIES_FLOOR;
+        let (nx, ny) = loop {
+            let (nx, ny) = (cells_along(size.x, cell), cells_along(size.y, cell));
+            let entries: usize = all
+                .iter()
+                .map(|s| {
+                    let (xs, ys) = spans(s, cell, nx, ny);
+                    xs.count() * ys.count()
+                })
+                .sum();
+            if entries <= budget || nx * ny == 1 {
+                break (nx, ny);
+            }
+            cell *= 2.0;
+        };
+        let cells_of = |s: &Segment| {
+            let (xs, ys) = spans(s, cell, nx, ny);
+            ys.flat_map(move |iy| xs.clone().map(move |ix| iy * nx + ix))
+        };
         let mut count = vec![0u32; nx * ny + 1];
         for s in &all {
             for c in cells_of(s) {
@@ -176,4 +202,48 @@ fn step(i: &mut usize, n: usize, up: bool) -> bool {
 /// Cells of side `cell` that cover `length` (at least one).
 fn cells_along(length: f64, cell: f64) -> usize {
     ((length / cell).ceil() as usize).max(1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    /// Lines of long segments spanning the whole box (a bank line may be so) are listed in a
+    /// bounded number of cells, and the walk still finds what testing every segment finds.
+    #[test]
+    fn long_segments_stay_bounded_and_exact() {
+        let zigzag: Vec<Vec2> = (0..3000)
+            .map(|i| {
+                Vec2::new(
+                    if i % 2 == 0 { 0.0 } else { 2000.0 },
+                    1000.0 * (i % 2) as f64 + 0.3 * i as f64,
+                )
+            })
+            .collect();
+        let short: Vec<Vec2> = (0..500).map(|i| Vec2::new(i as f64, -5.0)).collect();
+        let grid = RayGrid::new(&[&zigzag, &short]);
+        let n = zigzag.len() + short.len() - 2;
+        assert!(
+            grid.segments.len() <= ENTRIES_PER_SEGMENT * n + ENTRIES_FLOOR,
+            "{}",
+            grid.segments.len()
+        );
+        let all: Vec<Segment> = [&zigzag, &short]
+            .iter()
+            .flat_map(|l| l.windows(2).map(|w| Segment::new(w[0], w[1])))
+            .collect();
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        for _ in 0..3000 {
+            let p = Vec2::new(rng.random_range(-100.0..2100.0), rng.random_range(-100.0..2100.0));
+            let dir = crate::geom::unit(rng.random_range(-4.0..4.0));
+            let range = rng.random_range(0.5..3000.0);
+            let ray = Ray::new(p, dir);
+            let want = all
+                .iter()
+                .filter_map(|s| s.cast_local_ray(&ray, range, true))
+                .fold(range, f64::min);
+            assert_eq!(grid.cast(p, dir, range).to_bits(), want.to_bits(), "{p} {dir} {range}");
+        }
+    }
 }
