@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from asv_gym.bench import METRIC, POOLS, wilson
+from asv_gym.suites import YIELDING_FAMILIES, get_suite
 
 #: Two-sided 97.5 % quantiles of Student's t by degrees of freedom (seeds − 1).
 T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262}
@@ -60,26 +61,18 @@ BRIEF = (
 #: Header and format of every column, ``tight``'s Rule 2(b) included.
 HEADER = {n: (h, spec) for n, h, spec in (*COLUMNS, ("rule_2b", "Rule 2(b)", ".2f"))}
 TIGHT_COLUMNS = ("collision_rate", "grounding_rate", "rule_2b", "cpa_p5_m", "mean_return")
+#: The generalisation families of ``standard`` (:attr:`asv_gym.suites.Family.generalisation`).
+GENERALISATION = tuple(f.name for f in get_suite("standard").families if f.generalisation)
 #: The per-family tables of baselines/README.md: title, families, the metrics of each cell.
 FAMILY_TABLES: tuple[tuple[str, tuple[str, ...], tuple[str | tuple[str, ...], ...]], ...] = (
     (
         "Traffic that keeps the rules (collision / own fault, shared included / the rule of the encounter)",
-        ("head-on", "head-on+yielding", "overtaken", "overtaken+yielding", "crossing", "crossing+yielding"),
+        tuple(f for name in YIELDING_FAMILIES for f in (name, f"{name}+yielding")),
         ("collision_rate", "collision_own_fault_rate", ("rule_14", "rule_17", "rule_15")),
     ),
     (
         "Generalisation, per family (collision / own fault, shared included / grounding)",
-        (
-            "mixed",
-            "kerian",
-            "geojson",
-            "narrow",
-            "dense",
-            "dense+current",
-            "dense+yielding",
-            "fast-current",
-            "long-bendy",
-        ),
+        ("mixed", *GENERALISATION),
         ("collision_rate", "collision_own_fault_rate", "grounding_rate"),
     ),
 )

@@ -57,7 +57,7 @@ impl RayGrid {
             .flat_map(|l| l.windows(2).map(|w| Segment::new(w[0], w[1])))
             .collect();
         let spans = |s: &Segment, cell: f64, nx: usize, ny: usize| {
-            let of = |v: f64, lo: f64, n: usize| (((v - lo) / cell).floor().max(0.0) as usize).min(n - 1);
+            let of = |v: f64, lo: f64, n: usize| cell_index(v, lo, cell, n);
             let (lo, hi) = (s.a.min(s.b) - Vec2::splat(MARGIN), s.a.max(s.b) + Vec2::splat(MARGIN));
             (
                 of(lo.x, min.x, nx)..=of(hi.x, min.x, nx),
@@ -139,8 +139,10 @@ impl RayGrid {
             return max_range;
         }
         let entry = p + dir * t;
-        let index = |v: f64, lo: f64, n: usize| (((v - lo) / self.cell).floor().max(0.0) as usize).min(n - 1);
-        let (mut ix, mut iy) = (index(entry.x, self.min.x, self.nx), index(entry.y, self.min.y, self.ny));
+        let (mut ix, mut iy) = (
+            cell_index(entry.x, self.min.x, self.cell, self.nx),
+            cell_index(entry.y, self.min.y, self.cell, self.ny),
+        );
         // The ray's distance to the next cell boundary on each axis, and between boundaries.
         let next = |o: f64, d: f64, lo: f64, i: usize| {
             if d > 0.0 {
@@ -187,6 +189,11 @@ impl RayGrid {
             }
         }
     }
+}
+
+/// The cell, of `n` of side `cell` from `lo`, that coordinate `v` lies in (clamped to the grid).
+fn cell_index(v: f64, lo: f64, cell: f64, n: usize) -> usize {
+    (((v - lo) / cell).floor().max(0.0) as usize).min(n - 1)
 }
 
 /// Moves cell index `i` one cell up (`up`) or down an axis of `n` cells; false past either end.
