@@ -91,9 +91,9 @@ def score(row: dict[str, Any], metric: str) -> float | None:
     return None if value is None else float(value)
 
 
-def across(values: Sequence[float | None], rate: bool = False) -> tuple[float, float, float] | None:
+def across(values: Sequence[float | None], unit: bool = False) -> tuple[float, float, float] | None:
     """Mean and 95 % t-interval of the seeds' values (None where a seed has none), kept within
-    [0, 1] for a ``rate``."""
+    [0, 1] for a ``unit`` metric (a rate, a graded score, the progress)."""
     v = np.array([x for x in values if x is not None], dtype=np.float64)
     if len(v) == 0:
         return None
@@ -102,7 +102,7 @@ def across(values: Sequence[float | None], rate: bool = False) -> tuple[float, f
         return m, m, m
     half = T975.get(len(v) - 1, 1.96) * float(v.std(ddof=1)) / math.sqrt(len(v))
     lo, hi = m - half, m + half
-    return (m, max(lo, 0.0), min(hi, 1.0)) if rate else (m, lo, hi)
+    return (m, max(lo, 0.0), min(hi, 1.0)) if unit else (m, lo, hi)
 
 
 def iqm(values: Sequence[float]) -> float:
@@ -133,7 +133,7 @@ def cell(rows: Sequence[dict[str, Any]], metric: str) -> tuple[float, float, flo
         value = float(own["value"])
         lo, hi = own["lo"], own["hi"]
         return value, value if lo is None else float(lo), value if hi is None else float(hi)
-    return across([score(r, metric) for r in rows], METRIC[metric].kind == "rate")
+    return across([score(r, metric) for r in rows], METRIC[metric].unit)
 
 
 def fmt_cell(c: tuple[float, float, float] | None, spec: str) -> str:

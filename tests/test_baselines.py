@@ -35,8 +35,13 @@ def test_the_seed_statistics_on_hand_made_values() -> None:
     m, lo, hi = report.across([0.1, 0.2, 0.3])
     half = 4.303 * 0.1 / math.sqrt(3)
     assert m == pytest.approx(0.2) and lo == pytest.approx(0.2 - half) and hi == pytest.approx(0.2 + half)
-    # A rate's interval stays within [0, 1]; seeds without a value are left out.
-    assert report.across([0.1, 0.2, 0.3], rate=True)[1] == 0.0
+    # A rate's or a graded score's interval stays within [0, 1] (the seeds' spread must not put
+    # Rule 9 below 0 or the progress above 1); seeds without a value are left out.
+    assert report.across([0.1, 0.2, 0.3], unit=True)[1] == 0.0
+    assert report.across([0.7, 0.8, 0.99], unit=True)[2] == 1.0
+    bounded = {m for m, metric in report.METRIC.items() if metric.unit}
+    assert {"collision_rate", "rule_17", "rule_9", "rule_8_score", "progress"} <= bounded
+    assert not bounded & {"cpa_p5_m", "mean_return", "rule_8_lead_s", "rms_offset_m"}
     assert report.across([None, 0.5]) == (0.5, 0.5, 0.5)
     assert report.across([None]) is None
     assert report.method_of("sb3:baselines/models/ppo-dagger/seed_2/model.zip") == "sb3: ppo-dagger"

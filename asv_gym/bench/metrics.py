@@ -18,12 +18,20 @@ from asv_gym.suites import Family
 class Metric:
     """One reported metric: a ``rate`` (successes over units, Wilson interval) or a ``stat`` of
     per-unit values (seeded bootstrap interval), and which direction is better (what a
-    regression check looks for; ``None``: no direction)."""
+    regression check looks for; ``None``: no direction). ``graded`` marks a stat whose every
+    value lies in [0, 1] (the graded rule scores and the progress)."""
 
     name: str
     kind: str
     better: str | None
     stat: Callable[[np.ndarray], float] | None = None
+    graded: bool = False
+
+    @property
+    def unit(self) -> bool:
+        """Whether every value lies in [0, 1] (a rate or a graded stat), so that an interval
+        formed from its values can be kept there."""
+        return self.kind == "rate" or self.graded
 
 
 #: Every metric of a summary, in table order; their names are the JSON and CSV keys. The rule
@@ -43,13 +51,13 @@ METRICS: tuple[Metric, ...] = (
     Metric("rule_17", "rate", "higher"),
     Metric("rule_15", "rate", "higher"),
     Metric("rule_2b", "rate", "higher"),
-    Metric("rule_9", "stat", "higher", mean),
-    Metric("rule_8_score", "stat", "higher", mean),
+    Metric("rule_9", "stat", "higher", mean, graded=True),
+    Metric("rule_8_score", "stat", "higher", mean, graded=True),
     Metric("rule_8_lead_s", "stat", "higher", median),
     Metric("cpa_median_m", "stat", "higher", median),
     Metric("cpa_p5_m", "stat", "higher", p5),
     Metric("rms_offset_m", "stat", "lower", mean),
-    Metric("progress", "stat", "higher", mean),
+    Metric("progress", "stat", "higher", mean, graded=True),
     Metric("time_s", "stat", None, mean),
     Metric("mean_return", "stat", "higher", mean),
 )
