@@ -4,8 +4,8 @@ One ASV steered by the COLREGs-APF planner (balance control on closest-point ban
 Ge & Cui's repulsion with eq. 10's starboard offset, or without it for ``gecui-apf``), one static
 obstacle and one target ship keeping its lane by balance control, in still water. Each control
 period (1 s) holds the commanded headings over ten 0.1 s autopilot samples: PD autopilot,
-first-order Nomoto yaw (K = 1, T = 1 s, 10°/s) in closed form with Simpson's rule on the
-kinematics (as the core integrates it); the collision checks swept along the chord of each of
+first-order Nomoto yaw (K = 1, T = 1 s, 10°/s) in closed form, the kinematics from each
+sample's two ends (as the core integrates them); the collision checks swept along the chord of each of
 the core's two 0.5 s physics steps, as the core sweeps them; the bank probes and the grounding
 check once per control period (the core makes its grounding check every physics step). The
 nearest bank points are found as the core finds them: a window of segments about each vessel's
@@ -33,8 +33,8 @@ KP, KD, R_MAX = 3.0, 1.5, np.radians(10.0)
 K_OTT, K_DOTT, K_A = np.radians(0.3), np.radians(4.0), 1.0
 ETA, A_MAX, RHO_0, MAX_TURN = 20.0, 0.3, 20.0, np.radians(10.0)
 WINDOW = 4
-# e^(−dt/2T) − 1 of the Nomoto yaw (T = 1 s), the same every step.
-HALF_DECAY = float(np.expm1(-0.5 * DT))
+# e^(−dt/T) − 1 of the Nomoto yaw (T = 1 s), the same every step.
+DECAY = float(np.expm1(-DT))
 
 
 def wrap(a: np.ndarray) -> np.ndarray:
@@ -115,18 +115,19 @@ class Vessels:
 
     def physics_step(self) -> None:
         """One physics step as the core takes a Nomoto vessel's, the autopilot's demand held over
-        it: the yaw in closed form, the position by Simpson's rule at the exact headings."""
+        it: the yaw in closed form, the position from the headings and yaw rates at the step's
+        two ends (the trapezoidal rule with its end correction, as the core takes it)."""
         psi, r, h = self.psi, self.r, DT
         delta = np.clip(KP * wrap(self.command - psi) - KD * r, -R_MAX, R_MAX)
         # K = 1, T = 1 s: r(t) = δ + (r₀ − δ) e^(−t), ψ(t) = ψ₀ + δ t + (r₀ − δ)(1 − e^(−t)).
         d = r - delta
-        psi_half = psi + (0.5 * h * delta - d * HALF_DECAY)
-        psi_end = psi + (h * delta - d * HALF_DECAY * (2.0 + HALF_DECAY))
-        cos_half, sin_half = np.cos(psi_half), np.sin(psi_half)
+        psi_end = psi + (h * delta - d * DECAY)
+        r_end = delta + d * (1.0 + DECAY)
         cos_end, sin_end = np.cos(psi_end), np.sin(psi_end)
-        self.x = self.x + h * self.speed * (self.cos + 4.0 * cos_half + cos_end) / 6.0
-        self.y = self.y + h * self.speed * (self.sin + 4.0 * sin_half + sin_end) / 6.0
-        self.psi, self.r = psi_end, delta + d * (1.0 + HALF_DECAY) ** 2
+        w = h * h / 12.0
+        self.x = self.x + self.speed * (0.5 * h * (self.cos + cos_end) + w * (r_end * sin_end - r * self.sin))
+        self.y = self.y + self.speed * (0.5 * h * (self.sin + sin_end) - w * (r_end * cos_end - r * self.cos))
+        self.psi, self.r = psi_end, r_end
         self.cos, self.sin = cos_end, sin_end
 
     def aground(self) -> np.ndarray:

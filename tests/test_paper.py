@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+from pathlib import Path
 
 import matplotlib.image as mpimg
 import numpy as np
@@ -68,6 +69,21 @@ def test_table_reports_every_encounter(paper_report: paper.Report) -> None:
     table = paper.format_table(paper_report)
     assert table.count("starboard") >= 8
     assert "Passing sides matching the paper: 8 of 8" in table
+
+
+def test_the_readme_and_docs_print_what_the_paper_run_prints(paper_report: paper.Report) -> None:
+    """The README's encounter table and docs/paper.md's run table are this run's, line for line:
+    a change to the simulator that moves a printed gap, time or offset must update them."""
+    root = Path(__file__).resolve().parents[1]
+    table = paper.format_table(paper_report).split("\n")
+    rows = [line for line in table if line.startswith("paper-")]
+    encounters = [line for line in rows if " obstacle " in line or " target " in line]
+    runs = [line for line in rows if line not in encounters]
+    assert len(encounters) == 8 and len(runs) == 5
+    readme = (root / "README.md").read_text().split("\n")
+    assert [line for line in readme if line in encounters] == encounters
+    doc = (root / "docs" / "paper.md").read_text().split("\n")
+    assert [line for line in doc if line in runs] == runs
 
 
 def test_cli_json_and_figures(tmp_path: os.PathLike[str], capsys: pytest.CaptureFixture[str]) -> None:

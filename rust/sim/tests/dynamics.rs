@@ -174,7 +174,7 @@ fn a_long_physics_step_integrates_the_same_closed_loop_as_short_ones() {
     // length does not change the loop: a multiple of the period gives the period's states bit
     // for bit (0.3 s too, whose rest after two periods rounds to just under one), and for the
     // closed-form models a step that splits a period (0.25 s, 0.04 s) the
-    // same to within Simpson's error. (The Otter's own shaft controller acts once a segment, so
+    // same to within the position rule's error. (The Otter's own shaft controller acts once a segment, so
     // a split period changes its loop.)
     let current = Vec2::new(0.3, -0.1);
     for model in [
@@ -222,7 +222,7 @@ fn a_long_physics_step_integrates_the_same_closed_loop_as_short_ones() {
 fn advance_nomoto(m: &Nomoto, s0: VesselState, delta: f64, current: Vec2, dt: f64, steps: usize) -> VesselState {
     let (mut s, mut b) = (s0, Bearing::of(s0.psi));
     for _ in 0..steps {
-        (s, b) = m.advance(&s, b, delta, current, dt, m.half_decay(dt));
+        (s, b) = m.advance(&s, b, delta, current, dt, m.decay(dt));
         assert_eq!(b.psi().to_bits(), s.psi.to_bits(), "the bearing is the state's heading");
     }
     s

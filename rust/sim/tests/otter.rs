@@ -304,7 +304,7 @@ fn the_second_order_nomoto_model_follows_the_otter_s_yaw_closer_than_the_first()
     let (mut b1, mut b2) = (Bearing::of(0.0), Bearing::of(0.0));
     let (mut e1, mut e2) = (0.0, 0.0);
     for r in &otter[1..] {
-        (s1, b1) = n1.advance(&s1, b1, delta, Vec2::ZERO, dt, n1.half_decay(dt));
+        (s1, b1) = n1.advance(&s1, b1, delta, Vec2::ZERO, dt, n1.decay(dt));
         (s2, b2) = m2.advance(&s2, b2, delta, Vec2::ZERO, dt);
         e1 += (s1.r - r).powi(2);
         e2 += (s2.r - r).powi(2);

@@ -333,7 +333,7 @@ pub struct Vessel {
     /// the state was set since; [`Bearing::at`] tells).
     bearing: Bearing,
     /// A physics step's length (s) and a Nomoto time constant (s), and the yaw's
-    /// [`Nomoto::half_decay`] for them, kept from the last step (all zero before the first).
+    /// [`Nomoto::decay`] for them, kept from the last step (all zero before the first).
     decay: (f64, f64, f64),
     pub autopilot: Autopilot,
     /// Surge-speed setpoint, m/s.
@@ -412,52 +412,62 @@ impl Vessel {
         if !(dt > 0.0 && dt.is_finite()) {
             return;
         }
+        let (mut state, mut bearing) = (self.state, self.bearing());
+        let max_rate = self.model.max_yaw_rate();
+        let longest = if matches!(self.model, Model::Otter(_)) {
+            OTTER_MAX_DT
+        } else {
+            f64::INFINITY
+        };
+        let (mut delta, mut left) = self.demand;
         let mut rest = dt;
         loop {
             // Sampled where the time left until the sample has run out (to within rounding of
             // the segments' sum), the next sample a whole period later.
-            let (mut delta, mut left) = self.demand;
             if left <= 1e-9 {
-                delta = self
-                    .autopilot
-                    .demand(&self.state, self.heading_command, self.model.max_yaw_rate());
+                delta = self.autopilot.demand(&state, self.heading_command, max_rate);
                 left = self.autopilot.period;
             }
             // A sample at the step's end, to within the rounding of what is left of it, ends
             // the segment at the sample: the period's own length, not the rounding's.
-            let mut h = if left <= rest + 1e-9 { left } else { rest };
-            if matches!(self.model, Model::Otter(_)) {
-                h = h.min(OTTER_MAX_DT);
-            }
-            self.demand = (delta, left - h);
-            self.segment(h, delta, current);
+            let h = if left <= rest + 1e-9 { left } else { rest }.min(longest);
+            (state, bearing) = self.segment(&state, bearing, h, delta, current);
+            left -= h;
             rest -= h;
             if rest <= 1e-9 {
-                return;
+                break;
             }
         }
+        (self.state, self.bearing, self.demand) = (state, bearing, (delta, left));
     }
 
-    /// One segment of `dt` seconds under the yaw-rate demand `delta`.
-    fn segment(&mut self, dt: f64, delta: f64, current: Vec2) {
-        let bearing = self.bearing();
-        (self.state, self.bearing) = match &mut self.model {
+    /// One segment of `dt` seconds from `state`, heading `bearing`, under the yaw-rate demand
+    /// `delta`: the state and bearing after it.
+    fn segment(
+        &mut self,
+        state: &VesselState,
+        bearing: Bearing,
+        dt: f64,
+        delta: f64,
+        current: Vec2,
+    ) -> (VesselState, Bearing) {
+        match &mut self.model {
             Model::Nomoto(m) => {
                 let (step, t, _) = self.decay;
                 if step.to_bits() != dt.to_bits() || t.to_bits() != m.time_constant.to_bits() {
-                    self.decay = (dt, m.time_constant, m.half_decay(dt));
+                    self.decay = (dt, m.time_constant, m.decay(dt));
                 }
-                m.advance(&self.state, bearing, delta, current, dt, self.decay.2)
+                m.advance(state, bearing, delta, current, dt, self.decay.2)
             }
-            Model::Nomoto2(m) => m.advance(&self.state, bearing, delta, current, dt),
+            Model::Nomoto2(m) => m.advance(state, bearing, delta, current, dt),
             Model::Otter(m) => {
                 let input = ControlInput {
                     delta,
                     surge: self.speed,
                 };
-                let next = m.advance(&self.state, &input, current, dt);
+                let next = m.advance(state, &input, current, dt);
                 (next, Bearing::of(next.psi))
             }
-        };
+        }
     }
 }

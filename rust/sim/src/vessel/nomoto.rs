@@ -5,24 +5,37 @@
 //! a constant demand `δ` gives the yaw-rate step response `r(t) = K δ (1 − e^(−t/T))`.
 //!
 //! [`Nomoto::advance`] integrates one physics step with the demand held: the yaw in closed form
-//! and the position by Simpson's rule on the exact heading, as cheaply as the model allows.
+//! and the position from the exact heading and yaw rate at the step's two ends, as cheaply as
+//! the model allows.
 
 use super::{Bearing, ControlInput, VesselModel, VesselState, default_max_yaw_rate};
 use crate::geom::Vec2;
 
-/// The state after a physics step of `dt` s at constant surge and sway, in water moving at
-/// `current`, whose headings at the start, the middle and the end are `bearings`: the position
-/// by Simpson's rule on them, the heading the end's, the yaw rate `r`.
+/// The state after a segment of `dt` s at constant surge and sway, in water moving at
+/// `current`, whose headings at the start and the end are `start` and `end` and whose yaw
+/// rate goes from the state's `r` to `r`: the position by the trapezoidal rule with its
+/// end correction (Euler–Maclaurin to the first derivative), exact for integrands of degree
+/// three like Simpson's rule, but from the two ends alone. With `f = u cos ψ − v sin ψ` and
+/// `g = u sin ψ + v cos ψ`, `f' = −r g` and `g' = r f`, so
+/// `∫ f ≈ dt (f₀ + f₁)/2 + dt² (r₁ g₁ − r₀ g₀)/12` and `∫ g ≈ dt (g₀ + g₁)/2 − dt² (r₁ f₁ − r₀ f₀)/12`,
+/// with the error `dt⁵/720` times the integrand's fourth derivative (about 10⁻⁸ m a 0.1 s
+/// segment while the yaw rate swings across its range at 2.5 m/s).
 #[inline]
-pub(super) fn simpson(state: &VesselState, bearings: [Bearing; 3], current: Vec2, dt: f64, r: f64) -> VesselState {
-    let [start, half, end] = bearings;
+pub(super) fn hermite(
+    state: &VesselState,
+    start: Bearing,
+    end: Bearing,
+    current: Vec2,
+    dt: f64,
+    r: f64,
+) -> VesselState {
     let (u, v) = (state.u, state.v);
-    let cos = start.cos() + 4.0 * half.cos() + end.cos();
-    let sin = start.sin() + 4.0 * half.sin() + end.sin();
-    let w = dt * (1.0 / 6.0);
+    let (f0, g0) = (u * start.cos() - v * start.sin(), u * start.sin() + v * start.cos());
+    let (f1, g1) = (u * end.cos() - v * end.sin(), u * end.sin() + v * end.cos());
+    let (half, w) = (0.5 * dt, dt * dt * (1.0 / 12.0));
     VesselState {
-        x: state.x + (dt * current.x + w * (u * cos - v * sin)),
-        y: state.y + (dt * current.y + w * (u * sin + v * cos)),
+        x: state.x + (dt * current.x + (half * (f0 + f1) + w * (r * g1 - state.r * g0))),
+        y: state.y + (dt * current.y + (half * (g0 + g1) - w * (r * f1 - state.r * f0))),
         psi: end.psi(),
         u,
         v,
@@ -52,25 +65,23 @@ impl Default for Nomoto {
 }
 
 impl Nomoto {
-    /// `e^(−dt/2T) − 1`, the yaw's decay over half a step of `dt` seconds less one, which
-    /// [`Nomoto::advance`] takes (a vessel keeps it for its step length).
-    pub fn half_decay(&self, dt: f64) -> f64 {
-        (-0.5 * dt / self.time_constant).exp_m1()
+    /// `e^(−dt/T) − 1`, the yaw's decay over a segment of `dt` seconds less one, which
+    /// [`Nomoto::advance`] takes (a vessel keeps it for its segment length).
+    pub fn decay(&self, dt: f64) -> f64 {
+        (-dt / self.time_constant).exp_m1()
     }
 
-    /// One physics step of `dt` seconds under the yaw-rate demand `delta`, held over the step,
-    /// in water moving at `current`; `bearing` is `state`'s heading with its cosine and sine,
-    /// and `m` is [`Nomoto::half_decay`] of `dt`. Returns the state and bearing after the step.
+    /// One segment of `dt` seconds under the yaw-rate demand `delta`, held over it, in water
+    /// moving at `current`; `bearing` is `state`'s heading with its cosine and sine, and `m` is
+    /// [`Nomoto::decay`] of `dt`. Returns the state and bearing after the segment.
     ///
     /// The yaw is the model's exact solution: with `a = K δ` and `E(t) = e^(−t/T)`,
     /// `r(t) = a + (r₀ − a) E(t)` and `ψ(t) = ψ₀ + a t + (r₀ − a) T (1 − E(t))`. Surge and sway
-    /// are constant, so the position is the integral of `u cos ψ − v sin ψ + c` over the step,
-    /// taken by Simpson's rule at the start, the middle and the end (error `dt⁵/2880` times the
-    /// integrand's fourth derivative: at 2.5 m/s and `dt` = 0.1 s about 10⁻¹¹ m per step in a
-    /// steady 10°/s turn, up to 5·10⁻⁹ m while the yaw rate swings across its range, where
-    /// RK4's is 8·10⁻⁸ m).
-    /// The cosines and sines at the middle and the end are the start's turned by the heading
-    /// change ([`Bearing::turned`]).
+    /// are constant, so the position is the integral of `u cos ψ − v sin ψ + c` over the
+    /// segment, taken from its two ends with the yaw rates there (the trapezoidal rule with its
+    /// end correction, exact for integrands of degree three, error `dt⁵/720` times the fourth
+    /// derivative). The end's cosine and sine are the start's turned by the heading change
+    /// ([`Bearing::turned`]).
     pub fn advance(
         &self,
         state: &VesselState,
@@ -87,17 +98,9 @@ impl Nomoto {
         );
         let (a, t) = (self.gain * delta, self.time_constant);
         let d = state.r - a;
-        // With m = E(dt/2) − 1, 1 − E(dt/2) = −m and 1 − E(dt) = −m (2 + m) keep their digits.
-        let half = bearing.turned(0.5 * a * dt - d * t * m);
-        let end = bearing.turned(a * dt - d * t * m * (2.0 + m));
-        let next = simpson(
-            state,
-            [bearing, half, end],
-            current,
-            dt,
-            a + d * ((1.0 + m) * (1.0 + m)),
-        );
-        (next, end)
+        // With m = E(dt) − 1, 1 − E(dt) = −m keeps its digits.
+        let end = bearing.turned(a * dt - d * t * m);
+        (hermite(state, bearing, end, current, dt, a + d * (1.0 + m)), end)
     }
 }
 

@@ -13,9 +13,10 @@
 //! `T₁ T₂ x₂' = δ − x₁ − (T₁ + T₂) x₂` with `r = K (x₁ + T₃ x₂)`, the demand held over a step
 //! moves the rest point to `(δ, 0)`, the deviation from it goes as `e^(A t)` and its integral
 //! (the heading) as `A⁻¹ (e^(A t) − I)`, both exact for the 2 × 2 matrix `A` (nalgebra's
-//! `Matrix2`); the position is Simpson's rule on the headings, as for the first-order model.
+//! `Matrix2`); the position is taken from the headings and yaw rates at the step's two ends, as for the
+//! first-order model.
 
-use super::nomoto::simpson;
+use super::nomoto::hermite;
 use super::otter::Otter;
 use super::{Bearing, ControlInput, VesselModel, VesselState, default_max_yaw_rate};
 use crate::geom::Vec2;
@@ -147,12 +148,10 @@ impl Nomoto2 {
             self.gain * (delta * t + e.x + self.t3 * e.y)
         };
         let (exp, integral) = exponential(&a, dt);
-        let (_, half_integral) = exponential(&a, 0.5 * dt);
-        let half = bearing.turned(turned(0.5 * dt, half_integral));
         let end = bearing.turned(turned(dt, integral));
         let x = rest + exp * e0;
         self.x = [x.x, x.y];
-        (simpson(state, [bearing, half, end], current, dt, self.rate(x)), end)
+        (hermite(state, bearing, end, current, dt, self.rate(x)), end)
     }
 }
 
