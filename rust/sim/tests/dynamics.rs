@@ -173,9 +173,9 @@ fn a_long_physics_step_integrates_the_same_closed_loop_as_short_ones() {
     // The autopilot samples at each multiple of its 0.1 s period inside a step, so the steps'
     // length does not change the loop: a multiple of the period gives the period's states bit
     // for bit (0.3 s too, whose rest after two periods rounds to just under one), and for the
-    // closed-form models a step that splits a period (0.25 s, 0.04 s) the
-    // same to within the position rule's error. (The Otter's own shaft controller acts once a segment, so
-    // a split period changes its loop.)
+    // closed-form models a step that splits a period (0.25 s, 0.04 s) the same to within the
+    // position rule's error. (The Otter's own shaft controller acts once a segment, so a split
+    // period changes its loop.)
     let current = Vec2::new(0.3, -0.1);
     for model in [
         Model::Nomoto(Nomoto::default()),
@@ -259,6 +259,46 @@ fn nomoto_closed_form_yaw_is_exact_and_its_position_converges() {
         err < 1e-7 && err <= err_rk4,
         "closed form off by {err} m, RK4 by {err_rk4} m"
     );
+}
+
+#[test]
+fn the_second_order_model_s_position_converges_from_the_segments_ends() {
+    // Nomoto2's heading is exact whatever the segment; its position, taken from each segment's
+    // two ends, must agree at 0.1 s with a hundred times finer segments to the rule's error
+    // (about 10⁻⁸ m a segment in a swing), far below a rule without the end correction (about
+    // dt² u r² / 12, 10⁻⁵ m a segment here).
+    let run = |dt: f64, steps: usize| {
+        let mut m = Nomoto2 {
+            x: [0.1, -0.05],
+            ..Default::default()
+        };
+        let mut s = VesselState {
+            x: 5.0,
+            y: -2.0,
+            psi: 0.4,
+            u: 2.5,
+            r: m.gain * (m.x[0] + m.t3 * m.x[1]),
+            ..Default::default()
+        };
+        let mut b = Bearing::of(s.psi);
+        let current = Vec2::new(0.3, -0.2);
+        let per = (3.0 / dt).round() as usize;
+        for k in 0..steps {
+            // A demand that swings sign every 3 s, so the yaw rate crosses its range.
+            let delta = if (k / per).is_multiple_of(2) { -0.15 } else { 0.15 };
+            (s, b) = m.advance(&s, b, delta, current, dt);
+        }
+        s
+    };
+    let (coarse, fine) = (run(0.1, 300), run(0.001, 30_000));
+    assert!(
+        (coarse.psi - fine.psi).abs() < 1e-9,
+        "heading {} vs {}",
+        coarse.psi,
+        fine.psi
+    );
+    let err = (coarse.position() - fine.position()).length();
+    assert!(err < 1e-6, "position off by {err} m over 300 segments");
 }
 
 #[test]

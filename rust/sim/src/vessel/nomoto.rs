@@ -4,9 +4,9 @@
 //! matching the Otter's yaw time constant `T_yaw = 1 s` in Fossen's Python Vehicle Simulator)
 //! a constant demand `δ` gives the yaw-rate step response `r(t) = K δ (1 − e^(−t/T))`.
 //!
-//! [`Nomoto::advance`] integrates one physics step with the demand held: the yaw in closed form
-//! and the position from the exact heading and yaw rate at the step's two ends, as cheaply as
-//! the model allows.
+//! [`Nomoto::advance`] integrates one autopilot segment with the demand held: the yaw in closed
+//! form and the position from the exact heading and yaw rate at the segment's two ends, as
+//! cheaply as the model allows.
 
 use super::{Bearing, ControlInput, VesselModel, VesselState, default_max_yaw_rate};
 use crate::geom::Vec2;

@@ -13,8 +13,8 @@
 //! `T₁ T₂ x₂' = δ − x₁ − (T₁ + T₂) x₂` with `r = K (x₁ + T₃ x₂)`, the demand held over a step
 //! moves the rest point to `(δ, 0)`, the deviation from it goes as `e^(A t)` and its integral
 //! (the heading) as `A⁻¹ (e^(A t) − I)`, both exact for the 2 × 2 matrix `A` (nalgebra's
-//! `Matrix2`); the position is taken from the headings and yaw rates at the step's two ends, as for the
-//! first-order model.
+//! `Matrix2`); the position is taken from the headings and yaw rates at the segment's two ends,
+//! as for the first-order model.
 
 use super::nomoto::hermite;
 use super::otter::Otter;
