@@ -48,6 +48,21 @@ def test_episodes_of_every_quick_family_hold_the_contract() -> None:
             assert all(d < CPA_M for d in fidelity.cpa_differences(ma, mb)), (family.name, seed)
 
 
+@pytest.mark.parametrize(("family", "seed"), [("dense+current", 1776620219), ("fast-current", 3953524193)])
+def test_a_current_is_taken_at_the_step_s_middle(family: str, seed: int) -> None:
+    # Two episodes of standard v7 whose tracks parted from the reference's by 0.70 and 0.31 m
+    # RMS over 300 s while each physics step held the current found at its start (a first-order
+    # rule: 0.21 and 0.01 m at 0.25 s): with the current at the step's middle, a second-order
+    # rule, they keep within 0.05 m.
+    suite = suites.get_suite("standard")
+    (chosen,) = [f for f in suite.families if f.name == family]
+    (ta, ma), (tb, mb) = (
+        fidelity.track(chosen, suite, seed, dt) for dt in (fidelity.DEFAULT, fidelity.REFERENCE)
+    )
+    assert ma["end_reason"] == mb["end_reason"] and len(ta) == len(tb) == fidelity.HORIZON + 1
+    assert fidelity.compare_tracks(ta, tb) < 0.05
+
+
 def weave(world: asv_gym.World) -> np.ndarray:
     """Sixty seconds of weaving about the expert's heading; the final x, y, heading."""
     for k in range(60):

@@ -37,10 +37,10 @@ from asv_gym.bench.stats import Interval, wilson
 from asv_gym.multi_vector import MultiVectorEnv
 from asv_gym.policies import Policy, make_policy
 
-#: The suite's version: a new one whenever a change to the simulator moves stored results (4: a
-#: vessel's position integrated from each autopilot segment's two ends; the episodes stay seeded
-#: 0, 1, ...).
-SUITE_VERSION = 4
+#: The suite's version: a new one whenever a change to the simulator moves stored results (5: the
+#: current read at each physics step's middle; 4: a vessel's position integrated from each
+#: autopilot segment's two ends; the episodes stay seeded 0, 1, ...).
+SUITE_VERSION = 5
 
 #: The suite's families: random-family settings (the test split's rivers).
 FAMILIES: dict[str, dict[str, Any]] = {

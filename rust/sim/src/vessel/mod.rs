@@ -6,7 +6,8 @@
 //! speed through the water (m/s) and yaw rate (rad/s). The water itself moves with the river
 //! current `c`, so the kinematics are `ẋ = u cos ψ − v sin ψ + c_x`, `ẏ = u sin ψ + v cos ψ + c_y`
 //! (the relative-velocity formulation for an irrotational current, Fossen 2021 §10.3). The
-//! current is sampled once per physics step at the vessel's position and held over that step.
+//! current is given for each physics step (the world reads it at the step's middle) and held over
+//! that step.
 //!
 //! Every model takes the same input: a yaw-rate demand `δ` (rad/s) from the autopilot, sampled
 //! at 10 Hz, and a surge-speed setpoint (m/s). Each model's yaw responds to `δ` with unit

@@ -85,6 +85,24 @@ impl World {
         self.velocities[k] = self.vessel(k).ground_velocity(self.currents[k]);
     }
 
+    /// The current vessel `k` is stepped in over the next `dt` seconds, held over the step: the
+    /// current at the step's middle, where the vessel will be half a step on at its ground
+    /// velocity in the current it was last stepped or tracked in (the point's frame carried
+    /// from its last probe). The midpoint rule makes the current's error second order in the
+    /// step, where the current at the step's start left it first order: at the 0.5 s step that
+    /// was most of what parted a track from the reference in a current (docs/perf-log.md). The
+    /// last current is a step stale, which moves the middle by a second-order amount only.
+    fn current_over_step(&self, k: usize, dt: f64) -> Vec2 {
+        let probe = &self.probes[k];
+        let ahead = self.vessel(k).ground_velocity(self.currents[k]) * (0.5 * dt);
+        let middle = self.river.carried(
+            &probe.frame,
+            self.position(k) + ahead - probe.position,
+            &self.cursors[k],
+        );
+        self.river.current_in_frame(&self.current, &middle)
+    }
+
     /// Vessel `k`'s river frame now, carried from its last probe ([`crate::river::River::carried`]).
     pub(super) fn frame_now(&self, k: usize) -> Frame {
         let probe = &self.probes[k];
@@ -113,8 +131,7 @@ impl World {
                 continue;
             }
             if self.current.max_speed != 0.0 {
-                // The current where it is now, on its frame carried from the last probe.
-                self.currents[k] = self.river.current_in_frame(&self.current, &self.frame_now(k));
+                self.currents[k] = self.current_over_step(k, dt);
             }
             let current = self.currents[k];
             self.vessel_mut(k).step(dt, current);

@@ -12,8 +12,8 @@ pub const MAX_TIME: f64 = 1e6;
 #[serde(deny_unknown_fields, default)]
 pub struct SimParams {
     /// Physics step, s: how often the contacts are swept, the encounters' departures judged and
-    /// the current a vessel sails in read (it is held over the step). The vessels integrate
-    /// their autopilot's closed loop at its own 10 Hz within it
+    /// the current a vessel sails in read (at the step's middle, held over the step). The
+    /// vessels integrate their autopilot's closed loop at its own 10 Hz within it
     /// ([`crate::vessel::Vessel::step`]). The default of 0.5 s is the fidelity study's
     /// (docs/design.md §8, BENCHMARKS.md "Fidelity").
     pub dt: f64,
