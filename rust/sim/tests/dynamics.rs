@@ -265,8 +265,8 @@ fn nomoto_closed_form_yaw_is_exact_and_its_position_converges() {
 fn the_second_order_model_s_position_converges_from_the_segments_ends() {
     // Nomoto2's heading is exact whatever the segment; its position, taken from each segment's
     // two ends, must agree at 0.1 s with a hundred times finer segments to the rule's error
-    // (about 10⁻⁸ m a segment in a swing), far below a rule without the end correction (about
-    // dt² u r² / 12, 10⁻⁵ m a segment here).
+    // (about 2·10⁻⁸ m a segment in a swing), far below a rule without the end correction (about
+    // dt³ u r² / 12, 5·10⁻⁶ m a segment here).
     let run = |dt: f64, steps: usize| {
         let mut m = Nomoto2 {
             x: [0.1, -0.05],

@@ -18,7 +18,7 @@ use crate::geom::Vec2;
 /// three like Simpson's rule, but from the two ends alone. With `f = u cos ψ − v sin ψ` and
 /// `g = u sin ψ + v cos ψ`, `f' = −r g` and `g' = r f`, so
 /// `∫ f ≈ dt (f₀ + f₁)/2 + dt² (r₁ g₁ − r₀ g₀)/12` and `∫ g ≈ dt (g₀ + g₁)/2 − dt² (r₁ f₁ − r₀ f₀)/12`,
-/// with the error `dt⁵/720` times the integrand's fourth derivative (about 10⁻⁸ m a 0.1 s
+/// with the error `dt⁵/720` times the integrand's fourth derivative (about 2·10⁻⁸ m a 0.1 s
 /// segment while the yaw rate swings across its range at 2.5 m/s).
 #[inline]
 pub(super) fn hermite(

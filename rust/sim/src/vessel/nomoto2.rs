@@ -129,8 +129,9 @@ impl Nomoto2 {
         self.gain * (x.x + self.t3 * x.y)
     }
 
-    /// One physics step of `dt` seconds under the yaw-rate demand `delta`, held over it, in
-    /// water moving at `current` (see [`super::Nomoto::advance`], whose position rule this is).
+    /// One autopilot segment of `dt` seconds under the yaw-rate demand `delta`, held over it,
+    /// in water moving at `current` (see [`super::Nomoto::advance`], whose position rule this
+    /// is).
     pub fn advance(
         &mut self,
         state: &VesselState,
