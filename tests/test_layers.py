@@ -11,7 +11,7 @@ SRC = Path(__file__).resolve().parents[1] / "rust" / "sim" / "src"
 
 #: Bottom first; a module may import from any module of an earlier layer.
 LAYERS = (
-    ("error", "geom"),
+    ("error", "geom", "prefetch"),
     ("river", "vessel", "planners"),
     ("sensors", "colreg"),
     ("traffic",),

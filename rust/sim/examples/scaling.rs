@@ -47,16 +47,6 @@ impl Run {
     }
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 {
-        v[m]
-    } else {
-        0.5 * (v[m - 1] + v[m])
-    }
-}
-
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let slice: f64 = args.get(1).map_or(0.5, |a| a.parse().expect("SLICE_SECONDS"));
@@ -78,7 +68,7 @@ fn main() {
                 one.push(pools[0].install(|| run.rate(slice)));
                 two.push(pools[1].install(|| run.rate(slice)));
             }
-            let (one, two) = (median(one), median(two));
+            let (one, two) = (common::median(one), common::median(two));
             if n >= 64 {
                 per_core.push(one);
             }

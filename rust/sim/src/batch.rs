@@ -20,6 +20,13 @@
 //! only now and then from paying for unused passes: one that asks every other step pays none,
 //! and the worst, two steps asked and one not, pays one for every two calls.
 //!
+//! A step walks the environments in runs of up to 32 (one rayon task each), and while it steps
+//! one it asks the cache for the next one's buffers ([`Task`]'s ships, encounter records,
+//! probes and scratch, scattered on the heap where the processor's own prefetchers cannot
+//! follow), so that they arrive while this one computes: about a tenth faster from N = 1024 on
+//! this project's machine, where the batch's state no longer fits the second-level cache
+//! (BENCHMARKS.md). The hints change no value.
+//!
 //! Autoreset, per Gymnasium's two modes (`done` = terminated or truncated):
 //!
 //! | mode | step where an episode ends | next step |
@@ -45,6 +52,64 @@ struct Slot {
     /// The metrics of the episode that ended last (in a buffer reused from episode to episode;
     /// boxed, so that the batch's array of slots holds only what a step reads).
     final_metrics: Box<EpisodeMetrics>,
+}
+
+/// Where one environment's step writes its results.
+struct SlotOut<'a> {
+    obs: &'a mut [f32],
+    final_obs: &'a mut [f32],
+    terms: &'a mut [f64],
+    reward: &'a mut f64,
+    terminated: &'a mut bool,
+    truncated: &'a mut bool,
+}
+
+impl Slot {
+    /// Steps this environment with `action`, resetting it first or after as `mode` says.
+    fn step(&mut self, action: f64, out: SlotOut<'_>, mode: Autoreset) -> Result<()> {
+        self.ended = false;
+        if self.pending_reset {
+            self.task.reset(None)?;
+            self.pending_reset = false;
+            self.task.observe(out.obs);
+            *out.reward = 0.0;
+            *out.terminated = false;
+            *out.truncated = false;
+            out.terms.fill(0.0);
+            return Ok(());
+        }
+        let r: StepResult = self.task.step(action)?;
+        *out.reward = r.reward;
+        *out.terminated = r.terminated;
+        *out.truncated = r.truncated;
+        for (t, (_, v)) in out.terms.iter_mut().zip(r.terms.named()) {
+            *t = v;
+        }
+        if r.terminated || r.truncated {
+            self.ended = true;
+            self.task.metrics_into(&mut self.final_metrics);
+            match mode {
+                Autoreset::NextStep => {
+                    self.pending_reset = true;
+                    self.task.observe(out.obs);
+                }
+                Autoreset::SameStep => {
+                    self.task.observe(out.final_obs);
+                    self.task.reset(None)?;
+                    self.task.observe(out.obs);
+                }
+            }
+        } else {
+            self.task.observe(out.obs);
+        }
+        Ok(())
+    }
+}
+
+/// Environments one rayon task steps in turn, each asking for the next one's state (see
+/// [`Batch::step`]): up to 32, fewer in a small batch so that every thread still gets several.
+fn chunk(n: usize) -> usize {
+    (n / (4 * rayon::current_num_threads())).clamp(1, 32)
 }
 
 /// The same state, the metrics' buffer sized again (as the task's buffers are).
@@ -134,6 +199,8 @@ pub struct Batch {
     /// The planner whose decisions `decisions` holds for every environment's present state:
     /// set by a step that computed them, cleared by any step or reset that did not.
     ready: Option<Method>,
+    /// Whether a step asks the cache for the next environment's state while it steps one.
+    prefetch: bool,
 }
 
 /// Most environments in one batch (each holds its own world and scratch buffers).
@@ -171,6 +238,7 @@ impl Batch {
             asked_last: false,
             decisions: vec![0.0; n],
             ready: None,
+            prefetch: true,
         })
     }
 
@@ -223,6 +291,13 @@ impl Batch {
             })
     }
 
+    /// Turns the cache hints of [`Batch::step`] on (the default) or off; results are the same
+    /// either way. For measuring what the hints are worth (`examples/prefetch.rs`).
+    #[doc(hidden)]
+    pub fn set_prefetch(&mut self, on: bool) {
+        self.prefetch = on;
+    }
+
     /// Steps every environment with its action, writing results into `out`.
     pub fn step(&mut self, actions: &[f64], out: StepBuffers<'_>) -> Result<()> {
         let n = self.len();
@@ -245,53 +320,43 @@ impl Batch {
             None
         };
         (self.asked_last, self.asked, self.ready) = (self.asked, false, None);
+        let c = chunk(n);
+        let prefetch = self.prefetch;
         self.slots
-            .par_iter_mut()
-            .zip(out.obs.par_chunks_mut(d))
-            .zip(out.final_obs.par_chunks_mut(d))
-            .zip(out.terms.par_chunks_mut(TERMS))
-            .zip(out.rewards.par_iter_mut())
-            .zip(out.terminated.par_iter_mut().zip(out.truncated.par_iter_mut()))
-            .zip(actions.par_iter().zip(self.decisions.par_iter_mut()))
+            .par_chunks_mut(c)
+            .zip(out.obs.par_chunks_mut(c * d))
+            .zip(out.final_obs.par_chunks_mut(c * d))
+            .zip(out.terms.par_chunks_mut(c * TERMS))
+            .zip(out.rewards.par_chunks_mut(c))
+            .zip(out.terminated.par_chunks_mut(c).zip(out.truncated.par_chunks_mut(c)))
+            .zip(actions.par_chunks(c).zip(self.decisions.par_chunks_mut(c)))
             .try_for_each(
-                |((((((slot, o), fo), terms), reward), (term, trunc)), (a, decision))| -> Result<()> {
-                    slot.ended = false;
-                    if slot.pending_reset {
-                        slot.task.reset(None)?;
-                        slot.pending_reset = false;
-                        slot.task.observe(o);
-                        *reward = 0.0;
-                        *term = false;
-                        *trunc = false;
-                        terms.fill(0.0);
-                    } else {
-                        let r: StepResult = slot.task.step(*a)?;
-                        *reward = r.reward;
-                        *term = r.terminated;
-                        *trunc = r.truncated;
-                        for (t, (_, v)) in terms.iter_mut().zip(r.terms.named()) {
-                            *t = v;
+                |((((((slots, o), fo), terms), rewards), (term, trunc)), (a, decisions))| -> Result<()> {
+                    let outs = o
+                        .chunks_mut(d)
+                        .zip(fo.chunks_mut(d))
+                        .zip(terms.chunks_mut(TERMS))
+                        .zip(rewards.iter_mut())
+                        .zip(term.iter_mut().zip(trunc.iter_mut()))
+                        .zip(a.iter().zip(decisions.iter_mut()));
+                    for (j, (((((o, fo), terms), reward), (term, trunc)), (a, decision))) in outs.enumerate() {
+                        // The next environment's state is on its way while this one steps.
+                        if let Some(next) = slots.get(j + 1).filter(|_| prefetch) {
+                            next.task.prefetch();
                         }
-                        if r.terminated || r.truncated {
-                            slot.ended = true;
-                            slot.task.metrics_into(&mut slot.final_metrics);
-                            match mode {
-                                Autoreset::NextStep => {
-                                    slot.pending_reset = true;
-                                    slot.task.observe(o);
-                                }
-                                Autoreset::SameStep => {
-                                    slot.task.observe(fo);
-                                    slot.task.reset(None)?;
-                                    slot.task.observe(o);
-                                }
-                            }
-                        } else {
-                            slot.task.observe(o);
+                        let slot = &mut slots[j];
+                        let out = SlotOut {
+                            obs: o,
+                            final_obs: fo,
+                            terms,
+                            reward,
+                            terminated: term,
+                            truncated: trunc,
+                        };
+                        slot.step(*a, out, mode)?;
+                        if let Some(m) = ahead {
+                            *decision = slot.task.expert_action(m);
                         }
-                    }
-                    if let Some(m) = ahead {
-                        *decision = slot.task.expert_action(m);
                     }
                     Ok(())
                 },
@@ -364,6 +429,21 @@ mod tests {
         let a = one.install(|| run(&mut batch(6, 0, Autoreset::NextStep), 100));
         let b = two.install(|| run(&mut batch(6, 0, Autoreset::NextStep), 100));
         assert_eq!(a, b);
+    }
+
+    /// A batch big enough for runs of several environments, where each step asks the cache for
+    /// the next one's state: the same results with the hints off, and on two threads.
+    #[test]
+    fn cache_hints_change_no_result() {
+        let n = 100;
+        assert!(chunk(n) > 1, "runs of one environment would ask for nothing");
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let hinted = one.install(|| run(&mut batch(n, 0, Autoreset::SameStep), 50));
+        let mut plain = batch(n, 0, Autoreset::SameStep);
+        plain.set_prefetch(false);
+        assert_eq!(hinted, one.install(|| run(&mut plain, 50)));
+        assert_eq!(hinted, two.install(|| run(&mut batch(n, 0, Autoreset::SameStep), 50)));
     }
 
     #[test]

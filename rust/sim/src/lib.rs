@@ -20,6 +20,7 @@ pub mod error;
 pub mod geom;
 pub mod multi_batch;
 pub mod planners;
+mod prefetch;
 pub mod render;
 pub mod river;
 pub mod scenario;

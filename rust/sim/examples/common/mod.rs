@@ -26,3 +26,15 @@ pub fn random_batch(n: usize, rays: usize, seed: u64, params: RandomParams) -> (
     batch.reset(&seeds, None, &mut out.obs).expect("reset");
     (batch, out)
 }
+
+/// The median of `v`.
+#[allow(dead_code)] // Not every example uses every helper.
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}

@@ -165,6 +165,16 @@ impl Task {
         self.scratch.reserve(things);
     }
 
+    /// Asks the cache for the buffers the next step reads: its world's, the scratch the
+    /// observation and the experts fill, the tally's (the batch asks for the next environment
+    /// while it steps this one; the array of tasks itself is read in order, which the
+    /// processor's own prefetchers follow).
+    pub(crate) fn prefetch(&self) {
+        self.world.prefetch();
+        self.scratch.prefetch();
+        crate::prefetch::slice(&self.tally.charged);
+    }
+
     pub fn config(&self) -> &TaskConfig {
         &self.config
     }

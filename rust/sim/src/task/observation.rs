@@ -229,6 +229,14 @@ impl Scratch {
         }
     }
 
+    /// Asks the cache for the buffers a step fills.
+    pub fn prefetch(&self) {
+        crate::prefetch::room(&self.circles);
+        crate::prefetch::slice(&self.rays);
+        crate::prefetch::room(&self.views);
+        crate::prefetch::room(&self.order);
+    }
+
     /// Room for `things` obstacles and ships.
     pub fn reserve(&mut self, things: usize) {
         reserve_total(&mut self.circles, things);

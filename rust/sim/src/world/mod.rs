@@ -190,6 +190,25 @@ impl World {
         reserve_total(&mut self.side_records, targets);
     }
 
+    /// Asks the cache for the buffers a step reads (see [`crate::prefetch`]).
+    pub(crate) fn prefetch(&self) {
+        use crate::prefetch::{first, slice};
+        slice(&self.targets);
+        slice(&self.records);
+        slice(&self.probes);
+        slice(&self.obstacles);
+        slice(&self.obstacle_seen);
+        // A few vessels' worth: a line or two.
+        first(&self.currents);
+        first(&self.velocities);
+        slice(&self.cursors);
+        first(&self.bank_clearance);
+        first(&self.before);
+        first(&self.agents);
+        first(&self.ends);
+        first(&self.ended_at);
+    }
+
     /// Room for every event an episode can log, so that stepping allocates nothing: each target
     /// ship stops at most once (a collision, a grounding, mooring or leaving the reach), and the
     /// physics step that ends the episode can log the ASV's grounding and a collision with every
