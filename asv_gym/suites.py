@@ -3,8 +3,10 @@
 A suite's id and version fix every episode: family ``f`` of suite ``s`` version ``v`` runs episodes
 seeded ``base + k`` with ``base = crc32("s/v/f")``, so results compare across releases. Changing a
 family's parameters means a new suite version, and so does a change to the simulator that moves
-stored results: ``standard`` 8, ``standard-train`` and ``quick`` 7 and ``paper`` 5 since a
-physics step reads the current at its middle (7, 6, 6 and 4 since a vessel's position is
+stored results: ``standard`` 9, ``standard-train`` and ``quick`` 8 since a ferry that keeps the
+rules reads whether it is still to cross the ASV's track in the river frame and holds off the
+track until the ASV is past (8, 7, 7 and ``paper`` 5 since a physics step reads the current at
+its middle; 7, 6, 6 and 4 since a vessel's position is
 integrated from each autopilot segment's two ends; 6 for ``standard`` when it gained the
 generalisation families below; 5, 5 and 3 since the physics step is 0.5 s and a
 vessel stopped by a contact lies where the contact began; 4 and 2 since the core tracks its
@@ -211,18 +213,18 @@ SUITES: dict[str, Suite] = {
             Family("paper-head-on", "paper-head-on", episodes=1),
         ),
     ),
-    "standard": Suite("standard", 8, _standard()),
+    "standard": Suite("standard", 9, _standard()),
     # The same families on the rivers training sees (the default pool of the train split), for
     # the train-test gap of a learned policy; the generalisation families are left out.
     "standard-train": Suite(
         "standard-train",
-        7,
+        8,
         tuple(f for f in _standard() if not f.generalisation),
         split="train",
     ),
     "quick": Suite(
         "quick",
-        7,
+        8,
         (
             Family("static", params={**ENCOUNTERS["static"], **STILL}, episodes=6),
             Family("head-on", params={**ENCOUNTERS["head-on"], **STILL}, episodes=6),

@@ -42,24 +42,21 @@ def test_ferries_cross_from_either_bank_and_are_judged_under_rule_15(conduct: st
     assert sides == {True, False}, "ferries from both banks"
 
 
-#: Episodes of ``crossing+yielding`` (standard v8) whose rule-keeping ferry runs down the ASV
-#: standing on under balance control: a known fault of the ferries' give-way, left open
-#: (``1e723ca`` collides there too, so it came with the suite's new draw, not with v8's core).
-FERRY_FAILS = {1654498233}
-
-
 def stood_on(episodes: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return [e for ep in episodes for e in ep["encounters"] if e["complete"] and e["give_way"] is False]
 
 
 def test_a_ferry_that_keeps_the_rules_gives_way_to_an_asv_standing_on() -> None:
     # Balance control ignores the ferry: it stands on whichever side the ferry comes from. Over
-    # the family's 50 episodes, 19 encounters where the ASV stands on, one of them a known failure.
+    # the family's 50 episodes, encounters where the ASV stands on, some on a bend, where a ferry
+    # bound for the ASV's track can lie off the straight line along its course (in standard v8,
+    # seed 1654498233's ferry stood on too and ran the ASV down, until the give-way test read
+    # the river frame), and some where the ferry is far ahead and must hold off the track rather
+    # than steer for the ASV's stern across its bow.
     episodes = run("crossing+yielding", "balance", 50)
-    assert FERRY_FAILS <= {ep["seed"] for ep in episodes}
-    kept = stood_on([ep for ep in episodes if ep["seed"] not in FERRY_FAILS])
-    assert len(kept) >= 12
-    assert all(e["min_distance_m"] >= 5.0 and e["rule_15"] for e in kept)
+    kept = stood_on(episodes)
+    assert len(kept) >= 15
+    assert all(e["min_distance_m"] >= 10.0 and e["rule_15"] for e in kept)
     # Ferries that ignore the rules run it down. It stood on lawfully but never acted in
     # extremis (Rule 17(b)), so the fault is shared.
     rammed = [
@@ -70,13 +67,6 @@ def test_a_ferry_that_keeps_the_rules_gives_way_to_an_asv_standing_on() -> None:
     ]
     assert rammed and all(e["fault"] == "shared" and e["rule_15"] is False for e in rammed)
     assert all(e["extremis_at_s"] is not None for e in rammed)
-
-
-@pytest.mark.xfail(strict=True, reason="a rule-keeping ferry runs down a stand-on ASV (FERRY_FAILS)")
-def test_the_known_ferry_failures_give_way_too() -> None:
-    episodes = [ep for ep in run("crossing+yielding", "balance", 50) if ep["seed"] in FERRY_FAILS]
-    assert stood_on(episodes)
-    assert all(e["min_distance_m"] >= 5.0 and e["rule_15"] for e in stood_on(episodes))
 
 
 def test_an_overtaker_that_keeps_the_rules_passes_clear() -> None:

@@ -17,9 +17,11 @@
 //!     the side it is on if that has room, else on the side with more water, and back to its lane
 //!     only once 30 m clear ahead along the channel;
 //!   - crossing as the give-way vessel ([`colreg::gives_way_in_crossing`], in the river frame:
-//!     the ASV on its own starboard side), still to cross the ASV's track ahead of it (Rule 15):
-//!     give way by steering for a point [`GIVE_WAY_CLEARANCE`] astern of the ASV
-//!     until it is across the track astern of it, or past;
+//!     the ASV on its own starboard side), still to cross the ASV's track ahead of it (Rule 15,
+//!     read across the channel): give way by holding off the ASV's track, on the line
+//!     [`GIVE_WAY_CLEARANCE`] clear of it, until the ASV is that far past, then steering for a
+//!     point that far astern of the ASV, until it is across the track astern of it, or past
+//!     ([`TargetShip::steering`]);
 //!   - being overtaken, crossing as the stand-on vessel, or already across the ASV's track
 //!     (Rule 17): stand on, holding its lane or its crossing.
 //!
@@ -43,6 +45,10 @@ use serde::{Deserialize, Serialize};
 pub const GIVE_WAY_CLEARANCE: f64 = 15.0;
 /// Least water a give-way target leaves between its hull and a bank when it shifts its lane, m.
 pub const BANK_MARGIN: f64 = 8.0;
+
+/// How far ahead along the channel a ship holding off the ASV's track steers for its line, m
+/// (see [`TargetShip::steering`]).
+pub const HOLD_LOOKAHEAD: f64 = 30.0;
 /// Distance from its landing at which a ferry has arrived and moors, m.
 pub const LANDING_RADIUS: f64 = 3.0;
 /// Distance from its landing at which a ferry that is an agent has landed, m: wider than a
@@ -125,8 +131,9 @@ pub enum Role {
     /// Giving way by sailing at this lateral offset (m, river frame, positive to the left looking
     /// downstream) until past and clear; `to_left` is the side it shifts to.
     ShiftLane { offset: f64, to_left: bool },
-    /// Giving way by steering for a point astern of the ASV until it has crossed the ASV's track,
-    /// which it had on the side `left_of_track` (left looking along the ASV's course) at the start.
+    /// Giving way by holding off the ASV's track until the ASV is past, then steering for a point
+    /// astern of it ([`TargetShip::steering`]) until it has crossed the ASV's track, which it had
+    /// on the side `left_of_track` (left looking along the ASV's course) at the start.
     PassAstern { left_of_track: bool },
 }
 
@@ -296,24 +303,63 @@ impl TargetShip {
 
     /// Whether this ship gives way to the ASV in a crossing ([`colreg::gives_way_in_crossing`],
     /// the function the ASV's verdicts ask, so that exactly one of the two gives way) and is
-    /// ahead of the ASV heading for its track, not yet across it.
+    /// ahead of the ASV heading for its track, not yet across it: along and across the channel
+    /// where both are on the reach (the ASV's track follows the river round a bend, where a
+    /// straight line along its course would leave a ferry bound for it on the outside), else
+    /// along the ASV's course over ground.
     fn gives_way_crossing_ahead(&self, me: &Seen, asv: &Seen) -> bool {
-        let ahead = (me.position - asv.position).dot(colreg::course_of(asv)) > 0.0;
-        let side = crate::geom::cross(colreg::course_of(asv), me.position - asv.position);
-        let towards_track = side * crate::geom::cross(colreg::course_of(asv), me.velocity) < 0.0;
+        let (ahead, towards_track) = match (me.frame, asv.frame) {
+            (Some(fm), Some(fa)) => {
+                let (asv_along, _) = asv.channel_velocity(&fa);
+                let (_, me_across) = me.channel_velocity(&fm);
+                (
+                    (fm.s - fa.s) * asv_along > 0.0,
+                    (fa.offset - fm.offset) * me_across > 0.0,
+                )
+            }
+            _ => {
+                let course = colreg::course_of(asv);
+                let side = crate::geom::cross(course, me.position - asv.position);
+                (
+                    (me.position - asv.position).dot(course) > 0.0,
+                    side * crate::geom::cross(course, me.velocity) < 0.0,
+                )
+            }
+        };
         colreg::gives_way_in_crossing(me, asv) && ahead && towards_track
     }
 
     /// The heading this ship steers for when it does not avoid with an APF method, or `None`
-    /// when balance control along its lane ([`TargetShip::lane_now`]) steers it.
-    pub fn steering(&self, asv: &Seen) -> Option<f64> {
+    /// when balance control along its lane ([`TargetShip::lane_now`]) steers it. `me` is this
+    /// ship as the COLREGs analysis sees it, given for one that keeps the rules.
+    ///
+    /// Passing astern of the ASV, it holds off the ASV's track until the ASV is past: while the
+    /// ASV has not drawn [`GIVE_WAY_CLEARANCE`] ahead of it along the channel, it steers for
+    /// the line that clearance (and the two radii) off the track on its own side, sailing along
+    /// it towards the ASV ([`HOLD_LOOKAHEAD`] ahead: a turn to starboard, the ASV being on its
+    /// starboard side), and only then for the point that far astern of the ASV. Steering for
+    /// that point from further ahead would take it across the ASV's bow.
+    pub fn steering(&self, me: Option<&Seen>, asv: &Seen) -> Option<f64> {
         let here = self.vessel.state.position();
         if let Some(Engagement {
             role: Role::PassAstern { .. },
             ..
         }) = self.engagement
         {
-            let aim = asv.position - colreg::course_of(asv) * (asv.radius + self.vessel.radius + GIVE_WAY_CLEARANCE);
+            let need = asv.radius + self.vessel.radius + GIVE_WAY_CLEARANCE;
+            if let (Some(fm), Some(fa)) = (me.and_then(|m| m.frame), asv.frame) {
+                let (asv_along, _) = asv.channel_velocity(&fa);
+                let towards_asv = if asv_along >= 0.0 { -1.0 } else { 1.0 };
+                // How far the ASV still has to sail along the channel to be `need` past it.
+                if (fa.s - fm.s) * -towards_asv < need {
+                    let side = if fm.offset >= fa.offset { 1.0 } else { -1.0 };
+                    let hold = fa.offset + side * need;
+                    let left = Vec2::new(-fm.tangent.y, fm.tangent.x);
+                    let aim = here + fm.tangent * (towards_asv * HOLD_LOOKAHEAD) + left * (hold - fm.offset);
+                    return Some(heading_toward(self.vessel.state.psi, here, aim));
+                }
+            }
+            let aim = asv.position - colreg::course_of(asv) * need;
             return Some(heading_toward(self.vessel.state.psi, here, aim));
         }
         self.landing.map(|l| heading_toward(self.vessel.state.psi, here, l))

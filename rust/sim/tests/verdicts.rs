@@ -586,3 +586,29 @@ fn passing_an_obstacle_to_port_is_no_first_alteration_for_a_later_head_on() {
     assert_eq!(ship.encounter, Encounter::HeadOn);
     assert_eq!(ship.verdicts.rule_14, Some(true), "{ship:?}");
 }
+
+/// Round the bend the other way: a ferry from the port bank that keeps the rules gives way to
+/// the ASV standing on, holding off its track until it is past rather than steering for its
+/// stern across its bow. Where the encounter begins, the bend puts
+/// the ferry off the straight line along the ASV's course, so whether it is still to cross the
+/// ASV's track is read across the channel (along that line, the 1 m/s ferry stood on and passed
+/// 4.5 m off).
+#[test]
+fn a_ferry_from_the_port_bank_round_a_bend_gives_way_to_the_asv_standing_on() {
+    for speed in [0.5, 0.75, 1.0] {
+        let mut w = world(serde_json::json!({
+            "river": bend(),
+            "asv": {"station": 142.0},
+            "targets": [{"station": 600.0, "offset": 55.0, "landing_offset": -55.0, "speed": speed,
+                         "conduct": "keeps-rules"}],
+            "sim": {"max_time": 600.0},
+        }));
+        let e = sail(&mut w, 0, balance);
+        assert_eq!(e.encounter, Encounter::Crossing, "{speed} m/s: {e:?}");
+        assert!(!e.give_way, "the ferry leaves the port bank: the ASV stands on");
+        assert!(
+            e.min_distance >= 10.0 && e.verdicts.rule_15 == Some(true),
+            "{speed} m/s: {e:?}"
+        );
+    }
+}

@@ -112,7 +112,7 @@ impl Seen {
     }
 
     /// Along-channel and across-channel velocity over ground (positive downstream, to port).
-    fn channel_velocity(&self, f: &Frame) -> (f64, f64) {
+    pub fn channel_velocity(&self, f: &Frame) -> (f64, f64) {
         let t = f.tangent;
         (self.velocity.dot(t), cross(t, self.velocity))
     }

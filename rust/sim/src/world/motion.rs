@@ -21,17 +21,19 @@ impl World {
             if !self.targets[i].active || self.targets[i].conduct == Conduct::Agent {
                 continue;
             }
+            let mut me = None;
             if self.targets[i].conduct == Conduct::KeepsRules {
                 if asv_here {
-                    let me = self.target_seen(i, true);
-                    self.targets[i].update_engagement(&me, &asv);
+                    let seen = self.target_seen(i, true);
+                    self.targets[i].update_engagement(&seen, &asv);
+                    me = Some(seen);
                 } else {
                     self.targets[i].engagement = None;
                 }
             }
             let t = &self.targets[i];
             if t.avoidance == Method::Balance
-                && let Some(heading) = t.steering(&asv)
+                && let Some(heading) = t.steering(me.as_ref(), &asv)
             {
                 self.targets[i].vessel.heading_command = heading;
                 continue;
