@@ -19,7 +19,8 @@
 //!   - crossing as the give-way vessel ([`colreg::gives_way_in_crossing`], in the river frame:
 //!     the ASV on its own starboard side), still to cross the ASV's track ahead of it (Rule 15,
 //!     read across the channel): give way by holding off the ASV's track, on the line
-//!     [`GIVE_WAY_CLEARANCE`] clear of it, until the ASV is that far past, then steering for a
+//!     [`GIVE_WAY_CLEARANCE`] clear of it (at most [`BANK_MARGIN`] short of its bank), until the
+//!     ASV is that far past, then steering for a
 //!     point that far astern of the ASV, until it is across the track astern of it, or past
 //!     ([`TargetShip::steering`]);
 //!   - being overtaken, crossing as the stand-on vessel, or already across the ASV's track
@@ -335,8 +336,8 @@ impl TargetShip {
     ///
     /// Passing astern of the ASV, it holds off the ASV's track until the ASV is past: while the
     /// ASV has not drawn [`GIVE_WAY_CLEARANCE`] ahead of it along the channel, it steers for
-    /// the line that clearance (and the two radii) off the track on its own side, sailing along
-    /// it towards the ASV ([`HOLD_LOOKAHEAD`] ahead: a turn to starboard, the ASV being on its
+    /// the line that clearance (and the two radii) off the track on its own side (at most
+    /// [`BANK_MARGIN`] short of its bank), sailing along it towards the ASV ([`HOLD_LOOKAHEAD`] ahead: a turn to starboard, the ASV being on its
     /// starboard side), and only then for the point that far astern of the ASV. Steering for
     /// that point from further ahead would take it across the ASV's bow.
     pub fn steering(&self, me: Option<&Seen>, asv: &Seen) -> Option<f64> {
@@ -352,8 +353,19 @@ impl TargetShip {
                 let towards_asv = if asv_along >= 0.0 { -1.0 } else { 1.0 };
                 // How far the ASV still has to sail along the channel to be `need` past it.
                 if (fa.s - fm.s) * -towards_asv < need {
-                    let side = if fm.offset >= fa.offset { 1.0 } else { -1.0 };
-                    let hold = fa.offset + side * need;
+                    let on_left = fm.offset >= fa.offset;
+                    let side = if on_left { 1.0 } else { -1.0 };
+                    // Never nearer its bank than the margin, as a lane shift: where its side is
+                    // narrower than the clearance it holds as far off the track as the margin
+                    // allows, and inside the margin already it keeps its offset (never moving
+                    // towards the track for it).
+                    let cap = bank_cap(&fm, self.vessel.radius, on_left);
+                    let want = fa.offset + side * need;
+                    let hold = if on_left {
+                        want.min(cap).max(fm.offset.min(want))
+                    } else {
+                        want.max(cap).min(fm.offset.max(want))
+                    };
                     let left = Vec2::new(-fm.tangent.y, fm.tangent.x);
                     let aim = here + fm.tangent * (towards_asv * HOLD_LOOKAHEAD) + left * (hold - fm.offset);
                     return Some(heading_toward(self.vessel.state.psi, here, aim));

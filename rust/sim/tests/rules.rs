@@ -9,7 +9,8 @@ use asv_sim::planners::{Method, ObstacleView, in_dynamic_influence};
 use asv_sim::river::Frame;
 use asv_sim::scenario::{RandomParams, Scenario};
 use asv_sim::task::{EncounterOutcome, Episodes, OWN_SLOTS, RewardTerms, Task, TaskConfig};
-use asv_sim::world::{EndReason, World};
+use asv_sim::traffic::{BANK_MARGIN, Role};
+use asv_sim::world::{EndReason, EventKind, World};
 
 /// A nearly straight generated river 120–150 m wide, 1500 m long.
 fn straight() -> serde_json::Value {
@@ -892,4 +893,39 @@ fn a_record_at_an_episodes_end_keeps_the_values_of_its_last_instant() {
         flips += usize::from(now != before);
     }
     assert!(flips >= 1, "no episode's answer changed in its last period");
+}
+
+#[test]
+fn a_ferry_giving_way_near_its_bank_keeps_the_bank_margin() {
+    // The ASV keeps a lane 50 m to port, about 22 m off the ferry's bank: less than the 19 m
+    // clearance, the ferry's radius and the 8 m bank margin, so holding off the track the ferry
+    // stops at the margin rather than at the clearance (about 1 m off its bank).
+    let mut world = scenario(serde_json::json!({
+        "river": straight(),
+        "asv": {"station": 100.0, "offset": 50.0, "lane_offset": 50.0},
+        "targets": [{"station": 300.0, "offset": 60.0, "landing_offset": -60.0, "speed": 1.0,
+                     "conduct": "keeps-rules"}],
+        "sim": {"max_time": 300.0},
+    }))
+    .build()
+    .unwrap();
+    let (mut held, mut nearest) = (0, f64::INFINITY);
+    while world.end().is_none() {
+        let cmd = world.expert(Method::Balance).heading_command;
+        world.step(cmd).unwrap();
+        let t = &world.targets()[0];
+        if matches!(t.engagement.map(|e| e.role), Some(Role::PassAstern { .. })) {
+            let f = world.river().probe_global(t.vessel.state.position()).frame;
+            nearest = nearest.min(f.half_left - f.offset - t.vessel.radius);
+            held += 1;
+        }
+    }
+    assert!(held > 10, "the ferry gave way: {held} control periods");
+    assert!(nearest >= BANK_MARGIN - 0.5, "{nearest} m from its bank");
+    assert!(
+        world
+            .events()
+            .iter()
+            .all(|e| !matches!(e.kind, EventKind::TargetGrounding(_)))
+    );
 }
