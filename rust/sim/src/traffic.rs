@@ -20,9 +20,8 @@
 //!     the ASV on its own starboard side), still to cross the ASV's track ahead of it (Rule 15,
 //!     read across the channel): give way by holding off the ASV's track, on the line
 //!     [`GIVE_WAY_CLEARANCE`] clear of it (at most [`BANK_MARGIN`] short of its bank), until the
-//!     ASV is that far past, then steering for a
-//!     point that far astern of the ASV, until it is across the track astern of it, or past
-//!     ([`TargetShip::steering`]);
+//!     ASV is that far past, then steering for a point that far astern of the ASV, until it is
+//!     across the track astern of it, or past ([`TargetShip::steering`]);
 //!   - being overtaken, crossing as the stand-on vessel, or already across the ASV's track
 //!     (Rule 17): stand on, holding its lane or its crossing.
 //!
@@ -337,9 +336,10 @@ impl TargetShip {
     /// Passing astern of the ASV, it holds off the ASV's track until the ASV is past: while the
     /// ASV has not drawn [`GIVE_WAY_CLEARANCE`] ahead of it along the channel, it steers for
     /// the line that clearance (and the two radii) off the track on its own side (at most
-    /// [`BANK_MARGIN`] short of its bank), sailing along it towards the ASV ([`HOLD_LOOKAHEAD`] ahead: a turn to starboard, the ASV being on its
-    /// starboard side), and only then for the point that far astern of the ASV. Steering for
-    /// that point from further ahead would take it across the ASV's bow.
+    /// [`BANK_MARGIN`] short of its bank), sailing along it towards the ASV ([`HOLD_LOOKAHEAD`]
+    /// ahead: a turn to starboard, the ASV being on its starboard side), and only then for the
+    /// point that far astern of the ASV. Steering for that point from further ahead would take
+    /// it across the ASV's bow.
     pub fn steering(&self, me: Option<&Seen>, asv: &Seen) -> Option<f64> {
         let here = self.vessel.state.position();
         if let Some(Engagement {
