@@ -432,18 +432,75 @@ mod tests {
     }
 
     /// A batch big enough for runs of several environments, where each step asks the cache for
-    /// the next one's state: the same results with the hints off, and on two threads.
+    /// the next one's state: every buffer a step writes, the expert's decisions computed ahead
+    /// and the final metrics come out the same with the hints off and on two threads, in both
+    /// autoreset modes (each environment ends several episodes in 120 steps of 40), and an
+    /// environment inside a run computes what it computes alone.
     #[test]
     fn cache_hints_change_no_result() {
         let n = 100;
-        assert!(chunk(n) > 1, "runs of one environment would ask for nothing");
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
         let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-        let hinted = one.install(|| run(&mut batch(n, 0, Autoreset::SameStep), 50));
-        let mut plain = batch(n, 0, Autoreset::SameStep);
-        plain.set_prefetch(false);
-        assert_eq!(hinted, one.install(|| run(&mut plain, 50)));
-        assert_eq!(hinted, two.install(|| run(&mut batch(n, 0, Autoreset::SameStep), 50)));
+        assert!(
+            one.install(|| chunk(n)) > 1 && two.install(|| chunk(n)) > 1,
+            "runs of one ask for nothing"
+        );
+        let everything = |b: &mut Batch| {
+            let mut buf = Buffers::for_batch(b);
+            let seeds: Vec<Option<u64>> = (0..b.len()).map(|i| Some(300 + i as u64)).collect();
+            b.reset(&seeds, None, &mut buf.obs).unwrap();
+            let mut actions = vec![0.0; b.len()];
+            let (mut out, mut ended, mut env_37) = (Vec::new(), 0, Vec::new());
+            let d = b.observation_size();
+            for _ in 0..120 {
+                b.expert_actions(Method::ColregApf, &mut actions).unwrap();
+                buf.step(b, &actions).unwrap();
+                env_37.push((buf.obs[37 * d..38 * d].to_vec(), buf.rewards[37]));
+                out.push(format!(
+                    "{:?}",
+                    (
+                        &buf.obs,
+                        &buf.final_obs,
+                        &buf.terms,
+                        &buf.rewards,
+                        &buf.terminated,
+                        &buf.truncated,
+                        &actions
+                    )
+                ));
+                for i in 0..b.len() {
+                    if let Some(m) = b.final_metrics(i) {
+                        out.push(format!("{i} {m:?}"));
+                        ended += 1;
+                    }
+                }
+            }
+            (out, ended, env_37)
+        };
+        for mode in [Autoreset::NextStep, Autoreset::SameStep] {
+            let (hinted, ended, env_37) = one.install(|| everything(&mut batch(n, 0, mode)));
+            assert!(ended > n, "{ended} episodes ended");
+            // Environment 37 alone: construction seed 37, reset with seed 337.
+            let mut alone = batch(1, 37, mode);
+            let mut buf = Buffers::for_batch(&alone);
+            alone.reset(&[Some(337)], None, &mut buf.obs).unwrap();
+            let mut action = [0.0];
+            for (k, (obs, reward)) in env_37.iter().enumerate() {
+                alone.expert_actions(Method::ColregApf, &mut action).unwrap();
+                buf.step(&mut alone, &action).unwrap();
+                assert!(buf.obs == *obs && buf.rewards[0] == *reward, "{mode:?}: step {k}");
+            }
+            let mut plain = batch(n, 0, mode);
+            plain.set_prefetch(false);
+            assert!(
+                hinted == one.install(|| everything(&mut plain)).0,
+                "{mode:?}: hints off"
+            );
+            assert!(
+                hinted == two.install(|| everything(&mut batch(n, 0, mode))).0,
+                "{mode:?}: two threads"
+            );
+        }
     }
 
     #[test]

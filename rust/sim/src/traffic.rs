@@ -19,9 +19,10 @@
 //!   - crossing as the give-way vessel ([`colreg::gives_way_in_crossing`], in the river frame:
 //!     the ASV on its own starboard side), still to cross the ASV's track ahead of it (Rule 15,
 //!     read across the channel): give way by holding off the ASV's track, on the line
-//!     [`GIVE_WAY_CLEARANCE`] clear of it (at most [`BANK_MARGIN`] short of its bank), until the
-//!     ASV is that far past, then steering for a point that far astern of the ASV, until it is
-//!     across the track astern of it, or past ([`TargetShip::steering`]);
+//!     [`GIVE_WAY_CLEARANCE`] clear of it (never nearer its bank than [`BANK_MARGIN`]), until
+//!     the ASV is past and clear, when it makes for its landing across the ASV's wake (if the
+//!     encounter lasts until the ASV is that far past, it steers for a point that far astern of
+//!     the ASV until it is across the track: [`TargetShip::steering`]);
 //!   - being overtaken, crossing as the stand-on vessel, or already across the ASV's track
 //!     (Rule 17): stand on, holding its lane or its crossing.
 //!
@@ -335,11 +336,12 @@ impl TargetShip {
     ///
     /// Passing astern of the ASV, it holds off the ASV's track until the ASV is past: while the
     /// ASV has not drawn [`GIVE_WAY_CLEARANCE`] ahead of it along the channel, it steers for
-    /// the line that clearance (and the two radii) off the track on its own side (at most
-    /// [`BANK_MARGIN`] short of its bank), sailing along it towards the ASV ([`HOLD_LOOKAHEAD`]
+    /// the line that clearance (and the two radii) off the track on its own side (never nearer
+    /// its bank than [`BANK_MARGIN`]), sailing along it towards the ASV ([`HOLD_LOOKAHEAD`]
     /// ahead: a turn to starboard, the ASV being on its starboard side), and only then for the
     /// point that far astern of the ASV. Steering for that point from further ahead would take
-    /// it across the ASV's bow.
+    /// it across the ASV's bow. (The encounter usually ends first, once the gap opens past its
+    /// least, and the ferry makes for its landing.)
     pub fn steering(&self, me: Option<&Seen>, asv: &Seen) -> Option<f64> {
         let here = self.vessel.state.position();
         if let Some(Engagement {
