@@ -6,7 +6,10 @@
 Trains on the training split: the environment's default random family, with ``--dense-envs``
 of the environments in denser traffic, ``--river-envs`` on narrower, bendier rivers and
 ``--tight-envs`` on blocked shoals (``baselines/mixture.py``), under the default
-reward (its COLREGs, Rule 9 and Rule 8 terms charge what the benchmark scores).
+reward (its COLREGs, Rule 9 and Rule 8 terms charge what the benchmark scores). With
+``--shoal-guidance N``, after each PPO update the policy also takes N passes of least squares
+towards ``colreg-apf-r2``'s actions at the states it visited on the blocked shoals with an
+obstacle in range (``baselines/guidance.py``).
 Writes ``OUT/model.zip`` (the SB3 model) and ``OUT/normalization.json`` (observation statistics,
 as JSON, so that loading them runs no code), which ``asv-gym benchmark --policy sb3:OUT/model.zip``
 loads together; checkpoints every ``--checkpoint`` steps under ``OUT/checkpoints``; the training
@@ -29,11 +32,12 @@ import os
 
 import torch
 from stable_baselines3 import PPO
-from stable_baselines3.common.callbacks import CheckpointCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 from asv_gym.bench.models import NORMALIZATION_FILE, load_model, read_normalization, save_normalization
+from baselines.guidance import ShoalGuidance
 from baselines.mixture import training_mixture
 
 
@@ -73,7 +77,18 @@ def main() -> None:
     parser.add_argument(
         "--critic-warmup", type=int, default=100_000, help="steps of value-only training after --init"
     )
+    parser.add_argument(
+        "--shoal-guidance",
+        type=int,
+        default=0,
+        metavar="N",
+        help="passes of imitation of colreg-apf-r2 on the blocked shoals after each update (0: none)",
+    )
     args = parser.parse_args()
+    if args.shoal_guidance < 0:
+        parser.error(f"--shoal-guidance must be 0 or more, got {args.shoal_guidance}")
+    if args.shoal_guidance and not args.tight_envs:
+        parser.error("--shoal-guidance needs --tight-envs of 1 or more: it imitates on the blocked shoals")
 
     torch.set_num_threads(1)
     os.makedirs(args.out, exist_ok=True)
@@ -115,9 +130,12 @@ def main() -> None:
         set_actor_trainable(model, False)
         model.learn(total_timesteps=warmup, callback=checkpoints, progress_bar=bar)
         set_actor_trainable(model, True)
+    callbacks: list[BaseCallback] = [checkpoints]
+    if args.shoal_guidance:
+        callbacks.append(ShoalGuidance(venv, env, args.shoal_guidance, args.lr))
     model.learn(
         total_timesteps=args.steps - warmup,
-        callback=checkpoints,
+        callback=CallbackList(callbacks),
         progress_bar=bar,
         reset_num_timesteps=not warmup,
     )

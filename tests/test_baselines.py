@@ -10,6 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 from types import ModuleType
+from typing import Any
 
 import numpy as np
 import pytest
@@ -169,6 +170,66 @@ def test_the_training_mixture_labels_each_part_with_its_expert() -> None:
     # Settings reach every part: 6 obstacle slots of 6 values after the 15 own slots and 9 rays.
     wide = training_mixture(4, tight_envs=1, dense_envs=1, river_envs=1, nearest=6)
     assert {p.observation_space.shape for p in wide.parts} == {(15 + 9 + 6 * 6,)}
+
+
+def test_shoal_guidance_imitates_the_teacher_only_on_shoals_in_range() -> None:
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import Logger
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from baselines.guidance import TEACHER, ShoalGuidance
+    from baselines.mixture import training_mixture
+
+    venv = training_mixture(5, tight_envs=2, dense_envs=1)
+    venv.seed(3)
+    env = VecNormalize(VecMonitor(venv))
+    model = PPO("MlpPolicy", env, n_steps=16, batch_size=16, seed=0, device="cpu")
+    model.set_logger(Logger(None, []))
+    guidance = ShoalGuidance(venv, env, epochs=30, lr=1e-3)
+    guidance.init_callback(model)
+    env.reset()
+    guidance.on_training_start({}, {})
+    names = venv.parts[-1].venv.observation_names()
+    present = [names.index(f"obstacle_{k}_present") for k in range(4)]
+    expected, seen_elsewhere = 0, 0
+    for step in range(120):
+        raw = env.get_original_obs()
+        expected += int((raw[3:, present] > 0.5).any(axis=1).sum())
+        seen_elsewhere += int((raw[:3, present] > 0.5).any(axis=1).sum())
+        if step == 119:
+            break
+        env.step(venv.expert_actions(TEACHER))
+        assert guidance.on_step()
+    # Every state of the two shoal environments with an obstacle in a slot, and none of the
+    # others' (the dense part sees ships in its slots too).
+    assert seen_elsewhere > 0 and 0 < sum(len(x) for x in guidance.states) == expected
+    x = torch_tensor(np.concatenate(guidance.states))
+    y = np.concatenate(guidance.labels)
+
+    def error() -> float:
+        mean = model.policy.get_distribution(x).distribution.mean.detach().numpy()
+        return float(np.mean((mean - y) ** 2))
+
+    before = error()
+    guidance.on_rollout_start()
+    assert guidance.fitted == expected and not guidance.states
+    assert error() < 0.5 * before
+
+
+def torch_tensor(x: np.ndarray) -> Any:
+    import torch
+
+    return torch.as_tensor(x, dtype=torch.float32)
+
+
+def test_shoal_guidance_needs_shoals_to_imitate_on(tmp_path: Path) -> None:
+    run = [sys.executable, str(BASELINES / "train_ppo.py"), "--out", str(tmp_path), "--steps", "16"]
+    for extra, message in (
+        (["--shoal-guidance", "2", "--tight-envs", "0"], "--shoal-guidance needs --tight-envs"),
+        (["--shoal-guidance", "-1"], "--shoal-guidance must be 0 or more, got -1"),
+    ):
+        bad = subprocess.run([*run, *extra], capture_output=True, text=True)
+        assert bad.returncode == 2 and message in bad.stderr
 
 
 def test_dagger_takes_the_observation_slots_and_a_teacher_for_dense_traffic(tmp_path: Path) -> None:

@@ -1,0 +1,114 @@
+"""Guidance for PPO on the blocked shoals: a behaviour-cloning step towards a planner on the
+states PPO itself visits there (``train_ppo.py --shoal-guidance``).
+
+Whether a PPO run ever finds the port passage round a blocked shoal (the ``tight`` family's
+Rule 2(b) case) is the draw of its seed: of five seeds trained on the same mixture, some pass
+every shoal and others almost none (baselines/README.md). A planner that keeps Rule 2(b) there
+(``colreg-apf-r2``, which passes every ``tight`` shoal) labels each state of the mixture's
+blocked-shoal environments that has an obstacle in sensor range; after each PPO update the
+policy's mean action takes a few least-squares steps towards those labels. Elsewhere (the
+default, denser-traffic and river parts, and the shoal environments' open water, where the
+planner keeps to the centreline and Rule 9 asks for the starboard limit) nothing is imitated.
+The labels are the teacher's actions at the learner's own states, as DAgger's are (Ross, Gordon
+and Bagnell, "A Reduction of Imitation Learning and Structured Prediction to No-Regret Online
+Learning", AISTATS 2011); adding an imitation term to a policy-gradient method on a few
+demonstrated states follows Rajeswaran et al., "Learning Complex Dexterous Manipulation with
+Deep Reinforcement Learning and Demonstrations", RSS 2018.
+"""
+
+from __future__ import annotations
+
+from typing import Any, cast
+
+import numpy as np
+import torch
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.vec_env import VecNormalize
+
+from asv_gym.sb3 import MixedVecEnv
+
+#: The planner imitated on the shoals.
+TEACHER = "colreg-apf-r2"
+#: States per least-squares step.
+BATCH = 128
+
+
+class ShoalGuidance(BaseCallback):
+    """Labels the last part of ``mixture`` (the blocked shoals, as ``training_mixture`` orders
+    its parts) with :data:`TEACHER`'s actions wherever an obstacle slot of the observation is
+    present, and after each PPO update fits the policy's mean action to them for ``epochs``
+    passes (Adam at ``lr``, its own optimiser, over the policy half of the network only).
+
+    Call it as PPO's callback; ``normalize`` is the ``VecNormalize`` PPO trains through, whose
+    normalised observations are what the rollout buffer and so the policy see. ``fitted`` counts
+    the labelled states fitted so far and ``losses`` holds each update's mean squared error.
+    """
+
+    def __init__(self, mixture: MixedVecEnv, normalize: VecNormalize, epochs: int, lr: float) -> None:
+        super().__init__()
+        if epochs < 1:
+            raise ValueError(f"ShoalGuidance needs epochs >= 1, got {epochs}")
+        self.mixture, self.normalize, self.epochs, self.lr = mixture, normalize, epochs, lr
+        part = mixture.parts[-1]
+        names = part.venv.observation_names()
+        self.present = [i for i, n in enumerate(names) if n.startswith("obstacle_") and n.endswith("present")]
+        self.shoals = slice(mixture.num_envs - part.num_envs, mixture.num_envs)
+        self.states: list[np.ndarray] = []
+        self.labels: list[np.ndarray] = []
+        self.fitted = 0
+        self.losses: list[float] = []
+        self.optimizer: torch.optim.Adam | None = None
+
+    def _label(self) -> None:
+        """Keeps the shoal environments' current states that have an obstacle in range, with the
+        teacher's actions for them: the normalised observation PPO acts on, the raw one to gate."""
+        raw = self.normalize.get_original_obs()[self.shoals]
+        seen = raw[:, self.present].max(axis=1) > 0.5
+        if not seen.any():
+            return
+        teacher = self.mixture.parts[-1].expert_actions(TEACHER)
+        self.states.append(self.normalize.normalize_obs(raw)[seen])
+        self.labels.append(teacher[seen])
+
+    def _on_training_start(self) -> None:
+        actor = cast(ActorCriticPolicy, self.model.policy)
+        params = [*actor.mlp_extractor.policy_net.parameters(), *actor.action_net.parameters()]
+        self.optimizer = torch.optim.Adam(params, lr=self.lr)
+        self._label()  # the first states, from the reset
+
+    def _on_rollout_start(self) -> None:
+        # The previous rollout's states, after the PPO update that used them.
+        self._fit()
+
+    def _on_step(self) -> bool:
+        self._label()
+        return True
+
+    def _on_training_end(self) -> None:
+        self._fit()
+
+    def _fit(self) -> None:
+        if not self.states:
+            return
+        assert self.optimizer is not None
+        x = torch.as_tensor(np.concatenate(self.states), dtype=torch.float32)
+        y = torch.as_tensor(np.concatenate(self.labels), dtype=torch.float32)
+        self.states, self.labels = [], []
+        policy = cast(ActorCriticPolicy, self.model.policy)
+        policy.set_training_mode(True)
+        total, count = 0.0, 0
+        for _ in range(self.epochs):
+            for idx in torch.randperm(len(x)).split(BATCH):
+                dist: Any = policy.get_distribution(x[idx]).distribution
+                mean = dist.mean
+                loss = torch.nn.functional.mse_loss(mean, y[idx])
+                self.optimizer.zero_grad()
+                loss.backward()
+                self.optimizer.step()
+                total, count = total + loss.item() * len(idx), count + len(idx)
+        policy.set_training_mode(False)
+        self.fitted += len(x)
+        self.losses.append(total / count)
+        self.logger.record("guidance/loss", self.losses[-1])
+        self.logger.record("guidance/states", len(x))
