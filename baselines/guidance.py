@@ -38,18 +38,24 @@ class ShoalGuidance(BaseCallback):
     """Labels the last part of ``mixture`` (the blocked shoals, as ``training_mixture`` orders
     its parts) with :data:`TEACHER`'s actions wherever an obstacle slot of the observation is
     present, and after each PPO update fits the policy's mean action to them for ``epochs``
-    passes (Adam at ``lr``, its own optimiser, over the policy half of the network only).
+    passes (Adam at ``lr``, its own optimiser, over the policy half of the network only), until
+    PPO has taken ``until`` environment steps (None: to the end), after which PPO learns alone
+    (the imitation term of Rajeswaran et al. decays to nothing, too).
 
     Call it as PPO's callback; ``normalize`` is the ``VecNormalize`` PPO trains through, whose
     normalised observations are what the rollout buffer and so the policy see. ``fitted`` counts
     the labelled states fitted so far and ``losses`` holds each update's mean squared error.
     """
 
-    def __init__(self, mixture: MixedVecEnv, normalize: VecNormalize, epochs: int, lr: float) -> None:
+    def __init__(
+        self, mixture: MixedVecEnv, normalize: VecNormalize, epochs: int, lr: float, until: int | None = None
+    ) -> None:
         super().__init__()
         if epochs < 1:
             raise ValueError(f"ShoalGuidance needs epochs >= 1, got {epochs}")
-        self.mixture, self.normalize, self.epochs, self.lr = mixture, normalize, epochs, lr
+        if until is not None and until < 0:
+            raise ValueError(f"ShoalGuidance needs until >= 0 steps, got {until}")
+        self.mixture, self.normalize, self.epochs, self.lr, self.until = mixture, normalize, epochs, lr, until
         part = mixture.parts[-1]
         names = part.venv.observation_names()
         self.present = [i for i, n in enumerate(names) if n.startswith("obstacle_") and n.endswith("present")]
@@ -62,7 +68,10 @@ class ShoalGuidance(BaseCallback):
 
     def _label(self) -> None:
         """Keeps the shoal environments' current states that have an obstacle in range, with the
-        teacher's actions for them: the normalised observation PPO acts on, the raw one to gate."""
+        teacher's actions for them: the normalised observation PPO acts on, the raw one to gate.
+        From step ``until`` on, none."""
+        if self.until is not None and self.num_timesteps >= self.until:
+            return
         raw = self.normalize.get_original_obs()[self.shoals]
         seen = raw[:, self.present].max(axis=1) > 0.5
         if not seen.any():

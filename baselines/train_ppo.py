@@ -9,7 +9,8 @@ of the environments in denser traffic, ``--river-envs`` on narrower, bendier riv
 reward (its COLREGs, Rule 9 and Rule 8 terms charge what the benchmark scores). With
 ``--shoal-guidance N``, after each PPO update the policy also takes N passes of least squares
 towards ``colreg-apf-r2``'s actions at the states it visited on the blocked shoals with an
-obstacle in range (``baselines/guidance.py``).
+obstacle in range (``baselines/guidance.py``), for the first ``--guidance-until`` share of
+the steps.
 Writes ``OUT/model.zip`` (the SB3 model) and ``OUT/normalization.json`` (observation statistics,
 as JSON, so that loading them runs no code), which ``asv-gym benchmark --policy sb3:OUT/model.zip``
 loads together; checkpoints every ``--checkpoint`` steps under ``OUT/checkpoints``; the training
@@ -84,7 +85,16 @@ def main() -> None:
         metavar="N",
         help="passes of imitation of colreg-apf-r2 on the blocked shoals after each update (0: none)",
     )
+    parser.add_argument(
+        "--guidance-until",
+        type=float,
+        default=1.0,
+        metavar="F",
+        help="the share of --steps after which --shoal-guidance stops (1: to the end)",
+    )
     args = parser.parse_args()
+    if not 0.0 <= args.guidance_until <= 1.0:
+        parser.error(f"--guidance-until must be in [0, 1], got {args.guidance_until}")
     if args.shoal_guidance < 0:
         parser.error(f"--shoal-guidance must be 0 or more, got {args.shoal_guidance}")
     if args.shoal_guidance and not args.tight_envs:
@@ -132,7 +142,8 @@ def main() -> None:
         set_actor_trainable(model, True)
     callbacks: list[BaseCallback] = [checkpoints]
     if args.shoal_guidance:
-        callbacks.append(ShoalGuidance(venv, env, args.shoal_guidance, args.lr))
+        until = round(args.guidance_until * args.steps)
+        callbacks.append(ShoalGuidance(venv, env, args.shoal_guidance, args.lr, until))
     model.learn(
         total_timesteps=args.steps - warmup,
         callback=CallbackList(callbacks),

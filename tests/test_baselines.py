@@ -214,6 +214,11 @@ def test_shoal_guidance_imitates_the_teacher_only_on_shoals_in_range() -> None:
     guidance.on_rollout_start()
     assert guidance.fitted == expected and not guidance.states
     assert error() < 0.5 * before
+    # Past its last step the guidance labels nothing more: PPO learns alone.
+    ended = ShoalGuidance(venv, env, epochs=1, lr=1e-3, until=0)
+    ended.init_callback(model)
+    ended.on_training_start({}, {})
+    assert ended.on_step() and not ended.states
 
 
 def torch_tensor(x: np.ndarray) -> Any:
@@ -227,6 +232,7 @@ def test_shoal_guidance_needs_shoals_to_imitate_on(tmp_path: Path) -> None:
     for extra, message in (
         (["--shoal-guidance", "2", "--tight-envs", "0"], "--shoal-guidance needs --tight-envs"),
         (["--shoal-guidance", "-1"], "--shoal-guidance must be 0 or more, got -1"),
+        (["--guidance-until", "1.5"], "--guidance-until must be in [0, 1], got 1.5"),
     ):
         bad = subprocess.run([*run, *extra], capture_output=True, text=True)
         assert bad.returncode == 2 and message in bad.stderr
