@@ -36,29 +36,43 @@ BATCH = 128
 
 class ShoalGuidance(BaseCallback):
     """Labels the last part of ``mixture`` (the blocked shoals, as ``training_mixture`` orders
-    its parts) with :data:`TEACHER`'s actions wherever an obstacle slot of the observation is
+    its parts) with ``teacher``'s actions wherever an obstacle slot of the observation is
     present, and after each PPO update fits the policy's mean action to them for ``epochs``
     passes (Adam at ``lr``, its own optimiser, over the policy half of the network only), until
     PPO has taken ``until`` environment steps (None: to the end), after which PPO learns alone
     (the imitation term of Rajeswaran et al. decays to nothing, too).
 
-    Call it as PPO's callback; ``normalize`` is the ``VecNormalize`` PPO trains through, whose
+    With ``reach`` below 1, only an obstacle whose centre lies within that share of the sensor
+    range counts. Call it as PPO's callback; ``normalize`` is the ``VecNormalize`` PPO trains through, whose
     normalised observations are what the rollout buffer and so the policy see. ``fitted`` counts
     the labelled states fitted so far and ``losses`` holds each update's mean squared error.
     """
 
     def __init__(
-        self, mixture: MixedVecEnv, normalize: VecNormalize, epochs: int, lr: float, until: int | None = None
+        self,
+        mixture: MixedVecEnv,
+        normalize: VecNormalize,
+        epochs: int,
+        lr: float,
+        until: int | None = None,
+        reach: float = 1.0,
+        teacher: str = TEACHER,
     ) -> None:
         super().__init__()
         if epochs < 1:
             raise ValueError(f"ShoalGuidance needs epochs >= 1, got {epochs}")
         if until is not None and until < 0:
             raise ValueError(f"ShoalGuidance needs until >= 0 steps, got {until}")
-        self.mixture, self.normalize, self.epochs, self.lr, self.until = mixture, normalize, epochs, lr, until
+        if not 0.0 < reach <= 1.0:
+            raise ValueError(f"ShoalGuidance needs reach in (0, 1] sensor ranges, got {reach}")
+        self.mixture, self.normalize, self.epochs, self.lr = mixture, normalize, epochs, lr
+        self.until, self.reach, self.teacher = until, reach, teacher
         part = mixture.parts[-1]
         names = part.venv.observation_names()
-        self.present = [i for i, n in enumerate(names) if n.startswith("obstacle_") and n.endswith("present")]
+        slot = [n[: -len("present")] for n in names if n.startswith("obstacle_") and n.endswith("present")]
+        self.present = [names.index(f"{k}present") for k in slot]
+        self.x = [names.index(f"{k}x") for k in slot]
+        self.y = [names.index(f"{k}y") for k in slot]
         self.shoals = slice(mixture.num_envs - part.num_envs, mixture.num_envs)
         self.states: list[np.ndarray] = []
         self.labels: list[np.ndarray] = []
@@ -73,10 +87,13 @@ class ShoalGuidance(BaseCallback):
         if self.until is not None and self.num_timesteps >= self.until:
             return
         raw = self.normalize.get_original_obs()[self.shoals]
-        seen = raw[:, self.present].max(axis=1) > 0.5
+        slots = raw[:, self.present] > 0.5
+        if self.reach < 1.0:  # a slot holds what the sensor sees, its centre perhaps further off
+            slots &= np.hypot(raw[:, self.x], raw[:, self.y]) < self.reach  # in sensor ranges
+        seen = slots.any(axis=1)
         if not seen.any():
             return
-        teacher = self.mixture.parts[-1].expert_actions(TEACHER)
+        teacher = self.mixture.parts[-1].expert_actions(self.teacher)
         self.states.append(self.normalize.normalize_obs(raw)[seen])
         self.labels.append(teacher[seen])
 

@@ -38,7 +38,8 @@ from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 from asv_gym.bench.models import NORMALIZATION_FILE, load_model, read_normalization, save_normalization
-from baselines.guidance import ShoalGuidance
+from asv_gym.env import EXPERTS
+from baselines.guidance import TEACHER, ShoalGuidance
 from baselines.mixture import training_mixture
 
 
@@ -92,7 +93,22 @@ def main() -> None:
         metavar="F",
         help="the share of --steps after which --shoal-guidance stops (1: to the end)",
     )
+    parser.add_argument(
+        "--guidance-reach",
+        type=float,
+        default=1.0,
+        metavar="F",
+        help="--shoal-guidance imitates where an obstacle lies within this share of the sensor range",
+    )
+    parser.add_argument(
+        "--guidance-teacher",
+        default=TEACHER,
+        choices=sorted(EXPERTS),
+        help="the planner --shoal-guidance imitates",
+    )
     args = parser.parse_args()
+    if not 0.0 < args.guidance_reach <= 1.0:
+        parser.error(f"--guidance-reach must be in (0, 1], got {args.guidance_reach}")
     if not 0.0 <= args.guidance_until <= 1.0:
         parser.error(f"--guidance-until must be in [0, 1], got {args.guidance_until}")
     if args.shoal_guidance < 0:
@@ -143,7 +159,10 @@ def main() -> None:
     callbacks: list[BaseCallback] = [checkpoints]
     if args.shoal_guidance:
         until = round(args.guidance_until * args.steps)
-        callbacks.append(ShoalGuidance(venv, env, args.shoal_guidance, args.lr, until))
+        guidance = ShoalGuidance(
+            venv, env, args.shoal_guidance, args.lr, until, args.guidance_reach, args.guidance_teacher
+        )
+        callbacks.append(guidance)
     model.learn(
         total_timesteps=args.steps - warmup,
         callback=CallbackList(callbacks),

@@ -186,23 +186,29 @@ def test_shoal_guidance_imitates_the_teacher_only_on_shoals_in_range() -> None:
     model = PPO("MlpPolicy", env, n_steps=16, batch_size=16, seed=0, device="cpu")
     model.set_logger(Logger(None, []))
     guidance = ShoalGuidance(venv, env, epochs=30, lr=1e-3)
-    guidance.init_callback(model)
+    near = ShoalGuidance(venv, env, epochs=1, lr=1e-3, reach=0.3)
     env.reset()
-    guidance.on_training_start({}, {})
+    for g in (guidance, near):
+        g.init_callback(model)
+        g.on_training_start({}, {})
     names = venv.parts[-1].venv.observation_names()
-    present = [names.index(f"obstacle_{k}_present") for k in range(4)]
-    expected, seen_elsewhere = 0, 0
+    slot = [[names.index(f"obstacle_{k}_{f}") for k in range(4)] for f in ("present", "x", "y")]
+    expected, expected_near, seen_elsewhere = 0, 0, 0
     for step in range(120):
         raw = env.get_original_obs()
-        expected += int((raw[3:, present] > 0.5).any(axis=1).sum())
-        seen_elsewhere += int((raw[:3, present] > 0.5).any(axis=1).sum())
+        present = raw[:, slot[0]] > 0.5
+        within = np.hypot(raw[:, slot[1]], raw[:, slot[2]]) < 0.3
+        expected += int(present[3:].any(axis=1).sum())
+        expected_near += int((present & within)[3:].any(axis=1).sum())
+        seen_elsewhere += int(present[:3].any(axis=1).sum())
         if step == 119:
             break
         env.step(venv.expert_actions(TEACHER))
-        assert guidance.on_step()
+        assert guidance.on_step() and near.on_step()
     # Every state of the two shoal environments with an obstacle in a slot, and none of the
-    # others' (the dense part sees ships in its slots too).
+    # others' (the dense part sees ships in its slots too); with a reach, only the nearer.
     assert seen_elsewhere > 0 and 0 < sum(len(x) for x in guidance.states) == expected
+    assert 0 < sum(len(x) for x in near.states) == expected_near < expected
     x = torch_tensor(np.concatenate(guidance.states))
     y = np.concatenate(guidance.labels)
 
