@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from typing import Any, cast
 
+import gymnasium as gym
 import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
@@ -68,6 +69,8 @@ class ShoalGuidance(BaseCallback):
         self.mixture, self.normalize, self.epochs, self.lr = mixture, normalize, epochs, lr
         self.until, self.reach, self.teacher = until, reach, teacher
         part = mixture.parts[-1]
+        if not isinstance(part.action_space, gym.spaces.Box):
+            raise ValueError(f"ShoalGuidance imitates continuous actions, not {part.action_space}")
         names = part.venv.observation_names()
         slot = [n[: -len("present")] for n in names if n.startswith("obstacle_") and n.endswith("present")]
         self.present = [names.index(f"{k}present") for k in slot]
@@ -104,15 +107,18 @@ class ShoalGuidance(BaseCallback):
         self._label()  # the first states, from the reset
 
     def _on_rollout_start(self) -> None:
-        # The previous rollout's states, after the PPO update that used them.
-        self._fit()
+        # The previous rollout's states, after the PPO update that used them; before the first
+        # rollout there is none (the reset's states wait for the first rollout's).
+        if self.n_calls:
+            self._fit()
 
     def _on_step(self) -> bool:
         self._label()
         return True
 
     def _on_training_end(self) -> None:
-        self._fit()
+        if self.n_calls:
+            self._fit()
 
     def _fit(self) -> None:
         if not self.states:

@@ -180,35 +180,60 @@ def test_shoal_guidance_imitates_the_teacher_only_on_shoals_in_range() -> None:
     from baselines.guidance import TEACHER, ShoalGuidance
     from baselines.mixture import training_mixture
 
-    venv = training_mixture(5, tight_envs=2, dense_envs=1)
+    # Short episodes, so that the same-step autoreset is crossed.
+    venv = training_mixture(5, tight_envs=2, dense_envs=1, max_steps=40)
     venv.seed(3)
     env = VecNormalize(VecMonitor(venv))
     model = PPO("MlpPolicy", env, n_steps=16, batch_size=16, seed=0, device="cpu")
     model.set_logger(Logger(None, []))
     guidance = ShoalGuidance(venv, env, epochs=30, lr=1e-3)
-    near = ShoalGuidance(venv, env, epochs=1, lr=1e-3, reach=0.3)
-    env.reset()
-    for g in (guidance, near):
+    near = ShoalGuidance(venv, env, epochs=1, lr=1e-3, reach=0.6)
+    stopping = ShoalGuidance(venv, env, epochs=1, lr=1e-3, until=5 * 60)
+    obs = np.asarray(env.reset())
+    # The hooks in the order SB3's learn() calls them: nothing is fitted before a rollout.
+    for g in (guidance, near, stopping):
         g.init_callback(model)
         g.on_training_start({}, {})
+        g.on_rollout_start()
+    # (A reset puts no shoal in range; a state held from it waits for the first rollout's.)
+    early = ShoalGuidance(venv, env, epochs=1, lr=1e-3)
+    early.init_callback(model)
+    early.on_training_start({}, {})
+    early.states, early.labels = [obs[3:4]], [np.zeros((1, 1), np.float32)]
+    early.on_rollout_start()
+    assert early.fitted == 0 and len(early.states) == 1
     names = venv.parts[-1].venv.observation_names()
     slot = [[names.index(f"obstacle_{k}_{f}") for k in range(4)] for f in ("present", "x", "y")]
-    expected, expected_near, seen_elsewhere = 0, 0, 0
+    states, labels, near_count, seen_elsewhere, ended = [], [], 0, 0, 0
+    before_stop = 0
     for step in range(120):
         raw = env.get_original_obs()
+        teacher = venv.expert_actions(TEACHER)
         present = raw[:, slot[0]] > 0.5
-        within = np.hypot(raw[:, slot[1]], raw[:, slot[2]]) < 0.3
-        expected += int(present[3:].any(axis=1).sum())
-        expected_near += int((present & within)[3:].any(axis=1).sum())
+        within = np.hypot(raw[:, slot[1]], raw[:, slot[2]]) < 0.6
+        mask = present[3:].any(axis=1)
+        states.append(obs[3:][mask])
+        labels.append(teacher[3:][mask])
+        before_stop += int(mask.sum()) if step < 60 else 0
+        near_count += int((present & within)[3:].any(axis=1).sum())
         seen_elsewhere += int(present[:3].any(axis=1).sum())
         if step == 119:
             break
-        env.step(venv.expert_actions(TEACHER))
-        assert guidance.on_step() and near.on_step()
-    # Every state of the two shoal environments with an obstacle in a slot, and none of the
-    # others' (the dense part sees ships in its slots too); with a reach, only the nearer.
-    assert seen_elsewhere > 0 and 0 < sum(len(x) for x in guidance.states) == expected
-    assert 0 < sum(len(x) for x in near.states) == expected_near < expected
+        result = env.step(teacher)
+        obs = np.asarray(result[0])
+        ended += int(result[2][3:].sum())
+        model.num_timesteps += 5  # as PPO counts, before its callbacks' on_step
+        assert guidance.on_step() and near.on_step() and stopping.on_step()
+    # Exactly the states of the two shoal environments with an obstacle in a slot, as the
+    # policy sees them (normalised), each with the teacher's action for it, across episode
+    # ends; none of the others' (the dense part sees ships in its slots too); with a reach,
+    # only the nearer.
+    assert ended > 0 and seen_elsewhere > 0
+    assert np.array_equal(np.concatenate(guidance.states), np.concatenate(states))
+    assert np.array_equal(np.concatenate(guidance.labels), np.concatenate(labels))
+    assert 0 < sum(len(x) for x in near.states) == near_count < len(np.concatenate(states))
+    # From step `until` on, nothing more.
+    assert 0 < sum(len(x) for x in stopping.states) == before_stop < len(np.concatenate(states))
     x = torch_tensor(np.concatenate(guidance.states))
     y = np.concatenate(guidance.labels)
 
@@ -218,13 +243,19 @@ def test_shoal_guidance_imitates_the_teacher_only_on_shoals_in_range() -> None:
 
     before = error()
     guidance.on_rollout_start()
-    assert guidance.fitted == expected and not guidance.states
+    assert guidance.fitted == len(x) and not guidance.states
     assert error() < 0.5 * before
-    # Past its last step the guidance labels nothing more: PPO learns alone.
-    ended = ShoalGuidance(venv, env, epochs=1, lr=1e-3, until=0)
-    ended.init_callback(model)
-    ended.on_training_start({}, {})
-    assert ended.on_step() and not ended.states
+
+
+def test_shoal_guidance_refuses_discrete_actions() -> None:
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from baselines.guidance import ShoalGuidance
+    from baselines.mixture import training_mixture
+
+    discrete = training_mixture(2, tight_envs=1, discrete_actions=5)
+    with pytest.raises(ValueError, match="imitates continuous actions"):
+        ShoalGuidance(discrete, VecNormalize(discrete), epochs=1, lr=1e-3)
 
 
 def torch_tensor(x: np.ndarray) -> Any:
@@ -239,6 +270,8 @@ def test_shoal_guidance_needs_shoals_to_imitate_on(tmp_path: Path) -> None:
         (["--shoal-guidance", "2", "--tight-envs", "0"], "--shoal-guidance needs --tight-envs"),
         (["--shoal-guidance", "-1"], "--shoal-guidance must be 0 or more, got -1"),
         (["--guidance-until", "1.5"], "--guidance-until must be in [0, 1], got 1.5"),
+        (["--guidance-reach", "0"], "--guidance-reach must be in (0, 1], got 0.0"),
+        (["--guidance-teacher", "autopilot"], "invalid choice: 'autopilot'"),
     ):
         bad = subprocess.run([*run, *extra], capture_output=True, text=True)
         assert bad.returncode == 2 and message in bad.stderr
