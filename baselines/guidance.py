@@ -4,16 +4,22 @@ states PPO itself visits there (``train_ppo.py --shoal-guidance``).
 Whether a PPO run ever finds the port passage round a blocked shoal (the ``tight`` family's
 Rule 2(b) case) is the draw of its seed: of five seeds trained on the same mixture, some pass
 every shoal and others almost none (baselines/README.md). A planner that keeps Rule 2(b) there
-(``colreg-apf-r2``, which passes every ``tight`` shoal) labels each state of the mixture's
-blocked-shoal environments that has an obstacle in sensor range; after each PPO update the
-policy's mean action takes a few least-squares steps towards those labels. Elsewhere (the
-default, denser-traffic and river parts, and the shoal environments' open water, where the
-planner keeps to the centreline and Rule 9 asks for the starboard limit) nothing is imitated.
+(``colreg-apf-r2`` by default, which passes every ``tight`` shoal) labels each state of the mixture's
+blocked-shoal environments that has an obstacle in sensor range (or nearer: ``reach``); after
+each PPO update the policy's mean action takes a few least-squares steps towards those labels.
+Elsewhere (the default, denser-traffic and river parts, and the shoal environments' open water,
+where the planner keeps to the centreline and Rule 9 asks for the starboard limit) nothing is
+imitated.
 The labels are the teacher's actions at the learner's own states, as DAgger's are (Ross, Gordon
 and Bagnell, "A Reduction of Imitation Learning and Structured Prediction to No-Regret Online
 Learning", AISTATS 2011); adding an imitation term to a policy-gradient method on a few
 demonstrated states follows Rajeswaran et al., "Learning Complex Dexterous Manipulation with
 Deep Reinforcement Learning and Demonstrations", RSS 2018.
+
+Measured in baselines/README.md ("Guidance on the blocked shoals"): every guided seed passes the
+shoals, and the imitated response carries over to the ships that fill the same observation
+slots, so the guided policies collide and ground more on the generalisation families; the
+committed recipe leaves it off.
 """
 
 from __future__ import annotations
