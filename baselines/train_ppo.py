@@ -8,9 +8,10 @@ of the environments in denser traffic, ``--river-envs`` on narrower, bendier riv
 ``--tight-envs`` on blocked shoals (``baselines/mixture.py``), under the default
 reward (its COLREGs, Rule 9 and Rule 8 terms charge what the benchmark scores). With
 ``--shoal-guidance N``, after each PPO update the policy also takes N passes of least squares
-towards ``colreg-apf-r2``'s actions at the states it visited on the blocked shoals with an
-obstacle in range (``baselines/guidance.py``), for the first ``--guidance-until`` share of
-the steps.
+towards a planner's actions (``--guidance-teacher``, ``colreg-apf-r2`` by default) at the
+states it visited on the blocked shoals with an obstacle in range (``--guidance-reach``), for
+the first ``--guidance-until`` share of the steps (``baselines/guidance.py``; measured, and
+left out of the committed recipe, in baselines/README.md).
 Writes ``OUT/model.zip`` (the SB3 model) and ``OUT/normalization.json`` (observation statistics,
 as JSON, so that loading them runs no code), which ``asv-gym benchmark --policy sb3:OUT/model.zip``
 loads together; checkpoints every ``--checkpoint`` steps under ``OUT/checkpoints``; the training
@@ -84,7 +85,7 @@ def main() -> None:
         type=int,
         default=0,
         metavar="N",
-        help="passes of imitation of colreg-apf-r2 on the blocked shoals after each update (0: none)",
+        help="passes of imitation of --guidance-teacher on the blocked shoals after each update (0: none)",
     )
     parser.add_argument(
         "--guidance-until",
