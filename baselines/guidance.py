@@ -50,9 +50,10 @@ class ShoalGuidance(BaseCallback):
     (the imitation term of Rajeswaran et al. decays to nothing, too).
 
     With ``reach`` below 1, only an obstacle whose centre lies within that share of the sensor
-    range counts. Call it as PPO's callback; ``normalize`` is the ``VecNormalize`` PPO trains through, whose
-    normalised observations are what the rollout buffer and so the policy see. ``fitted`` counts
-    the labelled states fitted so far and ``losses`` holds each update's mean squared error.
+    range counts. Call it as PPO's callback; ``normalize`` is the ``VecNormalize`` PPO trains
+    through, whose normalised observations are what the rollout buffer and so the policy see.
+    ``fitted`` counts the labelled states fitted so far and ``losses`` holds each update's mean
+    squared error.
     """
 
     def __init__(
@@ -72,9 +73,9 @@ class ShoalGuidance(BaseCallback):
             raise ValueError(f"ShoalGuidance needs until >= 0 steps, got {until}")
         if not 0.0 < reach <= 1.0:
             raise ValueError(f"ShoalGuidance needs reach in (0, 1] sensor ranges, got {reach}")
-        self.mixture, self.normalize, self.epochs, self.lr = mixture, normalize, epochs, lr
+        self.normalize, self.epochs, self.lr = normalize, epochs, lr
         self.until, self.reach, self.teacher = until, reach, teacher
-        part = mixture.parts[-1]
+        self.part = part = mixture.parts[-1]
         if not isinstance(part.action_space, gym.spaces.Box):
             raise ValueError(f"ShoalGuidance imitates continuous actions, not {part.action_space}")
         names = part.venv.observation_names()
@@ -102,7 +103,7 @@ class ShoalGuidance(BaseCallback):
         seen = slots.any(axis=1)
         if not seen.any():
             return
-        teacher = self.mixture.parts[-1].expert_actions(self.teacher)
+        teacher = self.part.expert_actions(self.teacher)
         self.states.append(self.normalize.normalize_obs(raw)[seen])
         self.labels.append(teacher[seen])
 

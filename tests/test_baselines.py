@@ -1,5 +1,5 @@
-"""The learned baselines' tooling: PPO fine-tuning starts from the DAgger policy it is given, and
-the seed tables compute what they say."""
+"""The learned baselines' tooling: PPO fine-tuning starts from the DAgger policy it is given, the
+shoal guidance imitates exactly where it says, and the seed tables compute what they say."""
 
 from __future__ import annotations
 
